@@ -1,0 +1,34 @@
+"""Exception hierarchy of kinova_splat.
+
+Every error raised on purpose by the toolkit derives from :class:`KinovaSplatError`,
+so a caller can catch them all at once; each subclass also derives from the matching
+built-in (``ValueError``, ``KeyError``) so that generic handlers keep working.
+"""
+
+from __future__ import annotations
+
+
+class KinovaSplatError(Exception):
+    """Root of every error raised on purpose by kinova_splat."""
+
+
+class ShapeError(KinovaSplatError, ValueError):
+    """An array has the wrong shape or contains non-finite values."""
+
+
+class UnknownNameError(KinovaSplatError, KeyError):
+    """An unknown frame, joint, body, configuration or scene element was requested.
+
+    The message lists the valid choices.
+    """
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0]) if self.args else ""
+
+
+class PlyFormatError(KinovaSplatError, ValueError):
+    """A PLY file is malformed, truncated, or lacks the 3DGS vertex properties."""
+
+
+class SceneFormatError(KinovaSplatError, ValueError):
+    """A scene file is missing the sites/bodies the toolkit expects, or fails to load."""

@@ -1,0 +1,1 @@
+"""kinova_splat.experiments"""
