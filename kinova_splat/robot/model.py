@@ -1,0 +1,284 @@
+"""`RobotModel`: Pinocchio kinematics of a fixed-base arm, its camera and collision model.
+
+A robot is described by a ``robot.toml`` (velocity limits, frames, self-collision pairs,
+named configurations, sphere derivation) next to one MJCF file, which is the single
+source of truth for both MuJoCo and Pinocchio (``pin.buildModelFromMJCF``).
+
+All poses and Jacobians are expressed in the **world** frame: the base pose
+``T_world_base`` (from the scene's ``robot_mount`` site) is folded into the Pinocchio
+model once, so Pinocchio's universe is MuJoCo's world.
+
+>>> robot = RobotModel.gen3()
+>>> q = robot.configuration("home")
+>>> robot.update(q)
+>>> robot.frame_pose("end_effector").shape, robot.frame_jacobian("end_effector").shape
+((4, 4), (6, 7))
+
+Jacobian rows are (linear; angular).  ``reference="world"`` is Pinocchio's
+LOCAL_WORLD_ALIGNED (velocity of the frame origin, axes of the world);
+``reference="local"`` is LOCAL (twist in the frame's own axes, which is what a
+right perturbation ``T · exp(ξ)`` of the pose uses).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from kinova_splat._validate import as_array
+from kinova_splat.errors import KinovaSplatError, UnknownNameError
+
+ROBOTS_DIR = Path(__file__).resolve().parents[2] / "robots"
+
+
+@dataclass(frozen=True)
+class CollisionSpheres:
+    """Spheres covering the moving links (for the environment barrier).
+
+    ``link[k]`` carries sphere ``k``; ``offset[k]`` [3] is its centre in the frame of
+    the link's parent joint; ``radius[k]`` in m.
+    """
+
+    link: tuple[str, ...]
+    joint_id: np.ndarray  # [S] Pinocchio joint index
+    offset: np.ndarray  # [S, 3] m, in the joint frame
+    radius: np.ndarray  # [S] m
+
+
+class RobotModel:
+    """Kinematics of one arm on Pinocchio, with its camera and collision primitives."""
+
+    def __init__(self, description: str | Path, T_world_base: np.ndarray | None = None):
+        self.description_path = Path(description).resolve()
+        try:
+            spec = tomllib.loads(self.description_path.read_text())
+        except (OSError, tomllib.TOMLDecodeError) as exc:
+            raise KinovaSplatError(f"cannot read robot description {description}: {exc}") from exc
+        self.spec = spec
+        self.name: str = spec["name"]
+        self.mjcf_path = self.description_path.parent / spec["mjcf"]
+        T_wb = np.eye(4) if T_world_base is None else as_array("T_world_base", T_world_base, (4, 4))
+        self.T_world_base = T_wb
+
+        model = pin.buildModelFromMJCF(str(self.mjcf_path))
+        geom = pin.buildGeomFromMJCF(model, str(self.mjcf_path), pin.COLLISION)
+        M_wb = pin.SE3(T_wb[:3, :3], T_wb[:3, 3])
+        # Fold the base pose into everything attached to the universe.
+        for jid in range(1, model.njoints):
+            if model.parents[jid] == 0:
+                model.jointPlacements[jid] = M_wb * model.jointPlacements[jid]
+        for frame in model.frames:
+            if frame.parentJoint == 0 and frame.name != "universe":
+                frame.placement = M_wb * frame.placement
+        for go in geom.geometryObjects:
+            if go.parentJoint == 0:
+                go.placement = M_wb * go.placement
+        self.model = model
+        self.data = model.createData()
+        self.geom_model = geom
+        self.geom_data = pin.GeometryData(geom)
+
+        self.joint_names: list[str] = [model.names[j] for j in range(1, model.njoints)]
+        self.nq, self.nv = model.nq, model.nv
+        if self.nq != self.nv:
+            raise KinovaSplatError(f"{self.name}: only revolute/prismatic arms are supported (nq != nv)")
+        self.q_lower = np.array(model.lowerPositionLimit, dtype=float)
+        self.q_upper = np.array(model.upperPositionLimit, dtype=float)
+        self.limited = np.isfinite(self.q_lower) & np.isfinite(self.q_upper)
+        vl = spec.get("velocity_limits", {})
+        missing = [j for j in self.joint_names if j not in vl]
+        if missing:
+            raise KinovaSplatError(f"{self.description_path}: velocity_limits lacks {missing}")
+        self.v_max = np.array([vl[j] for j in self.joint_names], dtype=float)
+
+        self.links: list[str] = list(spec["links"])
+        for link in self.links:
+            self._frame_id(link)
+        self.end_effector_frame: str = spec["end_effector_frame"]
+        self.camera_frame: str = spec["camera_frame"]
+        self.mujoco_camera: str = spec.get("mujoco_camera", "")
+        self._camera_fid = self._frame_id(self.camera_frame)
+        self.configurations = {k: np.asarray(v, dtype=float) for k, v in spec["configurations"].items()}
+        for k, v in self.configurations.items():
+            if v.shape != (self.nq,):
+                raise KinovaSplatError(f"configuration {k!r} has {v.size} values, robot has {self.nq}")
+        self.self_collision_pairs: list[tuple[str, str]] = [tuple(p) for p in spec["self_collision_pairs"]]
+        for a, b in self.self_collision_pairs:
+            self._frame_id(a), self._frame_id(b)
+        self.link_geoms = {link: self._geoms_of_link(link) for link in self.links}
+        self.spheres = self._derive_spheres(spec.get("sphere_spacing", 0.06), spec.get("sphere_margin", 0.0),
+                                            set(spec.get("fixed_links", [])))
+        self._q = None
+
+    # ------------------------------------------------------------------ loaders
+    @classmethod
+    def gen3(cls, T_world_base: np.ndarray | None = None) -> RobotModel:
+        """The project's Kinova Gen3 (``robots/kinova_gen3``)."""
+        return cls(ROBOTS_DIR / "kinova_gen3" / "robot.toml", T_world_base)
+
+    @classmethod
+    def load(cls, name_or_path: str | Path, T_world_base: np.ndarray | None = None) -> RobotModel:
+        """A robot by folder name under ``robots/`` or by path to its ``robot.toml``."""
+        p = Path(name_or_path)
+        if p.suffix == ".toml":
+            return cls(p, T_world_base)
+        cand = ROBOTS_DIR / str(name_or_path) / "robot.toml"
+        if not cand.exists():
+            avail = sorted(d.name for d in ROBOTS_DIR.iterdir() if (d / "robot.toml").exists())
+            raise UnknownNameError(f"unknown robot {name_or_path!r}; available: {avail}")
+        return cls(cand, T_world_base)
+
+    # ------------------------------------------------------------------ names
+    @property
+    def frame_names(self) -> list[str]:
+        return [f.name for f in self.model.frames]
+
+    def _frame_id(self, name: str) -> int:
+        if not isinstance(name, str) or not self.model.existFrame(name):
+            raise UnknownNameError(f"unknown frame {name!r}; available frames: {self.frame_names}")
+        return self.model.getFrameId(name)
+
+    def joint_index(self, name: str) -> int:
+        """Index of joint ``name`` in ``q``."""
+        if name not in self.joint_names:
+            raise UnknownNameError(f"unknown joint {name!r}; available joints: {self.joint_names}")
+        return self.model.joints[self.model.getJointId(name)].idx_q
+
+    def configuration(self, name: str) -> np.ndarray:
+        """A named configuration (e.g. ``home``, ``retract``, ``vertical``)."""
+        if name not in self.configurations:
+            raise UnknownNameError(
+                f"unknown configuration {name!r}; available: {sorted(self.configurations)}"
+            )
+        return self.configurations[name].copy()
+
+    def random_configuration(self, rng: np.random.Generator, margin: float = 0.0) -> np.ndarray:
+        """Uniform over the position limits (continuous joints: over [-π, π])."""
+        lo = np.where(self.limited, self.q_lower + margin, -np.pi)
+        hi = np.where(self.limited, self.q_upper - margin, np.pi)
+        return rng.uniform(lo, hi)
+
+    # ------------------------------------------------------------------ kinematics
+    def check_q(self, q) -> np.ndarray:
+        return as_array("q", q, (self.nq,))
+
+    def update(self, q) -> None:
+        """Compute forward kinematics, frame placements and joint Jacobians at ``q``."""
+        q = self.check_q(q)
+        pin.computeJointJacobians(self.model, self.data, q)  # also runs forward kinematics
+        pin.updateFramePlacements(self.model, self.data)
+        self._q = q.copy()
+
+    def _ensure(self, q) -> None:
+        if q is not None:
+            self.update(q)
+        elif self._q is None:
+            raise KinovaSplatError("call update(q) first, or pass q")
+
+    def frame_pose(self, name: str, q=None) -> np.ndarray:
+        """World-from-frame transform [4, 4]."""
+        fid = self._frame_id(name)
+        self._ensure(q)
+        return self.data.oMf[fid].homogeneous.copy()
+
+    def frame_jacobian(self, name: str, q=None, reference: str = "world") -> np.ndarray:
+        """Frame Jacobian [6, nv], rows (linear; angular); see the module docstring."""
+        fid = self._frame_id(name)
+        ref = {"world": pin.LOCAL_WORLD_ALIGNED, "local": pin.LOCAL}.get(reference)
+        if ref is None:
+            raise UnknownNameError(f"unknown reference {reference!r}; use 'world' or 'local'")
+        self._ensure(q)
+        return pin.getFrameJacobian(self.model, self.data, fid, ref).copy()
+
+    def camera_pose(self, q=None) -> np.ndarray:
+        """World-from-camera [4, 4] of the wrist camera, OpenCV axes."""
+        return self.frame_pose(self.camera_frame, q)
+
+    def camera_jacobian(self, q=None, reference: str = "local") -> np.ndarray:
+        """Jacobian [6, nv] of the camera frame (default LOCAL: d/dq of T·exp(ξ))."""
+        return self.frame_jacobian(self.camera_frame, q, reference)
+
+    # ------------------------------------------------------------------ collision model
+    def _geoms_of_link(self, link: str) -> list[int]:
+        fid = self._frame_id(link)
+        return [i for i, go in enumerate(self.geom_model.geometryObjects) if go.parentFrame == fid]
+
+    def _derive_spheres(self, spacing: float, margin: float, fixed: set[str]) -> CollisionSpheres:
+        links, jids, offsets, radii = [], [], [], []
+        for link in self.links:
+            if link in fixed:
+                continue
+            for gi in self.link_geoms[link]:
+                go = self.geom_model.geometryObjects[gi]
+                shape = go.geometry
+                if type(shape).__name__ != "Capsule":
+                    raise KinovaSplatError(f"{go.name}: spheres can be derived from capsules only")
+                r, hl = float(shape.radius), float(shape.halfLength)
+                n = max(2, int(np.ceil(2 * hl / spacing)) + 1)
+                ts = np.linspace(-hl, hl, n)
+                step = 2 * hl / (n - 1)
+                rs = np.sqrt(r * r + (0.5 * step) ** 2) + margin
+                P = go.placement  # geometry in its parent joint frame
+                for t in ts:
+                    links.append(link)
+                    jids.append(go.parentJoint)
+                    offsets.append(P.translation + P.rotation[:, 2] * t)
+                    radii.append(rs)
+        return CollisionSpheres(tuple(links), np.array(jids, dtype=int), np.array(offsets).reshape(-1, 3),
+                                np.array(radii))
+
+    def _joint_frames(self) -> tuple[np.ndarray, np.ndarray]:
+        """Rotations [S, 3, 3] and origins [S, 3] of each sphere's parent joint."""
+        jids = self.spheres.joint_id
+        R = np.stack([self.data.oMi[int(j)].rotation for j in range(self.model.njoints)])
+        t = np.stack([self.data.oMi[int(j)].translation for j in range(self.model.njoints)])
+        return R[jids], t[jids]
+
+    def sphere_centers(self, q=None) -> np.ndarray:
+        """World centres [S, 3] of the barrier spheres."""
+        self._ensure(q)
+        R, t = self._joint_frames()
+        return np.einsum("sij,sj->si", R, self.spheres.offset) + t
+
+    def sphere_jacobians(self, q=None) -> tuple[np.ndarray, np.ndarray]:
+        """Centres [S, 3] and translational Jacobians [S, 3, nv] of the barrier spheres."""
+        self._ensure(q)
+        R, t = self._joint_frames()
+        centers = np.einsum("sij,sj->si", R, self.spheres.offset) + t
+        Jall = np.stack([
+            pin.getJointJacobian(self.model, self.data, j, pin.LOCAL_WORLD_ALIGNED)
+            for j in range(self.model.njoints)
+        ])  # [njoints, 6, nv]
+        Jj = Jall[self.spheres.joint_id]
+        r = centers - t
+        # v_p = v_o + ω × r  =>  J_p = J_v − [r]× J_ω
+        return centers, Jj[:, :3] - np.cross(r[:, :, None], Jj[:, 3:], axis=1)
+
+    def update_geometry(self, q=None) -> None:
+        """Place the collision geometries (coal shapes) at ``q``."""
+        self._ensure(q)
+        pin.updateGeometryPlacements(self.model, self.data, self.geom_model, self.geom_data)
+
+    def geometry_pose(self, index: int) -> np.ndarray:
+        """World pose [4, 4] of collision geometry ``index`` (after :meth:`update_geometry`)."""
+        return self.geom_data.oMg[index].homogeneous.copy()
+
+    def summary(self) -> dict:
+        """A plain-dict overview (used by ``kinova-splat info``)."""
+        return {
+            "name": self.name,
+            "joints": self.joint_names,
+            "q_lower": self.q_lower.tolist(),
+            "q_upper": self.q_upper.tolist(),
+            "v_max": self.v_max.tolist(),
+            "mass_kg": float(sum(i.mass for i in self.model.inertias)),
+            "camera_frame": self.camera_frame,
+            "collision_geoms": [g.name for g in self.geom_model.geometryObjects],
+            "barrier_spheres": int(len(self.spheres.radius)),
+            "self_collision_pairs": [list(p) for p in self.self_collision_pairs],
+            "configurations": sorted(self.configurations),
+        }
