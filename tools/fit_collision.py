@@ -50,6 +50,7 @@ def fit_one(V):
     c0 = V.mean(0)
     evals, evecs = np.linalg.eigh(np.cov((V - c0).T))
     a0 = evecs[:, -1]
+
     # parametrise the axis line by a direction (spherical angles) and a centre offset
     def unpack(x):
         th, ph = x[0], x[1]
@@ -61,8 +62,12 @@ def fit_one(V):
     best = None
     for start in ([th0, ph0], [0.0, 0.0], [np.pi / 2, 0.0], [np.pi / 2, np.pi / 2]):
         x0 = np.array([*start, 0.0, 0.0, 0.0])
-        res = minimize(lambda x: volume(*tight_capsule(V, *unpack(x))), x0, method="Nelder-Mead",
-                       options={"maxiter": 4000, "xatol": 1e-6, "fatol": 1e-10})
+        res = minimize(
+            lambda x: volume(*tight_capsule(V, *unpack(x))),
+            x0,
+            method="Nelder-Mead",
+            options={"maxiter": 4000, "xatol": 1e-6, "fatol": 1e-10},
+        )
         cap = tight_capsule(V, *unpack(res.x))
         if best is None or volume(*cap) < volume(*best):
             best = cap

@@ -22,12 +22,12 @@ right perturbation ``T · exp(ξ)`` of the pose uses).
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+import tomllib
 
 from kinova_splat._validate import as_array
 from kinova_splat.errors import KinovaSplatError, UnknownNameError
@@ -85,7 +85,9 @@ class RobotModel:
         self.joint_names: list[str] = [model.names[j] for j in range(1, model.njoints)]
         self.nq, self.nv = model.nq, model.nv
         if self.nq != self.nv:
-            raise KinovaSplatError(f"{self.name}: only revolute/prismatic arms are supported (nq != nv)")
+            raise KinovaSplatError(
+                f"{self.name}: only revolute/prismatic arms are supported (nq != nv)"
+            )
         self.q_lower = np.array(model.lowerPositionLimit, dtype=float)
         self.q_upper = np.array(model.upperPositionLimit, dtype=float)
         self.limited = np.isfinite(self.q_lower) & np.isfinite(self.q_upper)
@@ -102,16 +104,25 @@ class RobotModel:
         self.camera_frame: str = spec["camera_frame"]
         self.mujoco_camera: str = spec.get("mujoco_camera", "")
         self._camera_fid = self._frame_id(self.camera_frame)
-        self.configurations = {k: np.asarray(v, dtype=float) for k, v in spec["configurations"].items()}
+        self.configurations = {
+            k: np.asarray(v, dtype=float) for k, v in spec["configurations"].items()
+        }
         for k, v in self.configurations.items():
             if v.shape != (self.nq,):
-                raise KinovaSplatError(f"configuration {k!r} has {v.size} values, robot has {self.nq}")
-        self.self_collision_pairs: list[tuple[str, str]] = [tuple(p) for p in spec["self_collision_pairs"]]
+                raise KinovaSplatError(
+                    f"configuration {k!r} has {v.size} values, robot has {self.nq}"
+                )
+        self.self_collision_pairs: list[tuple[str, str]] = [
+            tuple(p) for p in spec["self_collision_pairs"]
+        ]
         for a, b in self.self_collision_pairs:
             self._frame_id(a), self._frame_id(b)
         self.link_geoms = {link: self._geoms_of_link(link) for link in self.links}
-        self.spheres = self._derive_spheres(spec.get("sphere_spacing", 0.06), spec.get("sphere_margin", 0.0),
-                                            set(spec.get("fixed_links", [])))
+        self.spheres = self._derive_spheres(
+            spec.get("sphere_spacing", 0.06),
+            spec.get("sphere_margin", 0.0),
+            set(spec.get("fixed_links", [])),
+        )
         self._q = None
 
     # ------------------------------------------------------------------ loaders
@@ -228,8 +239,12 @@ class RobotModel:
                     jids.append(go.parentJoint)
                     offsets.append(P.translation + P.rotation[:, 2] * t)
                     radii.append(rs)
-        return CollisionSpheres(tuple(links), np.array(jids, dtype=int), np.array(offsets).reshape(-1, 3),
-                                np.array(radii))
+        return CollisionSpheres(
+            tuple(links),
+            np.array(jids, dtype=int),
+            np.array(offsets).reshape(-1, 3),
+            np.array(radii),
+        )
 
     def _joint_frames(self) -> tuple[np.ndarray, np.ndarray]:
         """Rotations [S, 3, 3] and origins [S, 3] of each sphere's parent joint."""
@@ -249,10 +264,12 @@ class RobotModel:
         self._ensure(q)
         R, t = self._joint_frames()
         centers = np.einsum("sij,sj->si", R, self.spheres.offset) + t
-        Jall = np.stack([
-            pin.getJointJacobian(self.model, self.data, j, pin.LOCAL_WORLD_ALIGNED)
-            for j in range(self.model.njoints)
-        ])  # [njoints, 6, nv]
+        Jall = np.stack(
+            [
+                pin.getJointJacobian(self.model, self.data, j, pin.LOCAL_WORLD_ALIGNED)
+                for j in range(self.model.njoints)
+            ]
+        )  # [njoints, 6, nv]
         Jj = Jall[self.spheres.joint_id]
         r = centers - t
         # v_p = v_o + ω × r  =>  J_p = J_v − [r]× J_ω

@@ -64,7 +64,9 @@ def _mat_to_quat(R: np.ndarray) -> np.ndarray:
     return q
 
 
-def load_scene_model(scene: str | Path, robot: RobotModel | str = "kinova_gen3") -> tuple[mujoco.MjModel, np.ndarray]:
+def load_scene_model(
+    scene: str | Path, robot: RobotModel | str = "kinova_gen3"
+) -> tuple[mujoco.MjModel, np.ndarray]:
     """Compile ``scene`` with the robot attached at its ``robot_mount`` site.
 
     Returns the MuJoCo model and ``T_world_base`` [4, 4].  Raises
@@ -80,16 +82,27 @@ def load_scene_model(scene: str | Path, robot: RobotModel | str = "kinova_gen3")
         if required not in site_names:
             raise SceneFormatError(f"scene {scene} has no site {required!r} (sites: {site_names})")
     mount = spec.site("robot_mount")
-    robot_path = robot.mjcf_path if isinstance(robot, RobotModel) else RobotModel.load(robot).mjcf_path
+    robot_path = (
+        robot.mjcf_path if isinstance(robot, RobotModel) else RobotModel.load(robot).mjcf_path
+    )
     rob = mujoco.MjSpec.from_file(str(robot_path))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)  # empty prefix: names stay as in the robot file
-        spec.attach(rob, prefix="", site=mount)
-    spec.worldbody.add_camera(name=_VIEW_CAMERA)
+    # An empty prefix keeps the robot's names (joint_1, camera_color_frame, ...) identical
+    # in MuJoCo and Pinocchio; MuJoCo warns that such a model cannot be saved back to XML,
+    # which the toolkit never does, so that one warning is silenced.
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda msg: None)
     try:
-        model = spec.compile()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            spec.attach(rob, prefix="", site=mount)
+            spec.worldbody.add_camera(name=_VIEW_CAMERA)
+            model = spec.compile()
     except Exception as exc:
-        raise SceneFormatError(f"scene {scene} does not compile with the robot attached: {exc}") from exc
+        raise SceneFormatError(
+            f"scene {scene} does not compile with the robot attached: {exc}"
+        ) from exc
+    finally:
+        mujoco.set_mju_user_warning(previous)
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "robot_mount")
@@ -134,12 +147,16 @@ class ShelfEnv:
             self._dofadr = np.array([model.joint(n).dofadr[0] for n in names])
             self._act = np.array([model.actuator(n).id for n in names])
         except KeyError as exc:
-            raise SceneFormatError(f"robot joints/actuators {names} not all found in the model: {exc}") from exc
+            raise SceneFormatError(
+                f"robot joints/actuators {names} not all found in the model: {exc}"
+            ) from exc
         robot_bodies = {model.body(b).id for b in self.robot.links}
         self._robot_body = np.zeros(model.nbody, dtype=bool)
         self._robot_body[list(robot_bodies)] = True
         self.robot_geoms = np.flatnonzero(self._robot_body[model.geom_bodyid])
-        self.scene_geoms = np.flatnonzero(~self._robot_body[model.geom_bodyid] & (model.geom_group == 0))
+        self.scene_geoms = np.flatnonzero(
+            ~self._robot_body[model.geom_bodyid] & (model.geom_group == 0)
+        )
         self._view_cam = model.camera(_VIEW_CAMERA).id
         self._cam_site = model.site(self.robot.camera_frame).id
         self.target = self.site_position("target")
@@ -206,8 +223,17 @@ class ShelfEnv:
             r1, r2 = self._robot_body[b1], self._robot_body[b2]
             if not (r1 or r2):
                 continue
-            out.append(Contact("self" if (r1 and r2) else "scene", m.geom(c.geom1).name, m.geom(c.geom2).name,
-                               m.body(b1).name, m.body(b2).name, float(c.dist), tuple(map(float, c.pos))))
+            out.append(
+                Contact(
+                    "self" if (r1 and r2) else "scene",
+                    m.geom(c.geom1).name,
+                    m.geom(c.geom2).name,
+                    m.body(b1).name,
+                    m.body(b2).name,
+                    float(c.dist),
+                    tuple(map(float, c.pos)),
+                )
+            )
         return out
 
     # ------------------------------------------------------------------ cameras
@@ -222,8 +248,15 @@ class ShelfEnv:
         fovy = float(self.model.cam_fovy[cam_id]) if cam_id >= 0 else 42.0
         return Camera(intrinsics_from_fovy(fovy, w, h), w, h, T)
 
-    def look_at_camera(self, eye, target, width: int | None = None, height: int | None = None,
-                       fovy: float = 55.0, up=(0.0, 0.0, 1.0)) -> Camera:
+    def look_at_camera(
+        self,
+        eye,
+        target,
+        width: int | None = None,
+        height: int | None = None,
+        fovy: float = 55.0,
+        up=(0.0, 0.0, 1.0),
+    ) -> Camera:
         """A camera at ``eye`` looking at ``target`` (world points), OpenCV pose."""
         eye, target = as_array("eye", eye, (3,)), as_array("target", target, (3,))
         z = target - eye
@@ -245,12 +278,16 @@ class ShelfEnv:
         key = (w, h)
         if key not in self._renderers:
             if w > self.model.vis.global_.offwidth or h > self.model.vis.global_.offheight:
-                raise ShapeError(f"render size {w}x{h} exceeds the scene's offscreen buffer "
-                                 f"{self.model.vis.global_.offwidth}x{self.model.vis.global_.offheight}")
+                raise ShapeError(
+                    f"render size {w}x{h} exceeds the scene's offscreen buffer "
+                    f"{self.model.vis.global_.offwidth}x{self.model.vis.global_.offheight}"
+                )
             self._renderers[key] = mujoco.Renderer(self.model, h, w)
         return self._renderers[key]
 
-    def render_rgbd(self, camera: Camera | None = None, show_robot: bool | None = None) -> RGBDFrame:
+    def render_rgbd(
+        self, camera: Camera | None = None, show_robot: bool | None = None
+    ) -> RGBDFrame:
         """Render RGB (uint8 [H,W,3]) and z-depth (float32 [H,W], m, 0 = nothing seen).
 
         ``camera`` defaults to the wrist camera.  ``show_robot`` defaults to False for
@@ -262,8 +299,14 @@ class ShelfEnv:
             show_robot = not wrist
         w, h, K = cam.width, cam.height, cam.K
         f = K[1, 1]
-        if abs(K[0, 0] - f) > 1e-6 * f or abs(K[0, 2] - 0.5 * w) > 1e-6 * w or abs(K[1, 2] - 0.5 * h) > 1e-6 * h:
-            raise ShapeError("render_rgbd: MuJoCo needs fx == fy and the principal point at the image centre")
+        if (
+            abs(K[0, 0] - f) > 1e-6 * f
+            or abs(K[0, 2] - 0.5 * w) > 1e-6 * w
+            or abs(K[1, 2] - 0.5 * h) > 1e-6 * h
+        ):
+            raise ShapeError(
+                "render_rgbd: MuJoCo needs fx == fy and the principal point at the image centre"
+            )
         m, d = self.model, self.data
         m.cam_pos[self._view_cam] = cam.T_world_cam[:3, 3]
         m.cam_quat[self._view_cam] = _mat_to_quat(cam.T_world_cam[:3, :3] @ _CV_FROM_MJ)

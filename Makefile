@@ -1,0 +1,42 @@
+# kinova_splat: one command for the main job, one for the tests; both set up .venv.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PIP := $(PY) -m pip
+export MUJOCO_GL ?= egl
+
+.PHONY: demo test lint format bench clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install -q --upgrade pip
+
+$(VENV)/.installed-run: pyproject.toml | $(PY)
+	$(PIP) install -q -e .
+	touch $@
+
+$(VENV)/.installed-dev: pyproject.toml | $(PY)
+	$(PIP) install -q -e ".[dev]"
+	touch $@ $(VENV)/.installed-run
+
+## The main job: an end-to-end run on the default shelf scene (results in runs/demo).
+demo: $(VENV)/.installed-run
+	$(PY) -m kinova_splat demo --out runs/demo
+
+## Lint and the whole test suite.
+test: $(VENV)/.installed-dev
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(PY) -m pytest -n 2 --dist loadfile
+
+lint: $(VENV)/.installed-dev
+	$(VENV)/bin/ruff check .
+
+format: $(VENV)/.installed-dev
+	$(VENV)/bin/ruff format .
+
+bench: $(VENV)/.installed-run
+	$(PY) -m kinova_splat bench sim
+
+clean:
+	rm -rf $(VENV) runs out .pytest_cache .ruff_cache

@@ -1,0 +1,5 @@
+import sys
+
+from kinova_splat.cli import main
+
+sys.exit(main())

@@ -1,0 +1,120 @@
+"""The ``kinova-splat`` command line.
+
+kinova-splat info                      robot and scene summary
+kinova-splat render [--config home]    RGB-D of a configuration to PNG
+kinova-splat demo                      the end-to-end job on the default scene
+kinova-splat bench SUITE [--quick] [--json PATH]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+
+from kinova_splat.errors import KinovaSplatError  # noqa: E402
+
+
+def _env(args):
+    from kinova_splat.sim.shelf_env import ShelfEnv
+
+    return ShelfEnv(args.scene, width=args.width, height=args.height)
+
+
+def _config(env, text: str) -> np.ndarray:
+    if "," in text:
+        return env.robot.check_q([float(v) for v in text.split(",")])
+    return env.robot.configuration(text)
+
+
+def cmd_info(args) -> int:
+    env = _env(args)
+    print(json.dumps({"robot": env.robot.summary(), "scene": env.summary()}, indent=2))
+    return 0
+
+
+def cmd_render(args) -> int:
+    from kinova_splat.viz.images import save_rgbd
+
+    env = _env(args)
+    env.reset(_config(env, args.config))
+    frame = env.render_rgbd()
+    paths = save_rgbd(frame, Path(args.out), args.name)
+    for p in paths:
+        print(p)
+    return 0
+
+
+def cmd_demo(args) -> int:
+    from kinova_splat.experiments.demo import run_demo
+
+    run_demo(
+        Path(args.out), scene=args.scene, width=args.width, height=args.height, density=args.density
+    )
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from kinova_splat.bench import run_suite
+
+    run_suite(args.suite, quick=args.quick, json_path=args.json)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from kinova_splat.sim.shelf_env import DEFAULT_SCENE
+
+    p = argparse.ArgumentParser(prog="kinova-splat", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def scene_args(sp):
+        sp.add_argument(
+            "--scene", default=str(DEFAULT_SCENE), help="scene MJCF (see docs/scenes.md)"
+        )
+        sp.add_argument("--width", type=int, default=160)
+        sp.add_argument("--height", type=int, default=120)
+
+    sp = sub.add_parser("info", help="robot and scene summary")
+    scene_args(sp)
+    sp.set_defaults(func=cmd_info)
+
+    sp = sub.add_parser("render", help="RGB-D of a configuration to PNG")
+    scene_args(sp)
+    sp.add_argument(
+        "--config", default="home", help="named configuration or 7 comma-separated angles"
+    )
+    sp.add_argument("--out", default="out")
+    sp.add_argument("--name", default="wrist")
+    sp.set_defaults(func=cmd_render)
+
+    sp = sub.add_parser("demo", help="end-to-end job on the default scene")
+    scene_args(sp)
+    sp.add_argument("--out", default="runs/demo")
+    sp.add_argument("--density", type=float, default=4000.0, help="ground-truth Gaussians per m²")
+    sp.set_defaults(func=cmd_demo)
+
+    sp = sub.add_parser("bench", help="run a benchmark suite")
+    sp.add_argument("suite")
+    sp.add_argument("--quick", action="store_true")
+    sp.add_argument("--json", default=None)
+    sp.set_defaults(func=cmd_bench)
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except KinovaSplatError as exc:
+        print(f"kinova-splat: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
