@@ -32,3 +32,17 @@ class PlyFormatError(KinovaSplatError, ValueError):
 
 class SceneFormatError(KinovaSplatError, ValueError):
     """A scene file is missing the sites/bodies the toolkit expects, or fails to load."""
+
+
+class InfeasibleQPError(KinovaSplatError):
+    """The safety-filter QP is infeasible or the solver failed.
+
+    ``problem`` is the :class:`~kinova_splat.cbf.filter.QPProblem` that was sent to the
+    solver (cost, rows, bounds and row names), ``status`` the solver's status string;
+    both are kept for inspection.
+    """
+
+    def __init__(self, message: str, problem=None, status: str = ""):
+        super().__init__(message)
+        self.problem = problem
+        self.status = status

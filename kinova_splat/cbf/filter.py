@@ -1,0 +1,305 @@
+"""`SafetyFilter`: one proxsuite QP per control step over joint velocities (+ perception slack).
+
+::
+
+    min_{u, δ}  ½ (u − u_ref)ᵀ P (u − u_ref) + ½ ξ ‖δ‖²
+    s.t.        A_h u ≥ b_h                 hard CBF rows (joint limits, self, singularity, scene)
+                A_s u + δ ≥ b_s             soft rows (e.g. perception), one slack each
+                −v_max ≤ u ≤ v_max,  δ ≥ 0  box bounds
+
+``P`` is the identity or the operational-space weighting of OSCBF,
+``P = Nᵀ W_jᵀ W_j N + Jᵀ W_oᵀ W_o J`` with ``J`` the task-frame Jacobian and
+``N = I − J⁺J`` its null-space projector (damped pseudo-inverse); ``ξ`` comes from
+:class:`~kinova_splat.cbf.slack.SlackWeight` (mode ``"hard"``: soft rows are made hard).
+
+The QP object is built once and re-used (only numeric values change; it is rebuilt when the
+number of rows changes), warm-started from the previous solution.
+
+Failure and fallback
+--------------------
+A solve that is infeasible, fails, or returns a point that violates a row or bound by more
+than ``feasibility_tol`` raises :class:`~kinova_splat.errors.InfeasibleQPError` (carrying the
+:class:`QPProblem`) inside :meth:`SafetyFilter.solve`.  Unless ``raise_on_failure`` is set,
+the filter then logs the event (``logging`` and :attr:`SafetyFilter.events`) and returns the
+documented fallback, **zero joint velocity** (brake), flagged ``fallback=True``.  For a
+velocity-controlled arm ``u = 0`` gives ``ḣ = 0`` for every barrier, so it satisfies every
+CBF row ``ḣ ≥ −α(h)`` whenever all ``h ≥ 0``; the QP can only be infeasible once some
+``h < 0`` (or numerically), and braking is then the safest command available.  The filter
+never returns a command it has not checked.
+
+>>> from kinova_splat.robot.model import RobotModel
+>>> from kinova_splat.cbf.joint_limits import JointLimitBarrier
+>>> robot = RobotModel.gen3()
+>>> f = SafetyFilter(robot, [JointLimitBarrier(robot)])
+>>> res = f.solve(robot.configuration("home"), np.zeros(7))
+>>> float(abs(res.u).max()), res.fallback
+(0.0, False)
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import proxsuite
+
+from kinova_splat._validate import as_array
+from kinova_splat.cbf.barrier import Barrier, Constraint
+from kinova_splat.cbf.slack import SlackWeight
+from kinova_splat.errors import InfeasibleQPError, KinovaSplatError, UnknownNameError
+
+log = logging.getLogger(__name__)
+_BIG = 1e20  # proxsuite's "no bound"
+_PX = proxsuite.proxqp
+
+
+@dataclass
+class FilterConfig:
+    weighting: str = "identity"  # "identity" or "operational"
+    task_frame: str | None = None  # operational weighting frame (default: camera frame)
+    task_weight: float = 1.0  # W_o = task_weight · I₆
+    joint_weight: float = 1.0  # W_j = joint_weight · I (null space)
+    pinv_damping: float = 1e-3  # damping of J⁺ [m]
+    velocity_scale: float = 1.0  # box = velocity_scale · v_max
+    eps_abs: float = 1e-9  # proxsuite absolute tolerance
+    max_iter: int = 200
+    feasibility_tol: float = 1e-6  # accepted row/bound violation of a returned command
+    active_tol: float = 1e-6  # a row with A u − b below this is reported active
+    raise_on_failure: bool = False  # True: let InfeasibleQPError propagate
+
+
+@dataclass(frozen=True)
+class QPProblem:
+    """The QP as sent to proxsuite: ``min ½xᵀHx + gᵀx, l ≤ Cx ≤ u, l_box ≤ x ≤ u_box``."""
+
+    H: np.ndarray
+    g: np.ndarray
+    C: np.ndarray
+    l: np.ndarray
+    u: np.ndarray
+    l_box: np.ndarray
+    u_box: np.ndarray
+    names: tuple[str, ...]
+    n_soft: int
+
+
+@dataclass(frozen=True)
+class FilterResult:
+    """What one :meth:`SafetyFilter.solve` returns."""
+
+    u: np.ndarray  # [nv] command (rad/s)
+    slack: np.ndarray  # [n_soft] δ* ≥ 0
+    multipliers: np.ndarray  # [m] λ ≥ 0 per row (hard rows first, then soft)
+    box_multipliers: np.ndarray  # [nv + n_soft]
+    names: tuple[str, ...]  # [m] row names
+    active: tuple[str, ...]  # names of active rows
+    h: np.ndarray  # [m] barrier values of the rows (inf for padding)
+    h_min: float  # min h over valid hard rows
+    xi: float  # slack weight used
+    solve_ms: float  # QP update + solve
+    step_ms: float  # whole step: kinematics, barriers, QP
+    status: str
+    iterations: int
+    fallback: bool
+
+
+@dataclass
+class FilterEvent:
+    time: float
+    status: str
+    message: str
+    h_min: float
+
+
+class SafetyFilter:
+    """CBF-QP safety filter of a :class:`~kinova_splat.robot.model.RobotModel`."""
+
+    def __init__(
+        self,
+        robot,
+        barriers: list[Barrier],
+        slack: SlackWeight | None = None,
+        config: FilterConfig | None = None,
+    ):
+        self.robot = robot
+        self.barriers = list(barriers)
+        self.slack = slack if slack is not None else SlackWeight()
+        self.config = config or FilterConfig()
+        c = self.config
+        if c.weighting not in ("identity", "operational"):
+            raise UnknownNameError(
+                f"unknown weighting {c.weighting!r}; use 'identity' or 'operational'"
+            )
+        self.task_frame = c.task_frame or robot.camera_frame
+        robot._frame_id(self.task_frame)
+        self.v_box = c.velocity_scale * robot.v_max
+        self.events: list[FilterEvent] = []
+        self._qp = None
+        self._dims = None
+        self.last_problem: QPProblem | None = None
+
+    # ------------------------------------------------------------------ cost
+    def cost_matrix(self) -> np.ndarray:
+        """``P`` [nv, nv] at the robot's current state."""
+        nv = self.robot.nv
+        if self.config.weighting == "identity":
+            return np.eye(nv)
+        c = self.config
+        J = self.robot.frame_jacobian(self.task_frame, reference="world")  # [6, nv]
+        Jp = J.T @ np.linalg.inv(J @ J.T + c.pinv_damping**2 * np.eye(6))
+        N = np.eye(nv) - Jp @ J
+        P = c.joint_weight**2 * N.T @ N + c.task_weight**2 * J.T @ J
+        return 0.5 * (P + P.T) + 1e-9 * np.eye(nv)
+
+    # ------------------------------------------------------------------ rows
+    def constraints(self, extra_soft: Constraint | None = None) -> tuple[Constraint, Constraint]:
+        """Hard and soft rows at the robot's current state."""
+        nv = self.robot.nv
+        hard, soft = [], []
+        for b in self.barriers:
+            (soft if b.soft else hard).append(b.rows(self.robot))
+        if extra_soft is not None:
+            soft.append(extra_soft)
+        if self.slack.hard:
+            hard, soft = hard + soft, []
+        return Constraint.stack(hard, nv), Constraint.stack(soft, nv, soft=True)
+
+    # ------------------------------------------------------------------ solve
+    def solve(
+        self, q, u_ref, soft_rows: Constraint | None = None, frontier_distance: float = float("inf")
+    ) -> FilterResult:
+        """Filter ``u_ref`` [nv] at ``q`` [nq]; see the module docstring for the fallback."""
+        t0 = time.perf_counter()
+        robot = self.robot
+        q = robot.check_q(q)
+        u_ref = as_array("u_ref", u_ref, (robot.nv,))
+        if soft_rows is not None:
+            if not isinstance(soft_rows, Constraint):
+                raise KinovaSplatError("soft_rows must be a Constraint (see Constraint.checked)")
+            soft_rows = Constraint.checked(
+                soft_rows.A, soft_rows.b, soft_rows.h, soft_rows.names, True, robot.nv
+            )
+        robot.update(q)
+        hard, soft = self.constraints(soft_rows)
+        xi = self.slack.weight(frontier_distance) if soft.m else 0.0
+        prob = self._build(u_ref, hard, soft, xi)
+        self.last_problem = prob
+        try:
+            x, z, zb, status, iters, t_qp = self._solve(prob)
+        except InfeasibleQPError as exc:
+            if self.config.raise_on_failure:
+                raise
+            return self._fallback(exc, hard, soft, xi, t0)
+        nv = robot.nv
+        u, delta = x[:nv].copy(), np.maximum(x[nv:], 0.0)
+        if soft.m:
+            self.slack.observe(delta)
+        lam = np.maximum(-z, 0.0)  # proxsuite: z < 0 on an active lower bound
+        rows = np.concatenate([hard.A @ u, soft.A @ u + delta]) - prob.l
+        valid = np.concatenate([hard.valid, soft.valid])
+        active = tuple(
+            n
+            for n, r, v, lm in zip(prob.names, rows, valid, lam)
+            if v and (r < self.config.active_tol or lm > 1e-9)
+        )
+        hv = hard.h[hard.valid]
+        return FilterResult(
+            u,
+            delta,
+            lam,
+            zb,
+            prob.names,
+            active,
+            np.concatenate([hard.h, soft.h]),
+            float(hv.min()) if hv.size else np.inf,
+            xi,
+            t_qp,
+            (time.perf_counter() - t0) * 1e3,
+            status,
+            iters,
+            False,
+        )
+
+    def _build(self, u_ref, hard: Constraint, soft: Constraint, xi: float) -> QPProblem:
+        nv, ns = self.robot.nv, soft.m
+        n, m = nv + ns, hard.m + ns
+        P = self.cost_matrix()
+        H = np.zeros((n, n))
+        H[:nv, :nv] = P
+        H[nv:, nv:] = xi * np.eye(ns)
+        g = np.zeros(n)
+        g[:nv] = -P @ u_ref
+        C = np.zeros((m, n))
+        C[: hard.m, :nv] = np.where(hard.valid[:, None], hard.A, 0.0)
+        C[hard.m :, :nv] = soft.A
+        C[hard.m :, nv:] = np.eye(ns)
+        lo = np.concatenate([np.where(hard.valid, hard.b, -_BIG), soft.b])
+        up = np.full(m, _BIG)
+        l_box = np.concatenate([-self.v_box, np.zeros(ns)])
+        u_box = np.concatenate([self.v_box, np.full(ns, _BIG)])
+        return QPProblem(H, g, C, lo, up, l_box, u_box, hard.names + soft.names, ns)
+
+    def _solve(self, p: QPProblem):
+        n, m = p.H.shape[0], p.C.shape[0]
+        t0 = time.perf_counter()
+        if self._dims != (n, m):
+            qp = _PX.dense.QP(n, 0, m, True)
+            s = qp.settings
+            s.eps_abs, s.eps_rel, s.max_iter = self.config.eps_abs, 0.0, self.config.max_iter
+            s.initial_guess = _PX.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+            s.verbose = False
+            qp.init(p.H, p.g, None, None, p.C, p.l, p.u, p.l_box, p.u_box)
+            self._qp, self._dims = qp, (n, m)
+        else:
+            qp = self._qp
+            qp.update(p.H, p.g, None, None, p.C, p.l, p.u, p.l_box, p.u_box)
+        qp.solve()
+        t_qp = (time.perf_counter() - t0) * 1e3
+        r = qp.results
+        status = str(r.info.status).split(".")[-1]
+        x = np.array(r.x)
+        if r.info.status != _PX.QPSolverOutput.PROXQP_SOLVED:
+            self._dims = None  # start the next solve from scratch
+            raise InfeasibleQPError(f"safety QP not solved: {status}", p, status)
+        tol = self.config.feasibility_tol
+        viol = max(
+            float(np.max(p.l - p.C @ x, initial=0.0)),
+            float(np.max(p.l_box - x, initial=0.0)),
+            float(np.max(x - p.u_box, initial=0.0)),
+        )
+        if not np.all(np.isfinite(x)) or viol > tol:
+            self._dims = None
+            raise InfeasibleQPError(
+                f"safety QP returned a point violating its rows by {viol:.3g}", p, "CHECK_FAILED"
+            )
+        z = np.array(r.z)
+        return x, z[:m], z[m:], status, int(r.info.iter), t_qp
+
+    def _fallback(
+        self, exc: InfeasibleQPError, hard: Constraint, soft: Constraint, xi: float, t0: float
+    ) -> FilterResult:
+        hv = hard.h[hard.valid]
+        h_min = float(hv.min()) if hv.size else np.inf
+        msg = f"{exc}; braking (u = 0). min hard h = {h_min:.4g}"
+        log.warning(msg)
+        self.events.append(FilterEvent(time.time(), exc.status, msg, h_min))
+        nv = self.robot.nv
+        m = hard.m + soft.m
+        return FilterResult(
+            np.zeros(nv),
+            np.zeros(soft.m),
+            np.zeros(m),
+            np.zeros(nv + soft.m),
+            hard.names + soft.names,
+            (),
+            np.concatenate([hard.h, soft.h]),
+            h_min,
+            xi,
+            0.0,
+            (time.perf_counter() - t0) * 1e3,
+            exc.status,
+            0,
+            True,
+        )

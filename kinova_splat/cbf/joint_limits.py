@@ -1,0 +1,50 @@
+"""Joint-position limits as barriers: ``q_max − q − m ≥ 0`` and ``q − q_min − m ≥ 0``.
+
+Only joints with finite limits get rows (continuous joints have none: no ±inf ever reaches
+the QP).  Velocity limits are not a barrier: the filter puts them in the QP's box bounds.
+The rows are linear in ``q``, so with ``α(h) = γh`` and ``γ·dt ≤ 1`` the discrete plant
+``q ← q + u·dt`` keeps them exactly (see :mod:`kinova_splat.cbf.barrier`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK
+
+
+class JointLimitBarrier(Barrier):
+    """Upper and lower position limits of the limited joints.
+
+    >>> from kinova_splat.robot.model import RobotModel
+    >>> robot = RobotModel.gen3(); robot.update(robot.configuration("home"))
+    >>> JointLimitBarrier(robot).n_rows()   # joints 2, 4, 6 of the Gen3 are limited
+    6
+    """
+
+    name = "joint_limits"
+
+    def __init__(self, robot, margin: float = 0.01, alpha: ClassK | None = None):
+        super().__init__(alpha)
+        self.margin = float(margin)  # [rad]
+        self.index = np.flatnonzero(robot.limited)
+        self.lower = robot.q_lower[self.index] + self.margin
+        self.upper = robot.q_upper[self.index] - self.margin
+        k, nv = self.index.size, robot.nv
+        self._grad = np.zeros((2 * k, nv))
+        self._grad[np.arange(k), self.index] = -1.0  # d(upper − q)/dq
+        self._grad[k + np.arange(k), self.index] = 1.0  # d(q − lower)/dq
+        self._names = tuple(
+            [f"joint_upper[{robot.joint_names[i]}]" for i in self.index]
+            + [f"joint_lower[{robot.joint_names[i]}]" for i in self.index]
+        )
+
+    def n_rows(self) -> int:
+        return 2 * self.index.size
+
+    def row_names(self) -> tuple[str, ...]:
+        return self._names
+
+    def compute(self, robot) -> BarrierValue:
+        q = robot._q[self.index]
+        return BarrierValue(np.concatenate([self.upper - q, q - self.lower]), self._grad.copy())
