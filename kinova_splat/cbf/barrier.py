@@ -14,8 +14,17 @@ linear in ``q`` (joint limits) the row gives ``h_{k+1} ≥ (1 − γ·dt)·h_k``
 keeps ``h ≥ 0`` exactly.  For the nonlinear barriers the first-order prediction is off by
 ``O(‖u·dt‖²·curvature)`` plus the PD tracking lag of the simulator; each barrier therefore
 carries a small ``margin`` (m or rad) subtracted from ``h`` so that the executed motion keeps
-the *unmargined* clearance positive.  The defaults (γ = 5 s⁻¹, so γ·dt = 0.1; margins of a
-few mm) are what the forward-invariance test exercises.
+the *unmargined* clearance positive.  The defaults (γ = 10 s⁻¹, so γ·dt = 0.2; margins and
+buffers of 5–10 mm) are what the forward-invariance test exercises.
+
+Sampled-data buffer: a barrier's rows may enforce ``h ≥ buffer`` instead of ``h ≥ 0``
+(``b = −α(h − buffer)``).  Between two samples ``h`` can then drop by the second-order term
+``½ L ‖u dt‖²`` (``L`` the curvature of ``h`` along the motion) without going below 0, which is
+the sampled-data CBF construction (the buffer must exceed that one-step decrease).  ``h``
+itself, as reported, is unchanged.  With ``α(h) = γh`` a one-step second-order decrease ``e``
+settles ``h`` at ``buffer − e/(γ dt)``, so ``h`` stays ≥ 0 when ``e ≤ γ·dt·buffer`` (2 mm for
+the defaults; the soft-min of several surfaces has curvature up to ~β/4, which makes ``e`` of a
+few mm at joint speeds of ~0.7 rad/s and dt = 0.02 s).
 
 Adding a barrier is one new file: subclass :class:`Barrier`, implement :meth:`Barrier.n_rows`
 and :meth:`Barrier.compute` (value and gradient at the robot's current state).
@@ -112,7 +121,7 @@ class ClassK(ABC):
 class LinearClassK(ClassK):
     """``α(h) = γ h`` [1/s].  With a plant period ``dt`` keep ``γ·dt < 1``."""
 
-    gamma: float = 5.0
+    gamma: float = 10.0
 
     def __call__(self, h):
         return self.gamma * np.asarray(h)
@@ -150,9 +159,10 @@ class Barrier(ABC):
 
     name: str = "barrier"
 
-    def __init__(self, alpha: ClassK | None = None, soft: bool = False):
+    def __init__(self, alpha: ClassK | None = None, soft: bool = False, buffer: float = 0.0):
         self.alpha = alpha if alpha is not None else LinearClassK()
         self.soft = soft
+        self.buffer = float(buffer)  # sampled-data buffer: the rows enforce h ≥ buffer
 
     @abstractmethod
     def n_rows(self) -> int:
@@ -175,17 +185,17 @@ class Barrier(ABC):
         return self.compute(robot)
 
     def rows(self, robot) -> Constraint:
-        """The CBF rows ``∇hᵀ u ≥ −α(h)`` at the robot's current state."""
+        """The CBF rows ``∇hᵀ u ≥ −α(h − buffer)`` at the robot's current state."""
         v = self.compute(robot)
         valid = self.valid_rows()
         if valid is None:
             return Constraint(
                 v.grad,
-                -self.alpha(v.h),
+                -self.alpha(v.h - self.buffer),
                 v.h,
                 self.row_names(),
                 self.soft,
                 np.ones(v.h.size, dtype=bool),
             )
-        b = np.where(valid, -self.alpha(np.where(valid, v.h, 0.0)), -1e20)
+        b = np.where(valid, -self.alpha(np.where(valid, v.h, 0.0) - self.buffer), -1e20)
         return Constraint(v.grad, b, v.h, self.row_names(), self.soft, valid.copy())

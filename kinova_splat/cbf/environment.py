@@ -97,9 +97,9 @@ class EnvironmentBarrier(Barrier):
     """AV@R soft-min clearance of the arm's spheres to a :class:`GaussianMap`.
 
     Parameters: ``epsilon`` (AV@R level), ``beta`` [1/m], ``margin`` [m] added to every sphere
-    radius (covers discrete-time execution), ``mode`` ``"composite"`` (one row) or
-    ``"per_sphere"``, ``prune_tol`` [m] (pruning error bound), ``activation`` [m] (per-sphere
-    mode only), ``cell`` [m] (voxel size of the index).
+    radius, ``buffer`` [m] sampled-data buffer of the row (see :mod:`.barrier`), ``mode``
+    ``"composite"`` (one row) or ``"per_sphere"``, ``prune_tol`` [m] (pruning error bound),
+    ``activation`` [m] (per-sphere mode only), ``cell`` [m] (voxel size of the index).
     """
 
     name = "environment"
@@ -116,8 +116,9 @@ class EnvironmentBarrier(Barrier):
         activation: float = 0.3,
         cell: float = 0.04,
         alpha: ClassK | None = None,
+        buffer: float = 0.01,
     ):
-        super().__init__(alpha)
+        super().__init__(alpha, buffer=buffer)
         if mode not in ("composite", "per_sphere"):
             raise UnknownNameError(f"unknown mode {mode!r}; use 'composite' or 'per_sphere'")
         self.mode = mode

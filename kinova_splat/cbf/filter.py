@@ -62,7 +62,9 @@ class FilterConfig:
     task_weight: float = 1.0  # W_o = task_weight · I₆
     joint_weight: float = 1.0  # W_j = joint_weight · I (null space)
     pinv_damping: float = 1e-3  # damping of J⁺ [m]
-    velocity_scale: float = 1.0  # box = velocity_scale · v_max
+    # box = velocity_scale · v_max.  0.3 keeps the one-step second-order decrease of the
+    # nonlinear barriers below γ·dt·buffer at dt = 0.02 s (see kinova_splat.cbf.barrier)
+    velocity_scale: float = 0.3
     eps_abs: float = 1e-9  # proxsuite absolute tolerance
     max_iter: int = 200
     feasibility_tol: float = 1e-6  # accepted row/bound violation of a returned command
@@ -187,7 +189,11 @@ class SafetyFilter:
         prob = self._build(u_ref, hard, soft, xi)
         self.last_problem = prob
         try:
-            x, z, zb, status, iters, t_qp = self._solve(prob)
+            try:
+                x, z, zb, status, iters, t_qp = self._solve(prob)
+            except InfeasibleQPError:  # retry once from a cold, freshly built QP
+                self._dims = None
+                x, z, zb, status, iters, t_qp = self._solve(prob, cold=True)
         except InfeasibleQPError as exc:
             if self.config.raise_on_failure:
                 raise
@@ -241,14 +247,18 @@ class SafetyFilter:
         u_box = np.concatenate([self.v_box, np.full(ns, _BIG)])
         return QPProblem(H, g, C, lo, up, l_box, u_box, hard.names + soft.names, ns)
 
-    def _solve(self, p: QPProblem):
+    def _solve(self, p: QPProblem, cold: bool = False):
         n, m = p.H.shape[0], p.C.shape[0]
         t0 = time.perf_counter()
         if self._dims != (n, m):
             qp = _PX.dense.QP(n, 0, m, True)
             s = qp.settings
             s.eps_abs, s.eps_rel, s.max_iter = self.config.eps_abs, 0.0, self.config.max_iter
-            s.initial_guess = _PX.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+            s.initial_guess = (
+                _PX.InitialGuess.NO_INITIAL_GUESS
+                if cold
+                else _PX.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+            )
             s.verbose = False
             qp.init(p.H, p.g, None, None, p.C, p.l, p.u, p.l_box, p.u_box)
             self._qp, self._dims = qp, (n, m)
@@ -256,6 +266,8 @@ class SafetyFilter:
             qp = self._qp
             qp.update(p.H, p.g, None, None, p.C, p.l, p.u, p.l_box, p.u_box)
         qp.solve()
+        if cold:
+            qp.settings.initial_guess = _PX.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         t_qp = (time.perf_counter() - t0) * 1e3
         r = qp.results
         status = str(r.info.status).split(".")[-1]

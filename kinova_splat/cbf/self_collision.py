@@ -40,8 +40,15 @@ class SelfCollisionBarrier(Barrier):
 
     name = "self_collision"
 
-    def __init__(self, robot, margin: float = 0.01, pairs=None, alpha: ClassK | None = None):
-        super().__init__(alpha)
+    def __init__(
+        self,
+        robot,
+        margin: float = 0.01,
+        pairs=None,
+        alpha: ClassK | None = None,
+        buffer: float = 0.005,
+    ):
+        super().__init__(alpha, buffer=buffer)
         self.margin = float(margin)  # [m]
         pairs = robot.self_collision_pairs if pairs is None else [tuple(p) for p in pairs]
         gm = robot.geom_model

@@ -1,0 +1,115 @@
+"""AV@R closed form, log-sum-exp bounds, pruning error bound and incremental index."""
+
+import numpy as np
+import pytest
+from tests.cbf.helpers import random_map
+
+from kinova_splat.cbf.environment import (
+    EnvironmentBarrier,
+    avar_factor,
+    composite_reference,
+    prune_bound,
+    prune_delta,
+)
+from kinova_splat.cbf.spatial_index import GaussianGridIndex
+from kinova_splat.errors import ShapeError
+
+
+@pytest.mark.parametrize("eps", [0.05, 0.1, 0.3, 0.5])
+def test_avar_closed_form_vs_monte_carlo(eps):
+    rng = np.random.default_rng(0)
+    m, s = 0.4, 0.05
+    d = rng.normal(m, s, 2_000_000)
+    var = np.quantile(d, eps)
+    mc = d[d < var].mean()
+    assert abs((m - avar_factor(eps) * s) - mc) < 5e-4
+    assert abs(avar_factor(0.3) - 1.159) < 1e-3 and abs(avar_factor(0.1) - 1.755) < 1e-3
+
+
+def test_avar_factor_rejects_bad_level():
+    with pytest.raises(ShapeError):
+        avar_factor(1.0)
+
+
+def test_log_sum_exp_bounds():
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        M = int(rng.integers(1, 500))
+        centers = rng.uniform(-1, 1, (3, 3))
+        radii = rng.uniform(0.01, 0.1, 3)
+        means = rng.uniform(-1, 1, (M, 3))
+        sig = rng.uniform(0.0, 0.05, M)
+        beta = float(rng.uniform(10, 500))
+        h, _, rho = composite_reference(centers, radii, means, sig, 1.159, beta)
+        n = rho.size
+        assert rho.min() - np.log(n) / beta - 1e-12 <= h <= rho.min() + 1e-12
+
+
+def test_reference_gradient_fd():
+    rng = np.random.default_rng(2)
+    centers = rng.uniform(-0.2, 0.2, (2, 3))
+    means = rng.uniform(-0.5, 0.5, (50, 3))
+    sig = rng.uniform(0, 0.02, 50)
+    radii = np.array([0.05, 0.06])
+    _, g, _ = composite_reference(centers, radii, means, sig, 1.159, 300.0)
+    for s in range(2):
+        for k in range(3):
+            e = np.zeros((2, 3))
+            e[s, k] = 1e-7
+            hp = composite_reference(centers + e, radii, means, sig, 1.159, 300.0)[0]
+            hm = composite_reference(centers - e, radii, means, sig, 1.159, 300.0)[0]
+            assert abs((hp - hm) / 2e-7 - g[s, k]) < 1e-6
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_pruning_error_bound_on_random_maps(robot, seed):
+    rng = np.random.default_rng(seed)
+    gmap = random_map(rng, 3000)
+    for tol in (1e-2, 1e-4):
+        bar = EnvironmentBarrier(robot, gmap, prune_tol=tol)
+        assert bar.prune_error <= tol * (1 + 1e-9)
+        q = robot.configuration("home") + rng.normal(size=7) * 0.3
+        robot.update(q)
+        v = bar.compute(robot)
+        P = bar.sphere_centers(robot)
+        ref, gref, rho = composite_reference(
+            P, bar.radii, gmap.means, gmap.max_sigma(), bar.c_eps, bar.beta
+        )
+        h_kept = v.h[0] + bar.prune_error
+        # h ≤ h_kept ≤ h + (1/β) log(1 + M_far e^{−βΔ})
+        n_far = rho.size - bar.info.n_terms
+        assert ref - 1e-12 <= h_kept <= ref + prune_bound(bar.beta, n_far, bar.delta) + 1e-12
+        assert v.h[0] <= ref + 1e-12
+
+
+def test_prune_delta_inverts_bound():
+    d = prune_delta(300.0, 10**7, 1e-5)
+    assert abs(prune_bound(300.0, 10**7, d) - 1e-5) < 1e-9
+
+
+def test_index_append_does_not_rebuild_every_time():
+    rng = np.random.default_rng(3)
+    pts = rng.uniform(0, 1, (20000, 3))
+    idx = GaussianGridIndex(pts, np.full(20000, 0.01))
+    assert idx.full_rebuilds == 1
+    for _ in range(10):
+        idx.append(rng.uniform(0, 1, (100, 3)), np.full(100, 0.01))
+    assert idx.full_rebuilds == 1 and idx.n_buffer == 1000 and len(idx) == 21000
+    idx.append(rng.uniform(0, 1, (5000, 3)), np.full(5000, 0.01))  # buffer > 10 %: merge
+    assert idx.full_rebuilds == 2 and idx.n_buffer == 0 and idx.n_main == 26000
+
+
+def test_appended_gaussians_are_seen(robot):
+    rng = np.random.default_rng(4)
+    gmap = random_map(rng, 5000, lo=(1.5, 1.5, 1.5), hi=(2.0, 2.0, 2.0))  # far from the arm
+    bar = EnvironmentBarrier(robot, gmap)
+    robot.update(robot.configuration("home"))
+    h0 = bar.compute(robot).h[0]
+    P = bar.sphere_centers(robot)
+    near = random_map(rng, 50, lo=tuple(P[-1] + 0.1), hi=tuple(P[-1] + 0.15))
+    bar.add_gaussians(near)
+    assert bar.index.full_rebuilds == 1 and bar.index.n_buffer == 50
+    h1 = bar.compute(robot).h[0]
+    both = type(gmap).concatenate([gmap, near])
+    ref = composite_reference(P, bar.radii, both.means, both.max_sigma(), bar.c_eps, bar.beta)[0]
+    assert h1 < h0 and ref - bar.prune_error - 1e-12 <= h1 <= ref + 1e-12
