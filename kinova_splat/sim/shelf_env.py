@@ -176,6 +176,16 @@ class ShelfEnv:
         """Measured joint velocities [nv] (rad/s)."""
         return self.data.qvel[self._dofadr].copy()
 
+    @property
+    def q_ref(self) -> np.ndarray:
+        """The integrated joint-position reference [nq] (rad) the actuators track.
+
+        This is the state of the velocity-controlled plant ``q_ref ← q_ref + qdot·dt``; a
+        safety filter that integrates exactly should be evaluated here (the measured ``q``
+        lags it by the PD tracking error).
+        """
+        return self._q_ref.copy()
+
     def site_position(self, name: str) -> np.ndarray:
         try:
             sid = self.model.site(name).id

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from tests.cbf.helpers import fd_grad
 
 from kinova_splat.cbf import (
     EnvironmentBarrier,
@@ -12,6 +11,7 @@ from kinova_splat.cbf import (
     SingularityBarrier,
 )
 from kinova_splat.splat.gaussian_map import GaussianMap
+from tests.cbf.helpers import fd_grad
 
 
 def _configs(robot, n=4, seed=0):

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from tests.cbf.helpers import random_map
 
 from kinova_splat.cbf.environment import (
     EnvironmentBarrier,
@@ -13,6 +12,7 @@ from kinova_splat.cbf.environment import (
 )
 from kinova_splat.cbf.spatial_index import GaussianGridIndex
 from kinova_splat.errors import ShapeError
+from tests.cbf.helpers import random_map
 
 
 @pytest.mark.parametrize("eps", [0.05, 0.1, 0.3, 0.5])

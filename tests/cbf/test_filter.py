@@ -1,0 +1,165 @@
+"""SafetyFilter: pass-through, fallback, typed errors, soft rows and slack weight."""
+
+import logging
+
+import numpy as np
+import pytest
+
+from kinova_splat.cbf import (
+    Barrier,
+    BarrierValue,
+    Constraint,
+    FilterConfig,
+    JointLimitBarrier,
+    SafetyFilter,
+    SlackWeight,
+    default_barriers,
+)
+from kinova_splat.errors import InfeasibleQPError, ShapeError, UnknownNameError
+
+
+class _Wall(Barrier):
+    """h = c − q₀ (a linear test barrier on joint 0)."""
+
+    name = "wall"
+
+    def __init__(self, c, **kw):
+        super().__init__(**kw)
+        self.c = c
+
+    def n_rows(self):
+        return 1
+
+    def compute(self, robot):
+        g = np.zeros((1, robot.nv))
+        g[0, 0] = -1.0
+        return BarrierValue(np.array([self.c - robot._q[0]]), g)
+
+
+@pytest.mark.parametrize("weighting", ["identity", "operational"])
+def test_equals_nominal_when_no_row_active(robot, shelf_map, weighting):
+    f = SafetyFilter(
+        robot, default_barriers(robot, shelf_map), config=FilterConfig(weighting=weighting)
+    )
+    rng = np.random.default_rng(0)
+    q = robot.configuration("home")
+    for _ in range(5):
+        u_ref = rng.uniform(-0.05, 0.05, robot.nv)
+        res = f.solve(q, u_ref)
+        assert not res.fallback and res.active == ()
+        np.testing.assert_allclose(res.u, u_ref, atol=1e-7)
+        assert res.slack.size == 0 and res.solve_ms > 0
+
+
+def test_active_row_is_enforced_and_reported(robot):
+    q = robot.configuration("home")
+    f = SafetyFilter(robot, [_Wall(q[0] + 0.001)])
+    res = f.solve(q, np.r_[1.0, np.zeros(6)])
+    # h = 0.001, γ = 10: u₀ ≤ 0.01
+    assert res.u[0] == pytest.approx(0.01, abs=1e-6)
+    assert res.active == ("wall[0]",) and res.multipliers[0] > 0
+
+
+def test_infeasible_qp_falls_back_to_brake(robot, caplog):
+    q = robot.configuration("home")
+    # h = −1 and γ = 10 demand u₀ ≤ −10 rad/s, beyond the velocity box: infeasible
+    f = SafetyFilter(robot, [_Wall(q[0] - 1.0)])
+    with caplog.at_level(logging.WARNING):
+        res = f.solve(q, np.ones(robot.nv))
+    assert res.fallback and np.all(res.u == 0) and len(f.events) == 1
+    assert "braking" in caplog.text
+    f2 = SafetyFilter(robot, [_Wall(q[0] - 1.0)], config=FilterConfig(raise_on_failure=True))
+    with pytest.raises(InfeasibleQPError) as ei:
+        f2.solve(q, np.ones(robot.nv))
+    assert ei.value.problem is not None and ei.value.problem.C.shape[1] == robot.nv
+    assert ei.value.problem.names == ("wall[0]",)
+
+
+def test_bad_inputs_raise(robot):
+    f = SafetyFilter(robot, [JointLimitBarrier(robot)])
+    q = robot.configuration("home")
+    with pytest.raises(ShapeError):
+        f.solve(q, np.full(robot.nv, np.nan))
+    with pytest.raises(ShapeError):
+        f.solve(q[:3], np.zeros(robot.nv))
+    with pytest.raises(ShapeError):
+        f.solve(np.r_[q[:-1], np.inf], np.zeros(robot.nv))
+    with pytest.raises(ShapeError):
+        f.solve(q, np.zeros(robot.nv + 1))
+    with pytest.raises(ShapeError):
+        f.solve(q, np.zeros(robot.nv), soft_rows=Constraint.checked(np.ones((1, 3)), [0.0]))
+    with pytest.raises(UnknownNameError):
+        SafetyFilter(robot, [], config=FilterConfig(weighting="bogus"))
+    with pytest.raises(UnknownNameError):
+        SlackWeight(mode="bogus")
+
+
+def _perception_row(robot, b):
+    A = np.zeros((1, robot.nv))
+    A[0, 1] = 1.0  # "perception wants u₁ ≥ b"
+    return Constraint.checked(A, [b], names=["perception"])
+
+
+def test_soft_row_slack_and_kkt(robot):
+    q = robot.configuration("home")
+
+    # a hard wall forbids u₁ > 0 (h = 0 on joint 1 via a custom barrier), perception wants u₁ ≥ 0.2
+    class Wall1(_Wall):
+        def compute(self, robot):
+            g = np.zeros((1, robot.nv))
+            g[0, 1] = -1.0
+            return BarrierValue(np.array([0.0]), g)
+
+    f = SafetyFilter(robot, [Wall1(0.0)], slack=SlackWeight(mode="fixed", xi_fixed=10.0))
+    res = f.solve(q, np.zeros(robot.nv), soft_rows=_perception_row(robot, 0.2))
+    assert res.slack[0] == pytest.approx(0.2, abs=1e-6) and res.u[1] == pytest.approx(0, abs=1e-6)
+    lam_p = res.multipliers[-1]
+    assert lam_p == pytest.approx(10.0 * res.slack[0], rel=1e-4)  # λ_p = ξ δ*
+    # a nominal command that already satisfies the soft row passes with zero slack
+    f3 = SafetyFilter(robot, [], slack=SlackWeight(mode="fixed"))
+    u_ref = np.r_[0.0, 0.3, np.zeros(robot.nv - 2)]
+    res3 = f3.solve(q, u_ref, soft_rows=_perception_row(robot, 0.2))
+    assert res3.slack[0] == pytest.approx(0, abs=1e-6)
+    np.testing.assert_allclose(res3.u, u_ref, atol=1e-6)
+    # against the cost alone: δ* = b ξ⁻¹/(1 + ξ⁻¹) for unit cost, i.e. 0.2/(1 + ξ)
+    res4 = f3.solve(q, np.zeros(robot.nv), soft_rows=_perception_row(robot, 0.2))
+    assert res4.slack[0] == pytest.approx(0.2 / (1 + f3.slack.xi_fixed), rel=1e-4)
+    # hard mode: the perception row becomes hard and the conflict is infeasible -> brake
+    f2 = SafetyFilter(robot, [Wall1(0.0)], slack=SlackWeight(mode="hard"))
+    res2 = f2.solve(q, np.zeros(robot.nv), soft_rows=_perception_row(robot, 0.2))
+    assert res2.fallback and res2.slack.size == 0
+
+
+def test_adaptive_slack_weight_law():
+    w = SlackWeight(mode="adaptive", xi_min=1.0, xi_max=50.0, leak=0.5, mu=2.0, a=1.0, d0=0.1)
+    assert w.weight(np.inf) == pytest.approx(1.0)
+    xs = []
+    for _ in range(10):
+        w.observe(0.3)
+        xs.append(w.weight(np.inf))
+    assert all(b >= a for a, b in zip(xs, xs[1:])) and 1.0 < xs[-1] <= 50.0
+    # δ̄ converges to δ/(1 − λ) = 0.6
+    assert w.integrated == pytest.approx(0.6, rel=1e-2)
+    w.reset()
+    near, far = w.weight(0.01), w.weight(1.0)
+    assert near > far > 1.0  # frontier proximity raises ξ
+    for _ in range(50):
+        w.observe(0.0)
+        x = w.weight(np.inf)
+    assert x == pytest.approx(1.0, abs=1e-6)  # decays back to ξ_min
+    w2 = SlackWeight(xi_min=1, xi_max=5)
+    w2.observe(1e6)
+    assert w2.weight(0.0) <= 5.0
+    with pytest.raises(ShapeError):
+        w2.weight(float("nan"))
+
+
+def test_adaptive_weight_protects_perception_after_repeated_relaxation(robot):
+    q = robot.configuration("home")
+    f = SafetyFilter(robot, [], slack=SlackWeight(mode="adaptive", xi_min=0.1, xi_max=100.0))
+    # nominal u₁ = 0 conflicts only with the cost: perception relaxes early, less later
+    slacks = [
+        f.solve(q, np.zeros(robot.nv), soft_rows=_perception_row(robot, 0.2)).slack[0]
+        for _ in range(20)
+    ]
+    assert slacks[0] > slacks[-1] > 0
