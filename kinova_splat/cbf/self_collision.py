@@ -72,6 +72,21 @@ class SelfCollisionBarrier(Barrier):
             (gm.geometryObjects[i].parentJoint, gm.geometryObjects[j].parentJoint)
             for i, j in self.geom_pairs
         ]
+        # sphere–sphere pairs are done in closed form (vectorised; the same result as coal's)
+        self._sph = np.array(
+            [
+                type(a).__name__ == "Sphere" and type(b).__name__ == "Sphere"
+                for a, b in self._shapes
+            ],
+            dtype=bool,
+        )
+        self._coal_pairs = [k for k in range(len(self._shapes)) if not self._sph[k]]
+        sph = np.flatnonzero(self._sph)
+        self._sph_idx = sph
+        self._sph_g = np.array([self.geom_pairs[k] for k in sph], dtype=int).reshape(-1, 2)
+        self._sph_r = np.array(
+            [[self._shapes[k][0].radius, self._shapes[k][1].radius] for k in sph]
+        ).reshape(-1, 2)
         self._req = coal.DistanceRequest()
         self._req.gjk_tolerance = 1e-9
         self._res = coal.DistanceResult()
@@ -101,12 +116,24 @@ class SelfCollisionBarrier(Barrier):
         od = robot.geom_data.oMg
         res, req = self._res, self._req
         h, P1, P2, N = self._h, self._P1, self._P2, self._N
-        for k, ((i, j), (s1, s2)) in enumerate(zip(self.geom_pairs, self._shapes)):
+        for k in self._coal_pairs:
+            (i, j), (s1, s2) = self.geom_pairs[k], self._shapes[k]
             res.clear()
             h[k] = coal.distance(s1, od[i], s2, od[j], req, res)
             P1[k] = res.getNearestPoint1()
             P2[k] = res.getNearestPoint2()
             N[k] = res.normal
+        if self._sph_idx.size:
+            c = np.array([M.translation for M in od.tolist()])  # [G, 3] sphere centres
+            c1, c2 = c[self._sph_g[:, 0]], c[self._sph_g[:, 1]]
+            dv = c2 - c1
+            dn = np.linalg.norm(dv, axis=1)
+            n = dv / np.maximum(dn, 1e-12)[:, None]
+            k = self._sph_idx
+            h[k] = dn - self._sph_r[:, 0] - self._sph_r[:, 1]
+            P1[k] = c1 + n * self._sph_r[:, :1]
+            P2[k] = c2 - n * self._sph_r[:, 1:]
+            N[k] = n
         nn = np.linalg.norm(N, axis=1)
         if not np.all(np.isfinite(h)) or np.any(nn < 1e-12):
             k = int(np.argmin(nn))

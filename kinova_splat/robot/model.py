@@ -4,6 +4,13 @@ A robot is described by a ``robot.toml`` (velocity limits, frames, self-collisio
 named configurations, sphere derivation) next to one MJCF file, which is the single
 source of truth for both MuJoCo and Pinocchio (``pin.buildModelFromMJCF``).
 
+A description may instead name a URDF (``urdf = "example-robot-data:robots/..."`` resolves
+inside example-robot-data's data folder), lock joints (``lock_joints``, e.g. gripper fingers),
+add frames (``[[frames]]``: ``name``, ``parent`` frame, ``xyz``, ``rpy``) and list its collision
+spheres explicitly (``[[spheres]]``: ``link``, ``center`` in the link frame, ``radius``); the
+spheres are then both the environment-barrier spheres and the coal collision model (one
+``coal.Sphere`` each) used by the self-collision barrier.  Such a robot has no MuJoCo model.
+
 All poses and Jacobians are expressed in the **world** frame: the base pose
 ``T_world_base`` (from the scene's ``robot_mount`` site) is folded into the Pinocchio
 model once, so Pinocchio's universe is MuJoCo's world.
@@ -49,6 +56,71 @@ class CollisionSpheres:
     radius: np.ndarray  # [S] m
 
 
+def _resolve_data_path(ref: str, base: Path) -> Path:
+    """``example-robot-data:rel/path`` -> that file in example-robot-data's data folder.
+
+    example-robot-data 6 ships data only (no Python loader); its files live under
+    ``<site-packages>/cmeel.prefix/share/example-robot-data``.
+    """
+    if ref.startswith("example-robot-data:"):
+        import site
+        import sysconfig
+
+        rel = ref.split(":", 1)[1]
+        dirs = [*site.getsitepackages(), sysconfig.get_paths()["purelib"]]
+        roots = [Path(p) / "cmeel.prefix" / "share" / "example-robot-data" for p in dirs]
+        for root in roots:
+            if (root / rel).exists():
+                return root / rel
+        raise KinovaSplatError(f"{ref}: not found under {sorted({str(r) for r in roots})}")
+    return (base / ref).resolve()
+
+
+def _urdf_model(path: Path, spec: dict) -> pin.Model:
+    model = pin.buildModelFromUrdf(str(path))
+    lock = spec.get("lock_joints", [])
+    if lock:
+        ids = [model.getJointId(n) for n in lock]
+        if any(i >= model.njoints for i in ids):
+            raise KinovaSplatError(f"lock_joints {lock}: unknown joint in {path.name}")
+        model = pin.buildReducedModel(model, ids, pin.neutral(model))
+    for fr in spec.get("frames", []):
+        pid = model.getFrameId(fr["parent"])
+        if pid >= len(model.frames):
+            raise KinovaSplatError(f"frame {fr['name']}: unknown parent frame {fr['parent']!r}")
+        parent = model.frames[pid]
+        R = pin.rpy.rpyToMatrix(*[float(a) for a in fr.get("rpy", [0.0, 0.0, 0.0])])
+        local = pin.SE3(R, np.asarray(fr.get("xyz", [0.0, 0.0, 0.0]), dtype=float))
+        model.addFrame(
+            pin.Frame(
+                fr["name"],
+                parent.parentJoint,
+                pid,
+                parent.placement * local,
+                pin.FrameType.OP_FRAME,
+            )
+        )
+    return model
+
+
+def _sphere_geometry(model: pin.Model, entries) -> pin.GeometryModel:
+    """A coal collision model of one sphere per listed entry (attached to its link frame)."""
+    import coal
+
+    geom = pin.GeometryModel()
+    for k, e in enumerate(entries):
+        fid = model.getFrameId(e["link"])
+        if fid >= len(model.frames):
+            raise KinovaSplatError(f"sphere {k}: unknown link {e['link']!r}")
+        f = model.frames[fid]
+        M = f.placement * pin.SE3(np.eye(3), np.asarray(e["center"], dtype=float))
+        go = pin.GeometryObject(
+            f"{e['link']}_s{k}", f.parentJoint, fid, M, coal.Sphere(float(e["radius"]))
+        )
+        geom.addGeometryObject(go)
+    return geom
+
+
 class RobotModel:
     """Kinematics of one arm on Pinocchio, with its camera and collision primitives."""
 
@@ -60,12 +132,21 @@ class RobotModel:
             raise KinovaSplatError(f"cannot read robot description {description}: {exc}") from exc
         self.spec = spec
         self.name: str = spec["name"]
-        self.mjcf_path = self.description_path.parent / spec["mjcf"]
         T_wb = np.eye(4) if T_world_base is None else as_array("T_world_base", T_world_base, (4, 4))
         self.T_world_base = T_wb
 
-        model = pin.buildModelFromMJCF(str(self.mjcf_path))
-        geom = pin.buildGeomFromMJCF(model, str(self.mjcf_path), pin.COLLISION)
+        if "mjcf" in spec:
+            self.mjcf_path = self.description_path.parent / spec["mjcf"]
+            self.urdf_path = None
+            model = pin.buildModelFromMJCF(str(self.mjcf_path))
+            geom = pin.buildGeomFromMJCF(model, str(self.mjcf_path), pin.COLLISION)
+        elif "urdf" in spec:
+            self.mjcf_path = None
+            self.urdf_path = _resolve_data_path(spec["urdf"], self.description_path.parent)
+            model = _urdf_model(self.urdf_path, spec)
+            geom = _sphere_geometry(model, spec.get("spheres", []))
+        else:
+            raise KinovaSplatError(f"{self.description_path}: needs an 'mjcf' or a 'urdf' entry")
         M_wb = pin.SE3(T_wb[:3, :3], T_wb[:3, 3])
         # Fold the base pose into everything attached to the universe.
         for jid in range(1, model.njoints):
@@ -118,11 +199,14 @@ class RobotModel:
         for a, b in self.self_collision_pairs:
             self._frame_id(a), self._frame_id(b)
         self.link_geoms = {link: self._geoms_of_link(link) for link in self.links}
-        self.spheres = self._derive_spheres(
-            spec.get("sphere_spacing", 0.06),
-            spec.get("sphere_margin", 0.0),
-            set(spec.get("fixed_links", [])),
-        )
+        if "spheres" in spec:
+            self.spheres = self._listed_spheres(spec["spheres"])
+        else:
+            self.spheres = self._derive_spheres(
+                spec.get("sphere_spacing", 0.06),
+                spec.get("sphere_margin", 0.0),
+                set(spec.get("fixed_links", [])),
+            )
         self._q = None
 
     # ------------------------------------------------------------------ loaders
@@ -239,6 +323,23 @@ class RobotModel:
                     jids.append(go.parentJoint)
                     offsets.append(P.translation + P.rotation[:, 2] * t)
                     radii.append(rs)
+        return CollisionSpheres(
+            tuple(links),
+            np.array(jids, dtype=int),
+            np.array(offsets).reshape(-1, 3),
+            np.array(radii),
+        )
+
+    def _listed_spheres(self, entries) -> CollisionSpheres:
+        links, jids, offsets, radii = [], [], [], []
+        for e in entries:
+            fid = self._frame_id(e["link"])
+            f = self.model.frames[fid]
+            c = f.placement.act(np.asarray(e["center"], dtype=float))  # link -> joint frame
+            links.append(e["link"])
+            jids.append(f.parentJoint)
+            offsets.append(c)
+            radii.append(float(e["radius"]))
         return CollisionSpheres(
             tuple(links),
             np.array(jids, dtype=int),

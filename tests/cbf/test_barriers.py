@@ -112,3 +112,40 @@ def test_environment_matches_unpruned_reference(robot, shelf_map):
         ref = bar.reference(robot, shelf_map)
         # pruned value minus the bound is a lower bound within the bound of the exact value
         assert ref - bar.prune_error - 1e-12 <= h <= ref + 1e-12
+
+
+def test_panda_sphere_self_collision_matches_coal():
+    import coal
+
+    from kinova_splat.robot.model import RobotModel
+
+    panda = RobotModel.load("franka_panda")
+    assert len(panda.spheres.radius) == 21
+    bar = SelfCollisionBarrier(panda, margin=0.0)
+    assert bar._sph.all()
+    rng = np.random.default_rng(5)
+    q = panda.configuration("home") + rng.normal(size=7) * 0.3
+    h = bar.value(panda, q).h
+    od, gm = panda.geom_data.oMg, panda.geom_model
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    for k, (i, j) in enumerate(bar.geom_pairs):
+        res.clear()
+        d = coal.distance(
+            gm.geometryObjects[i].geometry, od[i], gm.geometryObjects[j].geometry, od[j], req, res
+        )
+        assert abs(d - h[k]) < 1e-9
+        np.testing.assert_allclose(bar.witness[k, 0], res.getNearestPoint1(), atol=1e-9)
+    _check_grad(panda, bar, q)
+
+
+def test_panda_barriers_gradients(shelf_map):
+    from kinova_splat.robot.model import RobotModel
+
+    panda = RobotModel.load("franka_panda")
+    q = panda.configuration("home")
+    for bar in (
+        JointLimitBarrier(panda),
+        SingularityBarrier(panda),
+        EnvironmentBarrier(panda, shelf_map),
+    ):
+        _check_grad(panda, bar, q, atol=1e-7)
