@@ -1,0 +1,188 @@
+"""Benchmark suite ``safety``: the safety filter on ground-truth Gaussian maps of the shelf.
+
+Cases (medians over ≥ 200 steps after warm-up, cycling through seeded states recorded
+along filtered episodes toward targets inside / behind / through the shelf):
+
+* ``safety_step``: one full :meth:`SafetyFilter.solve` (kinematics, joint-limit,
+  self-collision, singularity and composite environment barriers, QP) at 1e4, 1e5, 5e5
+  Gaussians;
+* ``per_gaussian_step``: the same with the per-Gaussian baseline instead of the composite
+  barrier (one row per nearby pair);
+* ``qp_solve``: the proxsuite update + solve alone (5e5 map problems);
+* ``panda_safety_step``: the same filter on the Franka Panda (21 spheres) at the shelf.
+
+Ratios: ``per_gaussian_over_composite`` (at 1e5) and ``safety_step_5e5_over_1e4`` (growth).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinova_splat.bench import Suite, time_call
+from kinova_splat.cbf import (
+    FilterConfig,
+    JointLimitBarrier,
+    PerGaussianBarrier,
+    SafetyFilter,
+    SelfCollisionBarrier,
+    SingularityBarrier,
+    default_barriers,
+)
+from kinova_splat.cbf.nominal import NominalController
+from kinova_splat.robot.model import RobotModel
+from kinova_splat.sim.shelf_env import ShelfEnv
+from kinova_splat.splat.sampler import sample_scene_gaussians
+
+SIZES = (10_000, 100_000, 500_000)
+TARGETS = [  # inside boards, behind the back board, through objects
+    (0.75, 0.0, 0.39),
+    (0.70, -0.25, 0.69),
+    (0.98, 0.1, 0.5),
+    (0.72, -0.08, 0.455),
+    (0.70, 0.22, 0.50),
+    (0.74, 0.05, 0.80),
+    (0.72, 0.25, 0.16),
+]
+
+
+def _map_of_size(env, n: int):
+    """Ground-truth map with about ``n`` Gaussians (density calibrated on the scene area)."""
+    density = 1000.0
+    for _ in range(3):  # the surface grid rounds per geom: iterate the calibration
+        gmap = sample_scene_gaussians(env.model, env.scene_geoms, density=density)
+        if abs(len(gmap) - n) < 0.01 * n:
+            break
+        density *= n / len(gmap)
+    return gmap
+
+
+def _gen3_states(env, n: int, seed: int = 0):
+    """``n`` (q, u_ref) pairs along filtered episodes in the shelf."""
+    r = env.robot
+    gmap = sample_scene_gaussians(env.model, env.scene_geoms, density=2000.0)
+    filt = SafetyFilter(r, default_barriers(r, gmap))
+    ctrl = NominalController(env.model, r, velocity_scale=FilterConfig().velocity_scale)
+    rng = np.random.default_rng(seed)
+    out = []
+    k = 0
+    while len(out) < n:
+        env.reset(r.configuration("home") + rng.normal(size=r.nq) * 0.05)
+        target = np.asarray(TARGETS[k % len(TARGETS)])
+        k += 1
+        for _ in range(60):
+            q = env.q_ref
+            u = ctrl.compute(q, position=target)
+            out.append((q, u))
+            env.step(filt.solve(q, u).u)
+    return out[:n]
+
+
+def _panda_states(panda, gmap, n: int, seed: int = 1):
+    """Kinematic rollouts of the Panda (q ← q + u·dt) through the filter toward the shelf."""
+    filt = SafetyFilter(panda, default_barriers(panda, gmap))
+    rng = np.random.default_rng(seed)
+    out, k, dt = [], 0, 0.02
+    while len(out) < n:
+        q = panda.configuration("home") + rng.normal(size=panda.nq) * 0.05
+        target = np.asarray(TARGETS[k % len(TARGETS)])
+        k += 1
+        for _ in range(60):
+            panda.update(q)
+            J = panda.frame_jacobian(panda.camera_frame, reference="world")[:3]
+            err = target - panda.camera_pose()[:3, 3]
+            v = 2.0 * err * min(1.0, 0.5 / (2.0 * np.linalg.norm(err) + 1e-9))
+            u = J.T @ np.linalg.solve(J @ J.T + 1e-4 * np.eye(3), v)
+            out.append((q.copy(), u))
+            q = q + filt.solve(q, u).u * dt
+    return out[:n]
+
+
+def _time_filter(filt, states, n, name, params):
+    res = time_call(
+        lambda i: filt.solve(*states[i % len(states)]), n, warmup=20, name=name, params=params
+    )
+    env_bar = [b for b in filt.barriers if hasattr(b, "info")]
+    if env_bar and env_bar[0].info is not None:
+        res.extra["pairs_summed_last"] = env_bar[0].info.n_terms
+    return res
+
+
+def run(quick: bool = False) -> Suite:
+    suite = Suite("safety")
+    n = 200 if quick else 400
+    env = ShelfEnv()
+    r = env.robot
+    states = _gen3_states(env, n)
+    maps = {size: _map_of_size(env, size) for size in SIZES}
+    step = {}
+    problems = []
+    for size, gmap in maps.items():
+        filt = SafetyFilter(r, default_barriers(r, gmap))
+        res = _time_filter(
+            filt, states, n, "safety_step", {"gaussians": len(gmap), "robot": r.name}
+        )
+        suite.results.append(res)
+        step[size] = res
+        if size == SIZES[-1]:
+            for q, u in states:
+                filt.solve(q, u)
+                problems.append(filt.last_problem)
+            qp_filter = filt
+    # the QP alone: proxsuite update + solve of the recorded problems (warm-started in order)
+    suite.results.append(
+        time_call(
+            lambda i: qp_filter._solve(problems[i % len(problems)]),
+            n,
+            warmup=20,
+            name="qp_solve",
+            params={
+                "gaussians": len(maps[SIZES[-1]]),
+                "variables": r.nv,
+                "rows": problems[0].C.shape[0],
+            },
+        )
+    )
+    pg_sizes = (SIZES[1],) if quick else SIZES[:2]
+    pg = {}
+    for size in pg_sizes:
+        gmap = maps[size]
+        bars = [
+            JointLimitBarrier(r),
+            SelfCollisionBarrier(r),
+            SingularityBarrier(r),
+            PerGaussianBarrier(r, gmap),
+        ]
+        filt = SafetyFilter(r, bars)
+        rows = []
+
+        def fn(i, filt=filt, rows=rows):
+            rows.append(filt.solve(*states[i % len(states)]).multipliers.size)
+
+        res = time_call(
+            fn,
+            n,
+            warmup=5,
+            name="per_gaussian_step",
+            params={"gaussians": len(gmap), "robot": r.name},
+        )
+        res.extra["median_rows"] = float(np.median(rows))
+        suite.results.append(res)
+        pg[size] = res
+    suite.ratios["per_gaussian_over_composite"] = pg[SIZES[1]].median_ms / step[SIZES[1]].median_ms
+    suite.ratios["safety_step_5e5_over_1e4"] = step[SIZES[2]].median_ms / step[SIZES[0]].median_ms
+    # the same filter on the Franka Panda at the shelf's robot mount
+    panda = RobotModel.load("franka_panda", T_world_base=r.T_world_base)
+    gmap = maps[SIZES[-1]]
+    pstates = _panda_states(panda, maps[SIZES[0]], n)
+    filt = SafetyFilter(panda, default_barriers(panda, gmap))
+    suite.results.append(
+        _time_filter(
+            filt,
+            pstates,
+            n,
+            "panda_safety_step",
+            {"gaussians": len(gmap), "robot": panda.name, "spheres": len(panda.spheres.radius)},
+        )
+    )
+    env.close()
+    return suite
