@@ -44,7 +44,12 @@ def cmd_render(args) -> int:
 
     env = _env(args)
     env.reset(_config(env, args.config))
-    frame = env.render_rgbd()
+    if args.eye:
+        eye = [float(v) for v in args.eye.split(",")]
+        at = [float(v) for v in args.at.split(",")] if args.at else env.target.tolist()
+        frame = env.render_rgbd(env.look_at_camera(eye, at))
+    else:
+        frame = env.render_rgbd()
     paths = save_rgbd(frame, Path(args.out), args.name)
     for p in paths:
         print(p)
@@ -91,6 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.add_argument("--out", default="out")
     sp.add_argument("--name", default="wrist")
+    sp.add_argument("--eye", default=None, help="x,y,z: render from here instead of the wrist")
+    sp.add_argument("--at", default=None, help="x,y,z looked at with --eye (default: the target)")
     sp.set_defaults(func=cmd_render)
 
     sp = sub.add_parser("demo", help="end-to-end job on the default scene")
