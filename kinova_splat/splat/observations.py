@@ -83,7 +83,7 @@ class ObservationStats:
         return np.argmax(d @ self.directions.T, axis=1)
 
     def add(self, idx: np.ndarray, means: np.ndarray, centre: np.ndarray) -> None:
-        """Record that the Gaussians ``idx`` (means [N, 3] of the whole map) were seen from ``centre``."""
+        """Record that Gaussians ``idx`` (of the whole map's means [N, 3]) were seen from ``centre``."""
         if len(idx) == 0:
             return
         self.counts[idx] += 1
