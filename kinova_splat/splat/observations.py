@@ -83,7 +83,7 @@ class ObservationStats:
         return np.argmax(d @ self.directions.T, axis=1)
 
     def add(self, idx: np.ndarray, means: np.ndarray, centre: np.ndarray) -> None:
-        """Record that Gaussians ``idx`` (of the whole map's means [N, 3]) were seen from ``centre``."""
+        """Record that Gaussians ``idx`` were seen from ``centre`` (``means``: the whole map)."""
         if len(idx) == 0:
             return
         self.counts[idx] += 1
