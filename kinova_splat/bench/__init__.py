@@ -50,7 +50,9 @@ class Suite:
     def to_json(self) -> dict:
         return {
             "suite": self.suite,
-            "results": [{k: v for k, v in asdict(r).items() if k != "extra" or v} for r in self.results],
+            "results": [
+                {k: v for k, v in asdict(r).items() if k != "extra" or v} for r in self.results
+            ],
             "ratios": self.ratios,
         }
 

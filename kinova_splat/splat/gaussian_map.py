@@ -85,7 +85,8 @@ class GaussianMap:
             if np.any(np.abs(norms - 1.0) > _QUAT_TOL):
                 bad = int(np.argmax(np.abs(norms - 1.0)))
                 raise ShapeError(
-                    f"quats: must be unit quaternions (w, x, y, z); row {bad} has norm {norms[bad]:.6f}"
+                    "quats: must be unit quaternions (w, x, y, z); "
+                    f"row {bad} has norm {norms[bad]:.6f}"
                 )
             self.quats = self.quats / norms[:, None]
 
@@ -93,7 +94,9 @@ class GaussianMap:
     @classmethod
     def empty(cls) -> GaussianMap:
         """A map with no Gaussians."""
-        return cls(np.zeros((0, 3)), np.zeros((0, 4)), np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)))
+        return cls(
+            np.zeros((0, 3)), np.zeros((0, 4)), np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
+        )
 
     @classmethod
     def from_arrays(
@@ -153,7 +156,9 @@ class GaussianMap:
         """The Gaussians selected by an integer index array or a boolean mask [N]."""
         idx = np.asarray(index)
         if idx.dtype == bool and idx.shape != (len(self),):
-            raise ShapeError(f"subset: boolean mask must have shape ({len(self)},), got {idx.shape}")
+            raise ShapeError(
+                f"subset: boolean mask must have shape ({len(self)},), got {idx.shape}"
+            )
         return GaussianMap(*(getattr(self, f.name)[idx] for f in fields(self)))
 
     @staticmethod
@@ -162,7 +167,9 @@ class GaussianMap:
         maps = list(maps)
         if not maps:
             return GaussianMap.empty()
-        return GaussianMap(*(np.concatenate([getattr(m, f.name) for m in maps]) for f in fields(GaussianMap)))
+        return GaussianMap(
+            *(np.concatenate([getattr(m, f.name) for m in maps]) for f in fields(GaussianMap))
+        )
 
     def copy(self) -> GaussianMap:
         return GaussianMap(*(getattr(self, f.name).copy() for f in fields(self)))
@@ -170,7 +177,8 @@ class GaussianMap:
     def allclose(self, other: GaussianMap, atol: float = 0.0) -> bool:
         """Whether two maps hold the same Gaussians (same order) up to ``atol``."""
         return len(self) == len(other) and all(
-            np.allclose(getattr(self, f.name), getattr(other, f.name), rtol=0, atol=atol) for f in fields(self)
+            np.allclose(getattr(self, f.name), getattr(other, f.name), rtol=0, atol=atol)
+            for f in fields(self)
         )
 
     def __repr__(self) -> str:
