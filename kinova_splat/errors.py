@@ -32,3 +32,7 @@ class PlyFormatError(KinovaSplatError, ValueError):
 
 class SceneFormatError(KinovaSplatError, ValueError):
     """A scene file is missing the sites/bodies the toolkit expects, or fails to load."""
+
+
+class BackendUnavailableError(KinovaSplatError, RuntimeError):
+    """An optional backend (e.g. gsplat on CUDA, the torch reference) cannot run here."""

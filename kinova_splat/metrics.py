@@ -1,0 +1,75 @@
+"""Reconstruction metrics: PSNR, SSIM, depth RMSE.
+
+>>> import numpy as np
+>>> a = np.zeros((4, 4, 3)); b = np.full((4, 4, 3), 0.1)
+>>> round(psnr(a, b), 6)
+20.0
+>>> psnr(a, a)
+inf
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kinova_splat.errors import ShapeError
+
+
+def _pair(name: str, a, b) -> tuple[np.ndarray, np.ndarray]:
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    if a.shape != b.shape:
+        raise ShapeError(f"{name}: shapes differ, {a.shape} vs {b.shape}")
+    if a.size == 0:
+        raise ShapeError(f"{name}: empty images")
+    return a, b
+
+
+def psnr(a, b, data_range: float = 1.0) -> float:
+    """Peak signal-to-noise ratio ``10 log10(data_range² / MSE)`` in dB over all entries.
+
+    Identical images (MSE = 0) give ``inf``.
+    """
+    a, b = _pair("psnr", a, b)
+    if not (np.isfinite(data_range) and data_range > 0):
+        raise ShapeError(f"psnr: data_range must be positive, got {data_range}")
+    mse = float(np.mean((a - b) ** 2))
+    if mse == 0.0:
+        return float("inf")
+    return float(10.0 * np.log10(data_range**2 / mse))
+
+
+def ssim(a, b, data_range: float = 1.0) -> float:
+    """Mean SSIM of two RGB images [H, W, 3] (or grey [H, W]) in [0, data_range].
+
+    scikit-image's ``structural_similarity`` with the 3DGS-paper settings: Gaussian window
+    σ = 1.5, population covariance, per channel (``channel_axis=-1`` for colour).
+    """
+    from skimage.metrics import structural_similarity
+
+    a, b = _pair("ssim", a, b)
+    if a.ndim not in (2, 3) or (a.ndim == 3 and a.shape[-1] != 3):
+        raise ShapeError(f"ssim: expected [H, W] or [H, W, 3] images, got {a.shape}")
+    return float(
+        structural_similarity(
+            a,
+            b,
+            gaussian_weights=True,
+            sigma=1.5,
+            use_sample_covariance=False,
+            channel_axis=-1 if a.ndim == 3 else None,
+            data_range=data_range,
+        )
+    )
+
+
+def depth_rmse(pred, gt) -> float:
+    """RMSE [m] over the pixels whose depth is finite and > 0 in both images.
+
+    Returns ``nan`` when no pixel is valid in both.
+    """
+    p, g = _pair("depth_rmse", pred, gt)
+    valid = np.isfinite(p) & np.isfinite(g) & (p > 0) & (g > 0)
+    if not valid.any():
+        return float("nan")
+    return float(np.sqrt(np.mean((p[valid] - g[valid]) ** 2)))

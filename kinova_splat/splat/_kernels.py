@@ -1,0 +1,710 @@
+"""Numba kernels of the CPU Gaussian-splat rasteriser (private; see :mod:`.render`).
+
+Pipeline (one call of :func:`kinova_splat.splat.render.render`):
+
+1. :func:`preprocess` (float64, prange over Gaussians): camera-frame mean, EWA 2D
+   covariance + 0.3 px low-pass, conic, opacity, 3σ radius, and the pixel rectangle a
+   Gaussian may touch (the 3σ square intersected with the bounding box of its
+   ``alpha >= 1/255`` ellipse, clipped to the image).
+2. Python: depth sort (stable, by camera z) of the Gaussians with a non-empty rectangle;
+   :func:`pack` gathers them in that order into a compact array of the raster ``dtype``.
+3. :func:`bin_count` / :func:`bin_fill` (prange over tile rows): per-16x16-tile lists of
+   sorted indices, kept only when the tile's pixel centres meet the alpha ellipse
+   (exact rectangle-ellipse test).  Filling in sorted order keeps every list depth sorted.
+4. :func:`raster_forward` (prange over tiles): front-to-back compositing, Gaussian-major
+   inside a tile (each Gaussian visits only the pixels of its rectangle).
+5. :func:`raster_backward` (prange over tiles): back-to-front replay; the gradient of each
+   (tile, Gaussian) instance goes to its own slot, so no atomics are needed.  With
+   ``fisher=True`` the same per-pixel derivatives are mapped through each Gaussian's
+   parameter Jacobian and squared before being summed over pixels (diagonal Fisher).
+6. :func:`reduce_instances` (serial) sums the slots per Gaussian;
+   :func:`gauss_backward` (float64, prange over Gaussians) chains them to the map
+   parameters and to the camera twist.
+
+Per-contribution math lives in small inlined helpers shared by the forward, backward and
+Fisher kernels.  fastmath is off: the results match the PyTorch reference to float32
+round-off and the kernels are deterministic for a given thread count.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+TILE = 16
+ALPHA_MAX = 0.999
+ALPHA_MIN = 1.0 / 255.0
+T_MIN = 1e-4
+LOWPASS = 0.3
+SIGMA_CUT = 3.0
+
+# columns of the packed per-Gaussian array P [n_vis, NPACK] (raster dtype)
+PU, PV, PA, PB, PC, PO, PZ, PR, PG, PBL, PPMIN = range(11)
+NPACK = 11
+# columns of the per-instance / per-Gaussian intermediate gradient [*, NINT]
+GU, GV, GA, GB, GC, GO, GZ, GR, GG, GBL = range(10)
+NINT = 10
+# intermediate quantities whose Jacobian w.r.t. (means, quats, log_scales) the Fisher pass
+# uses: rows (u, v, a, b, c, z) of JAC [n_vis, 6, 10]
+NGEO = 6
+NTHETA = 14  # means 3, quats 4, log_scales 3, opacity_logit 1, colors 3
+
+
+# --------------------------------------------------------------------- geometry helpers
+@njit(cache=True, inline="always")
+def _rotmat(qw, qx, qy, qz):
+    R = np.empty((3, 3))
+    R[0, 0] = 1.0 - 2.0 * (qy * qy + qz * qz)
+    R[0, 1] = 2.0 * (qx * qy - qw * qz)
+    R[0, 2] = 2.0 * (qx * qz + qw * qy)
+    R[1, 0] = 2.0 * (qx * qy + qw * qz)
+    R[1, 1] = 1.0 - 2.0 * (qx * qx + qz * qz)
+    R[1, 2] = 2.0 * (qy * qz - qw * qx)
+    R[2, 0] = 2.0 * (qx * qz - qw * qy)
+    R[2, 1] = 2.0 * (qy * qz + qw * qx)
+    R[2, 2] = 1.0 - 2.0 * (qx * qx + qy * qy)
+    return R
+
+
+@njit(cache=True, inline="always")
+def _project(i, means, quats, log_scales, Wcw, tcw, fx, fy):
+    """Camera-frame mean p [3], rotation R [3,3], scales s [3], camera cov Sc [3,3],
+    EWA Jacobian J [2,3] and the low-passed 2D covariance (A, B, C) of Gaussian i."""
+    p = np.empty(3)
+    for r in range(3):
+        p[r] = Wcw[r, 0] * means[i, 0] + Wcw[r, 1] * means[i, 1] + Wcw[r, 2] * means[i, 2] + tcw[r]
+    qn = math.sqrt(quats[i, 0] ** 2 + quats[i, 1] ** 2 + quats[i, 2] ** 2 + quats[i, 3] ** 2)
+    R = _rotmat(quats[i, 0] / qn, quats[i, 1] / qn, quats[i, 2] / qn, quats[i, 3] / qn)
+    s = np.empty(3)
+    for k in range(3):
+        s[k] = math.exp(log_scales[i, k])
+    # M = W R diag(s): camera-frame covariance Sc = M M^T
+    M = np.empty((3, 3))
+    for r in range(3):
+        for k in range(3):
+            M[r, k] = (Wcw[r, 0] * R[0, k] + Wcw[r, 1] * R[1, k] + Wcw[r, 2] * R[2, k]) * s[k]
+    Sc = np.empty((3, 3))
+    for r in range(3):
+        for k in range(3):
+            Sc[r, k] = M[r, 0] * M[k, 0] + M[r, 1] * M[k, 1] + M[r, 2] * M[k, 2]
+    z = p[2]
+    J = np.zeros((2, 3))
+    J[0, 0] = fx / z
+    J[0, 2] = -fx * p[0] / (z * z)
+    J[1, 1] = fy / z
+    J[1, 2] = -fy * p[1] / (z * z)
+    # T = J Sc (2x3); Sigma2 = T J^T
+    T = np.empty((2, 3))
+    for r in range(2):
+        for k in range(3):
+            T[r, k] = J[r, 0] * Sc[0, k] + J[r, 1] * Sc[1, k] + J[r, 2] * Sc[2, k]
+    A = T[0, 0] * J[0, 0] + T[0, 1] * J[0, 1] + T[0, 2] * J[0, 2] + LOWPASS
+    B = T[0, 0] * J[1, 0] + T[0, 1] * J[1, 1] + T[0, 2] * J[1, 2]
+    C = T[1, 0] * J[1, 0] + T[1, 1] * J[1, 1] + T[1, 2] * J[1, 2] + LOWPASS
+    return p, R, s, Sc, J, A, B, C
+
+
+@njit(cache=True, inline="always")
+def _ellipse_hits(u, v, a, b, c, k, x0, x1, y0, y1):
+    """Whether min over the pixel centres' rectangle (pixels x0..x1-1, y0..y1-1) of the
+    Mahalanobis form a dx² + 2b dx dy + c dy² is <= k (convex: minimum on the boundary
+    unless the centre is inside)."""
+    lx = x0 + 0.5 - u
+    hx = x1 - 0.5 - u
+    ly = y0 + 0.5 - v
+    hy = y1 - 0.5 - v
+    if lx <= 0.0 <= hx and ly <= 0.0 <= hy:
+        return True
+    best = np.inf
+    for e in range(2):
+        dx = lx if e == 0 else hx
+        dy = min(max(-b * dx / c, ly), hy)
+        best = min(best, a * dx * dx + 2.0 * b * dx * dy + c * dy * dy)
+        dy = ly if e == 0 else hy
+        dx = min(max(-b * dy / a, lx), hx)
+        best = min(best, a * dx * dx + 2.0 * b * dx * dy + c * dy * dy)
+    return best <= k
+
+
+# --------------------------------------------------------------------- 1. preprocess
+@njit(cache=True, parallel=True)
+def preprocess(
+    means,
+    quats,
+    log_scales,
+    opacity_logits,
+    Wcw,
+    tcw,
+    fx,
+    fy,
+    cx,
+    cy,
+    width,
+    height,
+    near,
+    uv,
+    z,
+    conic,
+    opac,
+    radius,
+    kk,
+    rect,
+):
+    """Fill the per-Gaussian outputs; ``rect[i] = (x0, x1, y0, y1)`` (pixel indices, end
+    exclusive) is empty (x0 == x1 == 0) for culled Gaussians."""
+    n = means.shape[0]
+    for i in prange(n):
+        rect[i, 0] = 0
+        rect[i, 1] = 0
+        rect[i, 2] = 0
+        rect[i, 3] = 0
+        p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy)
+        zc = p[2]
+        z[i] = zc
+        if not zc >= near:
+            continue
+        u = fx * p[0] / zc + cx
+        v = fy * p[1] / zc + cy
+        uv[i, 0] = u
+        uv[i, 1] = v
+        det = A * C - B * B
+        conic[i, 0] = C / det
+        conic[i, 1] = -B / det
+        conic[i, 2] = A / det
+        lam = 0.5 * (A + C) + math.sqrt(0.25 * (A - C) ** 2 + B * B)
+        r = math.ceil(SIGMA_CUT * math.sqrt(lam))
+        radius[i] = r
+        o = 1.0 / (1.0 + math.exp(-opacity_logits[i]))
+        opac[i] = o
+        k = 2.0 * math.log(255.0 * o)  # alpha >= 1/255  <=>  Mahalanobis² <= k
+        if not k > 0.0:
+            continue
+        k = k * (1.0 + 1e-4) + 1e-4  # margin: the raster decides in float32
+        kk[i] = k
+        ex = min(float(r), math.sqrt(k * A) + 1e-3)
+        ey = min(float(r), math.sqrt(k * C) + 1e-3)
+        # pixels whose centre c + 0.5 lies within [u - e, u + e]
+        x0 = max(math.ceil(u - ex - 0.5), 0.0)
+        x1 = min(math.floor(u + ex - 0.5) + 1.0, float(width))
+        y0 = max(math.ceil(v - ey - 0.5), 0.0)
+        y1 = min(math.floor(v + ey - 0.5) + 1.0, float(height))
+        if x0 < x1 and y0 < y1:
+            rect[i, 0] = int(x0)
+            rect[i, 1] = int(x1)
+            rect[i, 2] = int(y0)
+            rect[i, 3] = int(y1)
+
+
+@njit(cache=True, parallel=True)
+def pack(order, uv, z, conic, opac, colors, kk, rect, P, H64, rect_s):
+    """Gather the visible Gaussians in depth order: P (raster dtype), H64 = (u, v, a, b, c,
+    k) in float64 for the tile test, and their rectangles."""
+    for j in prange(order.shape[0]):
+        i = order[j]
+        P[j, PU] = uv[i, 0]
+        P[j, PV] = uv[i, 1]
+        P[j, PA] = conic[i, 0]
+        P[j, PB] = conic[i, 1]
+        P[j, PC] = conic[i, 2]
+        P[j, PO] = opac[i]
+        P[j, PZ] = z[i]
+        P[j, PR] = colors[i, 0]
+        P[j, PG] = colors[i, 1]
+        P[j, PBL] = colors[i, 2]
+        # skip a pixel early when power < log(1/(255 o)) - margin (then alpha < 1/255 surely)
+        P[j, PPMIN] = -math.log(255.0 * opac[i]) - 1e-3
+        H64[j, 0] = uv[i, 0]
+        H64[j, 1] = uv[i, 1]
+        H64[j, 2] = conic[i, 0]
+        H64[j, 3] = conic[i, 1]
+        H64[j, 4] = conic[i, 2]
+        H64[j, 5] = kk[i]
+        for q in range(4):
+            rect_s[j, q] = rect[i, q]
+
+
+# --------------------------------------------------------------------- 3. binning
+@njit(cache=True, inline="always")
+def _tile_hit(H64, rect_s, j, tx, ty):
+    x0 = max(tx * TILE, rect_s[j, 0])
+    x1 = min(tx * TILE + TILE, rect_s[j, 1])
+    y0 = max(ty * TILE, rect_s[j, 2])
+    y1 = min(ty * TILE + TILE, rect_s[j, 3])
+    return _ellipse_hits(
+        H64[j, 0], H64[j, 1], H64[j, 2], H64[j, 3], H64[j, 4], H64[j, 5], x0, x1, y0, y1
+    )
+
+
+@njit(cache=True, parallel=True)
+def bin_count(H64, rect_s, n_tx, n_ty, counts):
+    """counts[ty * n_tx + tx] = number of sorted Gaussians touching that tile."""
+    n = rect_s.shape[0]
+    for ty in prange(n_ty):
+        y0 = ty * TILE
+        for j in range(n):
+            if rect_s[j, 2] >= y0 + TILE or rect_s[j, 3] <= y0:
+                continue
+            for tx in range(rect_s[j, 0] // TILE, (rect_s[j, 1] - 1) // TILE + 1):
+                if _tile_hit(H64, rect_s, j, tx, ty):
+                    counts[ty * n_tx + tx] += 1
+
+
+@njit(cache=True, parallel=True)
+def bin_fill(H64, rect_s, n_tx, n_ty, tile_start, inst):
+    """inst[tile_start[t]:tile_start[t+1]] = sorted indices touching tile t, ascending."""
+    n = rect_s.shape[0]
+    for ty in prange(n_ty):
+        y0 = ty * TILE
+        fill = tile_start[ty * n_tx : (ty + 1) * n_tx].copy()
+        for j in range(n):
+            if rect_s[j, 2] >= y0 + TILE or rect_s[j, 3] <= y0:
+                continue
+            for tx in range(rect_s[j, 0] // TILE, (rect_s[j, 1] - 1) // TILE + 1):
+                if _tile_hit(H64, rect_s, j, tx, ty):
+                    inst[fill[tx]] = j
+                    fill[tx] += 1
+
+
+# --------------------------------------------------------------------- 4. forward raster
+@njit(cache=True, inline="always")
+def _alpha(P, j, dx, dy, amax):
+    """(power, o·exp(power), alpha) of sorted Gaussian j at offset (dx, dy) = pixel - mean."""
+    power = -0.5 * (P[j, PA] * dx * dx + P[j, PC] * dy * dy) - P[j, PB] * dx * dy
+    oG = P[j, PO] * math.exp(power)
+    return power, oG, min(oG, amax)
+
+
+@njit(cache=True, parallel=True)
+def raster_forward(
+    P, rect_s, inst, tile_start, n_tx, xc, yc, consts, out_C, out_D, out_A, out_T, out_last, out_n
+):
+    """Front-to-back compositing.  consts = (alpha_max, alpha_min, T_min) in raster dtype.
+
+    Outputs per pixel: raw colour C, raw depth D = Σ w z, alpha A = Σ w, final
+    transmittance T, ``last`` = 1 + position (in its tile list) of the last
+    contributing Gaussian (0: none) and ``n`` = number of contributing Gaussians."""
+    amax, amin, tmin = consts[0], consts[1], consts[2]
+    one = amax - amax + 1
+    width, height = xc.shape[0], yc.shape[0]
+    n_tiles = tile_start.shape[0] - 1
+    for t in prange(n_tiles):
+        x0 = (t % n_tx) * TILE
+        y0 = (t // n_tx) * TILE
+        x1 = min(x0 + TILE, width)
+        y1 = min(y0 + TILE, height)
+        tw = x1 - x0
+        npix = tw * (y1 - y0)
+        T = np.ones(npix, dtype=xc.dtype)
+        C = np.zeros((npix, 3), dtype=xc.dtype)
+        D = np.zeros(npix, dtype=xc.dtype)
+        last = np.zeros(npix, dtype=np.int32)
+        cnt = np.zeros(npix, dtype=np.int32)
+        done = np.zeros(npix, dtype=np.bool_)
+        ndone = 0
+        s = tile_start[t]
+        for k in range(s, tile_start[t + 1]):
+            j = inst[k]
+            u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
+            zj, cr, cg, cb = P[j, PZ], P[j, PR], P[j, PG], P[j, PBL]
+            for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
+                dy = yc[py] - v
+                row = (py - y0) * tw - x0
+                for px in range(max(rect_s[j, 0], x0), min(rect_s[j, 1], x1)):
+                    li = row + px
+                    if done[li]:
+                        continue
+                    dx = xc[px] - u
+                    power, oG, alpha = _alpha(P, j, dx, dy, amax)
+                    if power < pmin or alpha < amin:
+                        continue
+                    test_T = T[li] * (one - alpha)
+                    if test_T < tmin:
+                        done[li] = True
+                        ndone += 1
+                        continue
+                    w = alpha * T[li]
+                    C[li, 0] += w * cr
+                    C[li, 1] += w * cg
+                    C[li, 2] += w * cb
+                    D[li] += w * zj
+                    T[li] = test_T
+                    last[li] = k - s + 1
+                    cnt[li] += 1
+            if ndone == npix:
+                break
+        for py in range(y0, y1):
+            for px in range(x0, x1):
+                li = (py - y0) * tw + px - x0
+                out_C[py, px, 0] = C[li, 0]
+                out_C[py, px, 1] = C[li, 1]
+                out_C[py, px, 2] = C[li, 2]
+                out_D[py, px] = D[li]
+                out_A[py, px] = one - T[li]
+                out_T[py, px] = T[li]
+                out_last[py, px] = last[li]
+                out_n[py, px] = cnt[li]
+
+
+# --------------------------------------------------------------------- 5. backward raster
+@njit(cache=True, inline="always")
+def _contrib_grads(P, j, dx, dy, power, oG, alpha, dL_dalpha, amax):
+    """d(pixel loss)/d(u, v, a, b, c, o) of one contribution, given dL/dalpha.
+
+    alpha = min(amax, o·exp(power)); the clamp has zero derivative when active."""
+    if oG > amax:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    gp = dL_dalpha * alpha  # dL/dpower
+    a, b, c = P[j, PA], P[j, PB], P[j, PC]
+    return (
+        gp * (a * dx + b * dy),
+        gp * (b * dx + c * dy),
+        gp * (-0.5 * dx * dx),
+        gp * (-dx * dy),
+        gp * (-0.5 * dy * dy),
+        dL_dalpha * (alpha / P[j, PO]),
+    )
+
+
+@njit(cache=True, parallel=True)
+def raster_backward(
+    P,
+    rect_s,
+    inst,
+    tile_start,
+    n_tx,
+    xc,
+    yc,
+    consts,
+    T_final,
+    last_img,
+    gC,
+    gD,
+    gA,
+    fisher,
+    JAC,
+    out,
+):
+    """Back-to-front replay of :func:`raster_forward`.
+
+    gC [H,W,3], gD [H,W], gA [H,W]: dL/d(raw colour, raw depth, alpha) per pixel.
+    ``fisher=False``: out [M, NINT] receives, per (tile, Gaussian) instance, Σ_pixels of
+    dL/d(u, v, a, b, c, o, z, r, g, b).  ``fisher=True``: out [M, NTHETA] receives
+    Σ_pixels (dY/dθ)², θ = (means, quats, log_scales, opacity_logit, colors), where
+    JAC [n_vis, 6, 10] maps (u, v, a, b, c, z) to (means, quats, log_scales); the
+    five weighted outputs Y = (gC_r·R, gC_g·G, gC_b·B, gD·D, gA·A) of every pixel are
+    separate observations: out = Σ_pixels Σ_channels (dY/dθ)²."""
+    amax = consts[0]
+    amin = consts[1]
+    one = amax - amax + 1
+    width, height = xc.shape[0], yc.shape[0]
+    n_tiles = tile_start.shape[0] - 1
+    for t in prange(n_tiles):
+        x0 = (t % n_tx) * TILE
+        y0 = (t // n_tx) * TILE
+        x1 = min(x0 + TILE, width)
+        y1 = min(y0 + TILE, height)
+        tw = x1 - x0
+        npix = tw * (y1 - y0)
+        T = np.empty(npix, dtype=xc.dtype)
+        last = np.empty(npix, dtype=np.int32)
+        G = np.empty((npix, 5), dtype=xc.dtype)  # gC (3), gD, gA
+        rest = np.zeros((npix, 5), dtype=xc.dtype)  # Σ_{later} w·(r, g, b, z, 1)
+        for py in range(y0, y1):
+            for px in range(x0, x1):
+                li = (py - y0) * tw + px - x0
+                T[li] = T_final[py, px]
+                last[li] = last_img[py, px]
+                G[li, 0] = gC[py, px, 0]
+                G[li, 1] = gC[py, px, 1]
+                G[li, 2] = gC[py, px, 2]
+                G[li, 3] = gD[py, px]
+                G[li, 4] = gA[py, px]
+        acc = np.empty(out.shape[1])
+        s = tile_start[t]
+        for k in range(tile_start[t + 1] - 1, s - 1, -1):
+            j = inst[k]
+            pos = k - s
+            u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
+            zj, cr, cg, cb = P[j, PZ], P[j, PR], P[j, PG], P[j, PBL]
+            acc[:] = 0.0
+            for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
+                dy = yc[py] - v
+                row = (py - y0) * tw - x0
+                for px in range(max(rect_s[j, 0], x0), min(rect_s[j, 1], x1)):
+                    li = row + px
+                    if pos >= last[li]:
+                        continue
+                    dx = xc[px] - u
+                    power, oG, alpha = _alpha(P, j, dx, dy, amax)
+                    if power < pmin or alpha < amin:
+                        continue
+                    one_m = one - alpha
+                    Ti = T[li] / one_m  # transmittance in front of this Gaussian
+                    w = alpha * Ti
+                    g0, g1, g2, g3, g4 = G[li, 0], G[li, 1], G[li, 2], G[li, 3], G[li, 4]
+                    if not fisher:
+                        dL_dalpha = (
+                            Ti * (g0 * cr + g1 * cg + g2 * cb + g3 * zj + g4)
+                            - (
+                                g0 * rest[li, 0]
+                                + g1 * rest[li, 1]
+                                + g2 * rest[li, 2]
+                                + g3 * rest[li, 3]
+                                + g4 * rest[li, 4]
+                            )
+                            / one_m
+                        )
+                        gu, gv, ga, gb, gc, go = _contrib_grads(
+                            P, j, dx, dy, power, oG, alpha, dL_dalpha, amax
+                        )
+                        acc[GU] += gu
+                        acc[GV] += gv
+                        acc[GA] += ga
+                        acc[GB] += gb
+                        acc[GC] += gc
+                        acc[GO] += go
+                        acc[GZ] += w * g3
+                        acc[GR] += w * g0
+                        acc[GG] += w * g1
+                        acc[GBL] += w * g2
+                    else:
+                        # each weighted output channel Y_ch = G_ch·X_ch is one observation
+                        o = P[j, PO]
+                        for ch in range(5):
+                            gch = G[li, ch]
+                            if gch == 0:
+                                continue
+                            xch = cr if ch == 0 else cg if ch == 1 else cb if ch == 2 else zj
+                            if ch == 4:
+                                xch = one
+                            dLa = gch * (Ti * xch - rest[li, ch] / one_m)
+                            gu, gv, ga, gb, gc, go = _contrib_grads(
+                                P, j, dx, dy, power, oG, alpha, dLa, amax
+                            )
+                            gzz = w * gch if ch == 3 else 0.0
+                            for q in range(10):
+                                d = (
+                                    JAC[j, 0, q] * gu
+                                    + JAC[j, 1, q] * gv
+                                    + JAC[j, 2, q] * ga
+                                    + JAC[j, 3, q] * gb
+                                    + JAC[j, 4, q] * gc
+                                    + JAC[j, 5, q] * gzz
+                                )
+                                acc[q] += d * d
+                            d = go * o * (1.0 - o)
+                            acc[10] += d * d
+                            if ch < 3:
+                                acc[11 + ch] += (w * gch) ** 2
+                    rest[li, 0] += w * cr
+                    rest[li, 1] += w * cg
+                    rest[li, 2] += w * cb
+                    rest[li, 3] += w * zj
+                    rest[li, 4] += w
+                    T[li] = Ti
+            for q in range(out.shape[1]):
+                out[k, q] = acc[q]
+
+
+@njit(cache=True)
+def reduce_instances(inst, inst_vals, out):
+    """out[inst[k]] += inst_vals[k] (serial: deterministic, race free)."""
+    for k in range(inst.shape[0]):
+        j = inst[k]
+        for q in range(inst_vals.shape[1]):
+            out[j, q] += inst_vals[k, q]
+
+
+# --------------------------------------------------------------------- 6. chain rule
+@njit(cache=True, inline="always")
+def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy):
+    """Map dL/d(u, v, a, b, c, z) of Gaussian i (gi [6]) to dL/d(means [3], quats [4],
+    log_scales [3]) and to the camera twist (v, ω) [6]; returns (g_theta [10], g_twist [6])."""
+    gu, gv, ga, gb, gc, gz = gi[0], gi[1], gi[2], gi[3], gi[4], gi[5]
+    p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy)
+    x, y, z = p[0], p[1], p[2]
+    det = A * C - B * B
+    a, b, c = C / det, -B / det, A / det
+    # dL/dSigma2 = -Q G_Q Q with Q = [[a, b], [b, c]], G_Q = [[ga, gb/2], [gb/2, gc]]
+    h = 0.5 * gb
+    q00 = a * ga + b * h
+    q01 = a * h + b * gc
+    q10 = b * ga + c * h
+    q11 = b * h + c * gc
+    G2 = np.empty((2, 2))
+    G2[0, 0] = -(q00 * a + q01 * b)
+    G2[0, 1] = -(q00 * b + q01 * c)
+    G2[1, 0] = -(q10 * a + q11 * b)
+    G2[1, 1] = -(q10 * b + q11 * c)
+    # Sigma2 = J Sc J^T:  G_Sc = J^T G2 J,  G_J = 2 G2 J Sc
+    GJ_ = np.empty((2, 3))  # G2 J
+    for r in range(2):
+        for k in range(3):
+            GJ_[r, k] = G2[r, 0] * J[0, k] + G2[r, 1] * J[1, k]
+    GSc = np.empty((3, 3))
+    for r in range(3):
+        for k in range(3):
+            GSc[r, k] = J[0, r] * GJ_[0, k] + J[1, r] * GJ_[1, k]
+    GJ = np.empty((2, 3))
+    for r in range(2):
+        for k in range(3):
+            GJ[r, k] = 2.0 * (GJ_[r, 0] * Sc[0, k] + GJ_[r, 1] * Sc[1, k] + GJ_[r, 2] * Sc[2, k])
+    # camera-frame mean: through u, v, z and J(p)
+    iz = 1.0 / z
+    iz2 = iz * iz
+    gp = np.empty(3)
+    gp[0] = gu * fx * iz + GJ[0, 2] * (-fx * iz2)
+    gp[1] = gv * fy * iz + GJ[1, 2] * (-fy * iz2)
+    gp[2] = (
+        gz
+        - gu * fx * x * iz2
+        - gv * fy * y * iz2
+        + GJ[0, 0] * (-fx * iz2)
+        + GJ[0, 2] * (2.0 * fx * x * iz2 * iz)
+        + GJ[1, 1] * (-fy * iz2)
+        + GJ[1, 2] * (2.0 * fy * y * iz2 * iz)
+    )
+    g_theta = np.zeros(10)
+    for k in range(3):  # means: p = W mu + t
+        g_theta[k] = Wcw[0, k] * gp[0] + Wcw[1, k] * gp[1] + Wcw[2, k] * gp[2]
+    # twist of T_world_cam·exp(ξ^):  dp = -v - ω×p,  dSc = Sc[ω]× - [ω]×Sc
+    g_tw = np.empty(6)
+    g_tw[0] = -gp[0]
+    g_tw[1] = -gp[1]
+    g_tw[2] = -gp[2]
+    K = np.empty((3, 3))  # G_Sc Sc - Sc G_Sc
+    for r in range(3):
+        for k in range(3):
+            K[r, k] = 0.0
+            for m in range(3):
+                K[r, k] += GSc[r, m] * Sc[m, k] - Sc[r, m] * GSc[m, k]
+    g_tw[3] = gp[1] * z - gp[2] * y + 2.0 * K[1, 2]
+    g_tw[4] = gp[2] * x - gp[0] * z + 2.0 * K[2, 0]
+    g_tw[5] = gp[0] * y - gp[1] * x + 2.0 * K[0, 1]
+    # world covariance Sigma3 = R S² R^T, Sc = W Sigma3 W^T:  G_S3 = W^T G_Sc W
+    GS3 = np.zeros((3, 3))
+    for r in range(3):
+        for k in range(3):
+            acc = 0.0
+            for m in range(3):
+                for n in range(3):
+                    acc += Wcw[m, r] * GSc[m, n] * Wcw[n, k]
+            GS3[r, k] = acc
+    # Sigma3 = Mw Mw^T, Mw = R diag(s):  G_Mw = 2 G_S3 Mw;  G_R = G_Mw diag(s)
+    GR = np.empty((3, 3))
+    for r in range(3):
+        for k in range(3):
+            gm = 2.0 * (GS3[r, 0] * R[0, k] + GS3[r, 1] * R[1, k] + GS3[r, 2] * R[2, k]) * s[k]
+            GR[r, k] = gm * s[k]
+            if r == 0:
+                g_theta[7 + k] = 0.0
+            g_theta[7 + k] += R[r, k] * gm * s[k]  # d/dlog s = s · d/ds
+    qn = math.sqrt(quats[i, 0] ** 2 + quats[i, 1] ** 2 + quats[i, 2] ** 2 + quats[i, 3] ** 2)
+    w, qx, qy, qz = quats[i, 0] / qn, quats[i, 1] / qn, quats[i, 2] / qn, quats[i, 3] / qn
+    gw = 2.0 * (
+        -qz * GR[0, 1]
+        + qy * GR[0, 2]
+        + qz * GR[1, 0]
+        - qx * GR[1, 2]
+        - qy * GR[2, 0]
+        + qx * GR[2, 1]
+    )
+    gx = 2.0 * (
+        qy * GR[0, 1]
+        + qz * GR[0, 2]
+        + qy * GR[1, 0]
+        - 2.0 * qx * GR[1, 1]
+        - w * GR[1, 2]
+        + qz * GR[2, 0]
+        + w * GR[2, 1]
+        - 2.0 * qx * GR[2, 2]
+    )
+    gy = 2.0 * (
+        -2.0 * qy * GR[0, 0]
+        + qx * GR[0, 1]
+        + w * GR[0, 2]
+        + qx * GR[1, 0]
+        + qz * GR[1, 2]
+        - w * GR[2, 0]
+        + qz * GR[2, 1]
+        - 2.0 * qy * GR[2, 2]
+    )
+    gzq = 2.0 * (
+        -2.0 * qz * GR[0, 0]
+        - w * GR[0, 1]
+        + qx * GR[0, 2]
+        + w * GR[1, 0]
+        - 2.0 * qz * GR[1, 1]
+        + qy * GR[1, 2]
+        + qx * GR[2, 0]
+        + qy * GR[2, 1]
+    )
+    # through the normalisation q / |q|
+    dot = w * gw + qx * gx + qy * gy + qz * gzq
+    g_theta[3] = (gw - w * dot) / qn
+    g_theta[4] = (gx - qx * dot) / qn
+    g_theta[5] = (gy - qy * dot) / qn
+    g_theta[6] = (gzq - qz * dot) / qn
+    return g_theta, g_tw
+
+
+@njit(cache=True, parallel=True)
+def gauss_backward(
+    order,
+    g_int,
+    means,
+    quats,
+    log_scales,
+    opacity_logits,
+    Wcw,
+    tcw,
+    fx,
+    fy,
+    d_means,
+    d_quats,
+    d_ls,
+    d_ol,
+    d_col,
+    d_twist,
+):
+    """Chain the per-Gaussian intermediate gradients g_int [n_vis, NINT] (sorted order) to
+    the map parameters (full-size outputs, rows ``order``) and per-Gaussian twist terms
+    d_twist [n_vis, 6]."""
+    for j in prange(order.shape[0]):
+        i = order[j]
+        gi = np.empty(6)
+        gi[0] = g_int[j, GU]
+        gi[1] = g_int[j, GV]
+        gi[2] = g_int[j, GA]
+        gi[3] = g_int[j, GB]
+        gi[4] = g_int[j, GC]
+        gi[5] = g_int[j, GZ]
+        g_theta, g_tw = _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy)
+        for k in range(3):
+            d_means[i, k] = g_theta[k]
+            d_ls[i, k] = g_theta[7 + k]
+        for k in range(4):
+            d_quats[i, k] = g_theta[3 + k]
+        for k in range(6):
+            d_twist[j, k] = g_tw[k]
+        o = 1.0 / (1.0 + math.exp(-opacity_logits[i]))
+        d_ol[i] = g_int[j, GO] * o * (1.0 - o)
+        d_col[i, 0] = g_int[j, GR]
+        d_col[i, 1] = g_int[j, GG]
+        d_col[i, 2] = g_int[j, GBL]
+
+
+@njit(cache=True, parallel=True)
+def gauss_jacobians(order, means, quats, log_scales, Wcw, tcw, fx, fy, JAC):
+    """JAC[j, r, q] = d(u, v, a, b, c, z)[r] / d(means, quats, log_scales)[q] of sorted j
+    (the chain of :func:`_gauss_chain` is linear in its input gradient)."""
+    for j in prange(order.shape[0]):
+        i = order[j]
+        for r in range(NGEO):
+            gi = np.zeros(6)
+            gi[r] = 1.0
+            g_theta, _ = _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy)
+            for q in range(10):
+                JAC[j, r, q] = g_theta[q]
