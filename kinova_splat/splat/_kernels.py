@@ -50,12 +50,13 @@ NINT = 10
 # uses: rows (u, v, a, b, c, z) of JAC [n_vis, 6, 10]
 NGEO = 6
 NTHETA = 14  # means 3, quats 4, log_scales 3, opacity_logit 1, colors 3
+SCRATCH = 128  # float64 scratch per chunk of Gaussians (views, no per-Gaussian allocation)
+NCHUNK = 64  # chunks of Gaussians per per-Gaussian parallel loop
 
 
 # --------------------------------------------------------------------- geometry helpers
 @njit(cache=True, inline="always")
-def _rotmat(qw, qx, qy, qz):
-    R = np.empty((3, 3))
+def _rotmat(qw, qx, qy, qz, R):
     R[0, 0] = 1.0 - 2.0 * (qy * qy + qz * qz)
     R[0, 1] = 2.0 * (qx * qy - qw * qz)
     R[0, 2] = 2.0 * (qx * qz + qw * qy)
@@ -65,38 +66,41 @@ def _rotmat(qw, qx, qy, qz):
     R[2, 0] = 2.0 * (qx * qz - qw * qy)
     R[2, 1] = 2.0 * (qy * qz + qw * qx)
     R[2, 2] = 1.0 - 2.0 * (qx * qx + qy * qy)
-    return R
 
 
 @njit(cache=True, inline="always")
-def _project(i, means, quats, log_scales, Wcw, tcw, fx, fy):
+def _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S):
     """Camera-frame mean p [3], rotation R [3,3], scales s [3], camera cov Sc [3,3],
-    EWA Jacobian J [2,3] and the low-passed 2D covariance (A, B, C) of Gaussian i."""
-    p = np.empty(3)
+    EWA Jacobian J [2,3] and the low-passed 2D covariance (A, B, C) of Gaussian i.
+
+    The arrays are views into the scratch buffer S [SCRATCH] (no heap allocation)."""
+    p = S[0:3]
+    R = S[3:12].reshape((3, 3))
+    s = S[12:15]
+    M = S[15:24].reshape((3, 3))
+    Sc = S[24:33].reshape((3, 3))
+    J = S[33:39].reshape((2, 3))
+    T = S[39:45].reshape((2, 3))
     for r in range(3):
         p[r] = Wcw[r, 0] * means[i, 0] + Wcw[r, 1] * means[i, 1] + Wcw[r, 2] * means[i, 2] + tcw[r]
     qn = math.sqrt(quats[i, 0] ** 2 + quats[i, 1] ** 2 + quats[i, 2] ** 2 + quats[i, 3] ** 2)
-    R = _rotmat(quats[i, 0] / qn, quats[i, 1] / qn, quats[i, 2] / qn, quats[i, 3] / qn)
-    s = np.empty(3)
+    _rotmat(quats[i, 0] / qn, quats[i, 1] / qn, quats[i, 2] / qn, quats[i, 3] / qn, R)
     for k in range(3):
         s[k] = math.exp(log_scales[i, k])
     # M = W R diag(s): camera-frame covariance Sc = M M^T
-    M = np.empty((3, 3))
     for r in range(3):
         for k in range(3):
             M[r, k] = (Wcw[r, 0] * R[0, k] + Wcw[r, 1] * R[1, k] + Wcw[r, 2] * R[2, k]) * s[k]
-    Sc = np.empty((3, 3))
     for r in range(3):
         for k in range(3):
             Sc[r, k] = M[r, 0] * M[k, 0] + M[r, 1] * M[k, 1] + M[r, 2] * M[k, 2]
     z = p[2]
-    J = np.zeros((2, 3))
+    J[:] = 0.0
     J[0, 0] = fx / z
     J[0, 2] = -fx * p[0] / (z * z)
     J[1, 1] = fy / z
     J[1, 2] = -fy * p[1] / (z * z)
     # T = J Sc (2x3); Sigma2 = T J^T
-    T = np.empty((2, 3))
     for r in range(2):
         for k in range(3):
             T[r, k] = J[r, 0] * Sc[0, k] + J[r, 1] * Sc[1, k] + J[r, 2] * Sc[2, k]
@@ -155,46 +159,49 @@ def preprocess(
     """Fill the per-Gaussian outputs; ``rect[i] = (x0, x1, y0, y1)`` (pixel indices, end
     exclusive) is empty (x0 == x1 == 0) for culled Gaussians."""
     n = means.shape[0]
-    for i in prange(n):
-        rect[i, 0] = 0
-        rect[i, 1] = 0
-        rect[i, 2] = 0
-        rect[i, 3] = 0
-        p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy)
-        zc = p[2]
-        z[i] = zc
-        if not zc >= near:
-            continue
-        u = fx * p[0] / zc + cx
-        v = fy * p[1] / zc + cy
-        uv[i, 0] = u
-        uv[i, 1] = v
-        det = A * C - B * B
-        conic[i, 0] = C / det
-        conic[i, 1] = -B / det
-        conic[i, 2] = A / det
-        lam = 0.5 * (A + C) + math.sqrt(0.25 * (A - C) ** 2 + B * B)
-        r = math.ceil(SIGMA_CUT * math.sqrt(lam))
-        radius[i] = r
-        o = 1.0 / (1.0 + math.exp(-opacity_logits[i]))
-        opac[i] = o
-        k = 2.0 * math.log(255.0 * o)  # alpha >= 1/255  <=>  Mahalanobis² <= k
-        if not k > 0.0:
-            continue
-        k = k * (1.0 + 1e-4) + 1e-4  # margin: the raster decides in float32
-        kk[i] = k
-        ex = min(float(r), math.sqrt(k * A) + 1e-3)
-        ey = min(float(r), math.sqrt(k * C) + 1e-3)
-        # pixels whose centre c + 0.5 lies within [u - e, u + e]
-        x0 = max(math.ceil(u - ex - 0.5), 0.0)
-        x1 = min(math.floor(u + ex - 0.5) + 1.0, float(width))
-        y0 = max(math.ceil(v - ey - 0.5), 0.0)
-        y1 = min(math.floor(v + ey - 0.5) + 1.0, float(height))
-        if x0 < x1 and y0 < y1:
-            rect[i, 0] = int(x0)
-            rect[i, 1] = int(x1)
-            rect[i, 2] = int(y0)
-            rect[i, 3] = int(y1)
+    nch = min(n, NCHUNK)
+    for ch in prange(nch):
+        S = np.empty(SCRATCH)
+        for i in range(ch * n // nch, (ch + 1) * n // nch):
+            rect[i, 0] = 0
+            rect[i, 1] = 0
+            rect[i, 2] = 0
+            rect[i, 3] = 0
+            p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+            zc = p[2]
+            z[i] = zc
+            if not zc >= near:
+                continue
+            u = fx * p[0] / zc + cx
+            v = fy * p[1] / zc + cy
+            uv[i, 0] = u
+            uv[i, 1] = v
+            det = A * C - B * B
+            conic[i, 0] = C / det
+            conic[i, 1] = -B / det
+            conic[i, 2] = A / det
+            lam = 0.5 * (A + C) + math.sqrt(0.25 * (A - C) ** 2 + B * B)
+            r = math.ceil(SIGMA_CUT * math.sqrt(lam))
+            radius[i] = r
+            o = 1.0 / (1.0 + math.exp(-opacity_logits[i]))
+            opac[i] = o
+            k = 2.0 * math.log(255.0 * o)  # alpha >= 1/255  <=>  Mahalanobis² <= k
+            if not k > 0.0:
+                continue
+            k = k * (1.0 + 1e-4) + 1e-4  # margin: the raster decides in float32
+            kk[i] = k
+            ex = min(float(r), math.sqrt(k * A) + 1e-3)
+            ey = min(float(r), math.sqrt(k * C) + 1e-3)
+            # pixels whose centre c + 0.5 lies within [u - e, u + e]
+            x0 = max(math.ceil(u - ex - 0.5), 0.0)
+            x1 = min(math.floor(u + ex - 0.5) + 1.0, float(width))
+            y0 = max(math.ceil(v - ey - 0.5), 0.0)
+            y1 = min(math.floor(v + ey - 0.5) + 1.0, float(height))
+            if x0 < x1 and y0 < y1:
+                rect[i, 0] = int(x0)
+                rect[i, 1] = int(x1)
+                rect[i, 2] = int(y0)
+                rect[i, 3] = int(y1)
 
 
 @njit(cache=True, parallel=True)
@@ -269,16 +276,50 @@ def bin_fill(H64, rect_s, n_tx, n_ty, tile_start, inst):
 
 # --------------------------------------------------------------------- 4. forward raster
 @njit(cache=True, inline="always")
-def _alpha(P, j, dx, dy, amax):
-    """(power, o·exp(power), alpha) of sorted Gaussian j at offset (dx, dy) = pixel - mean."""
-    power = -0.5 * (P[j, PA] * dx * dx + P[j, PC] * dy * dy) - P[j, PB] * dx * dy
-    oG = P[j, PO] * math.exp(power)
-    return power, oG, min(oG, amax)
+def _power(P, j, dx, dy):
+    """-½ dᵀ Σ₂⁻¹ d of sorted Gaussian j at offset d = (dx, dy) = pixel centre - mean."""
+    return -0.5 * (P[j, PA] * dx * dx + P[j, PC] * dy * dy) - P[j, PB] * dx * dy
+
+
+@njit(cache=True, inline="always")
+def _row_span(P, j, dy, u, pmin, xa, xb):
+    """Columns [xa', xb') of the row at offset dy where power >= pmin may hold (solving the
+    quadratic in dx), within [xa, xb).  Conservative; the per-pixel tests still decide."""
+    a, b = P[j, PA], P[j, PB]
+    q = b * dy
+    disc = q * q - a * (P[j, PC] * dy * dy + 2 * pmin)
+    if disc < 0:
+        return 0, 0
+    sd = math.sqrt(disc)
+    lo = math.ceil(u + (-q - sd) / a - 0.5005)
+    hi = math.floor(u + (-q + sd) / a - 0.4995) + 1
+    return max(xa, lo), min(xb, hi)
+
+
+def balanced_tile_order(counts, n_threads):
+    """Tiles by decreasing work, dealt round-robin so that each thread's contiguous prange
+    chunk gets a similar share (numba's prange splits the range statically)."""
+    by_work = np.argsort(-counts, kind="stable")
+    return np.concatenate([by_work[k::n_threads] for k in range(n_threads)])
 
 
 @njit(cache=True, parallel=True)
 def raster_forward(
-    P, rect_s, inst, tile_start, n_tx, xc, yc, consts, out_C, out_D, out_A, out_T, out_last, out_n
+    P,
+    rect_s,
+    inst,
+    tile_start,
+    tile_order,
+    n_tx,
+    xc,
+    yc,
+    consts,
+    out_C,
+    out_D,
+    out_A,
+    out_T,
+    out_last,
+    out_n,
 ):
     """Front-to-back compositing.  consts = (alpha_max, alpha_min, T_min) in raster dtype.
 
@@ -289,7 +330,8 @@ def raster_forward(
     one = amax - amax + 1
     width, height = xc.shape[0], yc.shape[0]
     n_tiles = tile_start.shape[0] - 1
-    for t in prange(n_tiles):
+    for it in prange(n_tiles):
+        t = tile_order[it]
         x0 = (t % n_tx) * TILE
         y0 = (t // n_tx) * TILE
         x1 = min(x0 + TILE, width)
@@ -307,17 +349,22 @@ def raster_forward(
         for k in range(s, tile_start[t + 1]):
             j = inst[k]
             u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
-            zj, cr, cg, cb = P[j, PZ], P[j, PR], P[j, PG], P[j, PBL]
+            zj, cr, cg, cb, oj = P[j, PZ], P[j, PR], P[j, PG], P[j, PBL], P[j, PO]
             for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
                 dy = yc[py] - v
                 row = (py - y0) * tw - x0
-                for px in range(max(rect_s[j, 0], x0), min(rect_s[j, 1], x1)):
+                xa, xb = _row_span(P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1))
+                for px in range(xa, xb):
                     li = row + px
                     if done[li]:
                         continue
                     dx = xc[px] - u
-                    power, oG, alpha = _alpha(P, j, dx, dy, amax)
-                    if power < pmin or alpha < amin:
+                    power = _power(P, j, dx, dy)
+                    if power < pmin:  # then alpha < 1/255 for sure: skip the exp
+                        continue
+                    oG = oj * math.exp(power)
+                    alpha = min(oG, amax)
+                    if alpha < amin:
                         continue
                     test_T = T[li] * (one - alpha)
                     if test_T < tmin:
@@ -373,6 +420,7 @@ def raster_backward(
     rect_s,
     inst,
     tile_start,
+    tile_order,
     n_tx,
     xc,
     yc,
@@ -400,7 +448,8 @@ def raster_backward(
     one = amax - amax + 1
     width, height = xc.shape[0], yc.shape[0]
     n_tiles = tile_start.shape[0] - 1
-    for t in prange(n_tiles):
+    for it in prange(n_tiles):
+        t = tile_order[it]
         x0 = (t % n_tx) * TILE
         y0 = (t // n_tx) * TILE
         x1 = min(x0 + TILE, width)
@@ -427,18 +476,23 @@ def raster_backward(
             j = inst[k]
             pos = k - s
             u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
-            zj, cr, cg, cb = P[j, PZ], P[j, PR], P[j, PG], P[j, PBL]
+            zj, cr, cg, cb, oj = P[j, PZ], P[j, PR], P[j, PG], P[j, PBL], P[j, PO]
             acc[:] = 0.0
             for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
                 dy = yc[py] - v
                 row = (py - y0) * tw - x0
-                for px in range(max(rect_s[j, 0], x0), min(rect_s[j, 1], x1)):
+                xa, xb = _row_span(P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1))
+                for px in range(xa, xb):
                     li = row + px
                     if pos >= last[li]:
                         continue
                     dx = xc[px] - u
-                    power, oG, alpha = _alpha(P, j, dx, dy, amax)
-                    if power < pmin or alpha < amin:
+                    power = _power(P, j, dx, dy)
+                    if power < pmin:  # then alpha < 1/255 for sure: skip the exp
+                        continue
+                    oG = oj * math.exp(power)
+                    alpha = min(oG, amax)
+                    if alpha < amin:
                         continue
                     one_m = one - alpha
                     Ti = T[li] / one_m  # transmittance in front of this Gaussian
@@ -519,11 +573,21 @@ def reduce_instances(inst, inst_vals, out):
 
 # --------------------------------------------------------------------- 6. chain rule
 @njit(cache=True, inline="always")
-def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy):
+def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy, S):
     """Map dL/d(u, v, a, b, c, z) of Gaussian i (gi [6]) to dL/d(means [3], quats [4],
     log_scales [3]) and to the camera twist (v, ω) [6]; returns (g_theta [10], g_twist [6])."""
     gu, gv, ga, gb, gc, gz = gi[0], gi[1], gi[2], gi[3], gi[4], gi[5]
-    p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy)
+    p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+    G2 = S[45:49].reshape((2, 2))
+    GJ_ = S[49:55].reshape((2, 3))  # G2 J
+    GSc = S[55:64].reshape((3, 3))
+    GJ = S[64:70].reshape((2, 3))
+    gp = S[70:73]
+    g_theta = S[73:83]
+    g_tw = S[83:89]
+    K = S[89:98].reshape((3, 3))  # G_Sc Sc - Sc G_Sc
+    GS3 = S[98:107].reshape((3, 3))
+    GR = S[107:116].reshape((3, 3))
     x, y, z = p[0], p[1], p[2]
     det = A * C - B * B
     a, b, c = C / det, -B / det, A / det
@@ -533,28 +597,23 @@ def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy):
     q01 = a * h + b * gc
     q10 = b * ga + c * h
     q11 = b * h + c * gc
-    G2 = np.empty((2, 2))
     G2[0, 0] = -(q00 * a + q01 * b)
     G2[0, 1] = -(q00 * b + q01 * c)
     G2[1, 0] = -(q10 * a + q11 * b)
     G2[1, 1] = -(q10 * b + q11 * c)
     # Sigma2 = J Sc J^T:  G_Sc = J^T G2 J,  G_J = 2 G2 J Sc
-    GJ_ = np.empty((2, 3))  # G2 J
     for r in range(2):
         for k in range(3):
             GJ_[r, k] = G2[r, 0] * J[0, k] + G2[r, 1] * J[1, k]
-    GSc = np.empty((3, 3))
     for r in range(3):
         for k in range(3):
             GSc[r, k] = J[0, r] * GJ_[0, k] + J[1, r] * GJ_[1, k]
-    GJ = np.empty((2, 3))
     for r in range(2):
         for k in range(3):
             GJ[r, k] = 2.0 * (GJ_[r, 0] * Sc[0, k] + GJ_[r, 1] * Sc[1, k] + GJ_[r, 2] * Sc[2, k])
     # camera-frame mean: through u, v, z and J(p)
     iz = 1.0 / z
     iz2 = iz * iz
-    gp = np.empty(3)
     gp[0] = gu * fx * iz + GJ[0, 2] * (-fx * iz2)
     gp[1] = gv * fy * iz + GJ[1, 2] * (-fy * iz2)
     gp[2] = (
@@ -566,15 +625,13 @@ def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy):
         + GJ[1, 1] * (-fy * iz2)
         + GJ[1, 2] * (2.0 * fy * y * iz2 * iz)
     )
-    g_theta = np.zeros(10)
+    g_theta[:] = 0.0
     for k in range(3):  # means: p = W mu + t
         g_theta[k] = Wcw[0, k] * gp[0] + Wcw[1, k] * gp[1] + Wcw[2, k] * gp[2]
     # twist of T_world_cam·exp(ξ^):  dp = -v - ω×p,  dSc = Sc[ω]× - [ω]×Sc
-    g_tw = np.empty(6)
     g_tw[0] = -gp[0]
     g_tw[1] = -gp[1]
     g_tw[2] = -gp[2]
-    K = np.empty((3, 3))  # G_Sc Sc - Sc G_Sc
     for r in range(3):
         for k in range(3):
             K[r, k] = 0.0
@@ -584,7 +641,6 @@ def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy):
     g_tw[4] = gp[2] * x - gp[0] * z + 2.0 * K[2, 0]
     g_tw[5] = gp[0] * y - gp[1] * x + 2.0 * K[0, 1]
     # world covariance Sigma3 = R S² R^T, Sc = W Sigma3 W^T:  G_S3 = W^T G_Sc W
-    GS3 = np.zeros((3, 3))
     for r in range(3):
         for k in range(3):
             acc = 0.0
@@ -593,7 +649,6 @@ def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy):
                     acc += Wcw[m, r] * GSc[m, n] * Wcw[n, k]
             GS3[r, k] = acc
     # Sigma3 = Mw Mw^T, Mw = R diag(s):  G_Mw = 2 G_S3 Mw;  G_R = G_Mw diag(s)
-    GR = np.empty((3, 3))
     for r in range(3):
         for k in range(3):
             gm = 2.0 * (GS3[r, 0] * R[0, k] + GS3[r, 1] * R[1, k] + GS3[r, 2] * R[2, k]) * s[k]
@@ -672,39 +727,48 @@ def gauss_backward(
     """Chain the per-Gaussian intermediate gradients g_int [n_vis, NINT] (sorted order) to
     the map parameters (full-size outputs, rows ``order``) and per-Gaussian twist terms
     d_twist [n_vis, 6]."""
-    for j in prange(order.shape[0]):
-        i = order[j]
-        gi = np.empty(6)
-        gi[0] = g_int[j, GU]
-        gi[1] = g_int[j, GV]
-        gi[2] = g_int[j, GA]
-        gi[3] = g_int[j, GB]
-        gi[4] = g_int[j, GC]
-        gi[5] = g_int[j, GZ]
-        g_theta, g_tw = _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy)
-        for k in range(3):
-            d_means[i, k] = g_theta[k]
-            d_ls[i, k] = g_theta[7 + k]
-        for k in range(4):
-            d_quats[i, k] = g_theta[3 + k]
-        for k in range(6):
-            d_twist[j, k] = g_tw[k]
-        o = 1.0 / (1.0 + math.exp(-opacity_logits[i]))
-        d_ol[i] = g_int[j, GO] * o * (1.0 - o)
-        d_col[i, 0] = g_int[j, GR]
-        d_col[i, 1] = g_int[j, GG]
-        d_col[i, 2] = g_int[j, GBL]
+    n = order.shape[0]
+    nch = min(n, NCHUNK)
+    for ch in prange(nch):
+        S = np.empty(SCRATCH)
+        gi = S[116:122]
+        for j in range(ch * n // nch, (ch + 1) * n // nch):
+            i = order[j]
+            gi[0] = g_int[j, GU]
+            gi[1] = g_int[j, GV]
+            gi[2] = g_int[j, GA]
+            gi[3] = g_int[j, GB]
+            gi[4] = g_int[j, GC]
+            gi[5] = g_int[j, GZ]
+            g_theta, g_tw = _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+            for k in range(3):
+                d_means[i, k] = g_theta[k]
+                d_ls[i, k] = g_theta[7 + k]
+            for k in range(4):
+                d_quats[i, k] = g_theta[3 + k]
+            for k in range(6):
+                d_twist[j, k] = g_tw[k]
+            o = 1.0 / (1.0 + math.exp(-opacity_logits[i]))
+            d_ol[i] = g_int[j, GO] * o * (1.0 - o)
+            d_col[i, 0] = g_int[j, GR]
+            d_col[i, 1] = g_int[j, GG]
+            d_col[i, 2] = g_int[j, GBL]
 
 
 @njit(cache=True, parallel=True)
 def gauss_jacobians(order, means, quats, log_scales, Wcw, tcw, fx, fy, JAC):
     """JAC[j, r, q] = d(u, v, a, b, c, z)[r] / d(means, quats, log_scales)[q] of sorted j
     (the chain of :func:`_gauss_chain` is linear in its input gradient)."""
-    for j in prange(order.shape[0]):
-        i = order[j]
-        for r in range(NGEO):
-            gi = np.zeros(6)
-            gi[r] = 1.0
-            g_theta, _ = _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy)
-            for q in range(10):
-                JAC[j, r, q] = g_theta[q]
+    n = order.shape[0]
+    nch = min(n, NCHUNK)
+    for ch in prange(nch):
+        S = np.empty(SCRATCH)
+        gi = S[116:122]
+        for j in range(ch * n // nch, (ch + 1) * n // nch):
+            i = order[j]
+            for r in range(NGEO):
+                gi[:] = 0.0
+                gi[r] = 1.0
+                g_theta, _ = _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+                for q in range(10):
+                    JAC[j, r, q] = g_theta[q]

@@ -111,6 +111,7 @@ class _Ctx:
     rect_s: np.ndarray
     inst: np.ndarray
     tile_start: np.ndarray
+    tile_order: np.ndarray
     n_tx: int
     xc: np.ndarray
     yc: np.ndarray
@@ -193,7 +194,10 @@ def _forward_numba(gmap: GaussianMap, camera: Camera, near: float, precision: st
     T = np.empty((H, W), dtype=dt)
     last = np.empty((H, W), dtype=np.int32)
     cnt = np.empty((H, W), dtype=np.int32)
-    K.raster_forward(P, rect_s, inst, tile_start, n_tx, xc, yc, consts, C, D, A, T, last, cnt)
+    tile_order = K.balanced_tile_order(counts, numba.get_num_threads())
+    K.raster_forward(
+        P, rect_s, inst, tile_start, tile_order, n_tx, xc, yc, consts, C, D, A, T, last, cnt
+    )
     ctx = _Ctx(
         gmap,
         camera,
@@ -203,6 +207,7 @@ def _forward_numba(gmap: GaussianMap, camera: Camera, near: float, precision: st
         rect_s,
         inst,
         tile_start,
+        tile_order,
         n_tx,
         xc,
         yc,
@@ -359,6 +364,7 @@ def render_backward(
         ctx.rect_s,
         ctx.inst,
         ctx.tile_start,
+        ctx.tile_order,
         ctx.n_tx,
         ctx.xc,
         ctx.yc,
@@ -460,6 +466,7 @@ def render_fisher_diag(
         ctx.rect_s,
         ctx.inst,
         ctx.tile_start,
+        ctx.tile_order,
         ctx.n_tx,
         ctx.xc,
         ctx.yc,
