@@ -60,6 +60,7 @@ this model (gsplat's footprint is tile based and its Jacobian clamps x/z).
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 
 import numba
@@ -99,6 +100,31 @@ class RenderGrads:
     opacity_logits: np.ndarray  # [N]
     colors: np.ndarray  # [N, 3]
     cam_twist: np.ndarray  # [6] (v, ω) of T_world_cam · exp(ξ^)
+
+
+class _Workspace(threading.local):
+    """Per-thread reusable buffers for the temporaries that do not outlive a call.
+
+    Re-allocating a few MB of temporaries on every call costs page faults (glibc hands
+    large blocks back to the OS); reusing them keeps a 160x120 frame in the ms range."""
+
+    def __init__(self) -> None:
+        self.bufs: dict[str, np.ndarray] = {}
+
+    def get(self, name: str, shape: tuple, dtype=np.float64) -> np.ndarray:
+        size = int(np.prod(shape))
+        buf = self.bufs.get(name)
+        if buf is None or buf.dtype != dtype or buf.size < size:
+            buf = np.empty(max(size, 1024), dtype=dtype)
+            self.bufs[name] = buf
+        return buf[:size].reshape(shape)
+
+
+_WS = _Workspace()
+
+
+def _workspace() -> _Workspace:
+    return _WS
 
 
 @dataclass
@@ -142,13 +168,14 @@ def _forward_numba(gmap: GaussianMap, camera: Camera, near: float, precision: st
     Tcw = camera.T_cam_world
     Wcw, tcw = np.ascontiguousarray(Tcw[:3, :3]), np.ascontiguousarray(Tcw[:3, 3])
     fx, fy, cx, cy = camera.K[0, 0], camera.K[1, 1], camera.K[0, 2], camera.K[1, 2]
-    uv = np.zeros((n, 2))
-    z = np.zeros(n)
-    conic = np.zeros((n, 3))
-    opac = np.zeros(n)
-    radius = np.zeros(n, dtype=np.int64)
-    kk = np.zeros(n)
-    rect = np.zeros((n, 4), dtype=np.int64)
+    ws = _workspace()
+    uv = ws.get("uv", (n, 2))
+    z = ws.get("z", (n,))
+    conic = ws.get("conic", (n, 3))
+    opac = ws.get("opac", (n,))
+    radius = ws.get("radius", (n,), np.int64)
+    kk = ws.get("kk", (n,))
+    rect = ws.get("rect", (n, 4), np.int64)
     K.preprocess(
         gmap.means,
         gmap.quats,
@@ -175,7 +202,7 @@ def _forward_numba(gmap: GaussianMap, camera: Camera, near: float, precision: st
     order = vis[np.argsort(z[vis], kind="stable")]
     m = order.shape[0]
     P = np.empty((m, K.NPACK), dtype=dt)
-    H64 = np.empty((m, 6))
+    H64 = ws.get("H64", (m, 6))
     rect_s = np.empty((m, 4), dtype=np.int64)
     K.pack(order, uv, z, conic, opac, gmap.colors, kk, rect, P, H64, rect_s)
     n_tx, n_ty = -(-W // K.TILE), -(-H // K.TILE)
@@ -357,7 +384,8 @@ def render_backward(
         ctx.dtype,
     )
     m_inst = ctx.inst.shape[0]
-    inst_g = np.empty((m_inst, K.NINT))
+    ws = _workspace()
+    inst_g = ws.get("inst_g", (m_inst, K.NINT))
     dummy_jac = np.zeros((1, K.NGEO, 10))
     K.raster_backward(
         ctx.P,
@@ -379,11 +407,12 @@ def render_backward(
         inst_g,
     )
     m = ctx.order.shape[0]
-    g_int = np.zeros((m, K.NINT))
+    g_int = ws.get("g_int", (m, K.NINT))
+    g_int.fill(0.0)
     K.reduce_instances(ctx.inst, inst_g, g_int)
     n = len(gmap)
     d_means, d_quats, d_ls = np.zeros((n, 3)), np.zeros((n, 4)), np.zeros((n, 3))
-    d_ol, d_col, d_tw = np.zeros(n), np.zeros((n, 3)), np.zeros((m, 6))
+    d_ol, d_col, d_tw = np.zeros(n), np.zeros((n, 3)), ws.get("d_tw", (m, 6))
     cam = camera
     K.gauss_backward(
         ctx.order,
