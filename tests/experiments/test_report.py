@@ -1,0 +1,56 @@
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from kinova_splat.errors import KinovaSplatError
+from kinova_splat.experiments.report import load_results, markdown_table, mean_ci, write_report
+
+
+def test_mean_ci_matches_the_t_interval():
+    v = [1.0, 2.0, 4.0]
+    m, h = mean_ci(v)
+    assert m == pytest.approx(7 / 3)
+    assert h == pytest.approx(stats.t.ppf(0.975, 2) * np.std(v, ddof=1) / math.sqrt(3))
+    assert math.isnan(mean_ci([5.0])[1]) and mean_ci([5.0])[0] == 5.0
+    assert math.isnan(mean_ci([])[0])
+
+
+def test_table_groups_by_selector_and_controller(tmp_path):
+    rows = [
+        {
+            "selector": "random",
+            "controller": "safety_only",
+            "seed": s,
+            "psnr": 15.0 + s,
+            "ssim": 0.6,
+        }
+        for s in range(3)
+    ] + [{"selector": "cover", "controller": "splat_cbf", "seed": 0, "psnr": 18.0, "ssim": 0.7}]
+    table = markdown_table(rows)
+    assert "| random | safety_only | 3 | 16.00 ± " in table
+    assert "| cover | splat_cbf | 1 | 18.00 |" in table
+
+
+def test_truncated_jsonl_line_is_ignored_and_report_is_written(tmp_path):
+    p = tmp_path / "results.jsonl"
+    p.write_text(
+        json.dumps({"selector": "random", "controller": "safety_only", "psnr": 1.0}) + '\n{"selec'
+    )
+    assert len(load_results(p)) == 1
+    (tmp_path / "steps").mkdir()
+    (tmp_path / "steps" / "random_safety_only_0.csv").write_text(
+        "t,h_env,h_p,delta_p,xi,cam_x,cam_y,cam_z\n0,0.1,0,0,1,0,0,0\n0.02,0.09,0.1,0,1,0.1,0,0.1\n"
+    )
+    (tmp_path / "evals").mkdir()
+    (tmp_path / "evals" / "random_safety_only_0.csv").write_text(
+        "frames,psnr,ssim,depth_rmse\n3,10,0.5,0.2\n9,12,0.6,0.1\n"
+    )
+    out = write_report(tmp_path)
+    text = out.read_text()
+    assert "signals.png" in text and (tmp_path / "signals.png").stat().st_size > 1000
+    assert (tmp_path / "psnr_vs_frames.png").exists() and (tmp_path / "trajectories.png").exists()
+    with pytest.raises(KinovaSplatError):
+        write_report(tmp_path / "empty")
