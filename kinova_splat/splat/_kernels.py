@@ -39,6 +39,7 @@ ALPHA_MIN = 1.0 / 255.0
 T_MIN = 1e-4
 LOWPASS = 0.3
 SIGMA_CUT = 3.0
+GUARD = 1.3  # cull means projecting beyond 1.3x the image half-extent from its centre
 
 # columns of the packed per-Gaussian array P [n_vis, NPACK] (raster dtype)
 PU, PV, PA, PB, PC, PO, PZ, PR, PG, PBL, PPMIN = range(11)
@@ -174,6 +175,12 @@ def preprocess(
                 continue
             u = fx * p[0] / zc + cx
             v = fy * p[1] / zc + cy
+            # guard band: a mean far outside the view (e.g. beside the camera, where the
+            # linearised projection blows up to cover the whole image) is culled
+            if abs(u - cx) > GUARD * max(cx, width - cx) or abs(v - cy) > GUARD * max(
+                cy, height - cy
+            ):
+                continue
             uv[i, 0] = u
             uv[i, 1] = v
             det = A * C - B * B

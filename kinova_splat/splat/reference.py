@@ -19,6 +19,7 @@ from kinova_splat.splat.gaussian_map import GaussianMap
 
 _BLOCK = 16  # pixel block per dense evaluation (speed only; the footprint is exact)
 ALPHA_MAX, ALPHA_MIN, T_MIN, LOWPASS, SIGMA_CUT = 0.999, 1.0 / 255.0, 1e-4, 0.3, 3.0
+GUARD = 1.3  # guard band: means beyond 1.3x the image half-extent are culled
 
 
 def _torch():
@@ -77,7 +78,12 @@ def render_torch(
         tcw = tcw - Wx @ tcw - twist[:3]
     fx, fy, cx, cy = (float(K[0, 0]), float(K[1, 1]), float(K[0, 2]), float(K[1, 2]))
     p_all = params["means"] @ Wcw.T + tcw
-    keep = torch.nonzero(p_all[:, 2].detach() >= near).flatten()
+    pd = p_all.detach()
+    zd = torch.clamp(pd[:, 2], min=1e-12)
+    du = torch.abs(fx * pd[:, 0] / zd)
+    dv = torch.abs(fy * pd[:, 1] / zd)
+    in_band = (du <= GUARD * max(cx, width - cx)) & (dv <= GUARD * max(cy, height - cy))
+    keep = torch.nonzero((pd[:, 2] >= near) & in_band).flatten()
     rgb_raw = torch.zeros((height, width, 3), dtype=f64)
     D_img = torch.zeros((height, width), dtype=f64)
     A_img = torch.zeros((height, width), dtype=f64)

@@ -18,7 +18,11 @@ radius ``r = ceil(3 √λmax(Σ₂))``; opacity ``o = sigmoid(opacity_logit)``; 
 normalised in the forward model (so its gradient is orthogonal to it).
 
 Culling / near-plane policy: a Gaussian is dropped iff its mean's camera z is below
-``near`` (default 0.01 m) or its footprint misses the image.  A Gaussian whose mean is in
+``near`` (default 0.01 m), its mean projects outside the guard band (more than 1.3x the
+image half-width or half-height from the principal point: there the linearised
+projection of a Gaussian beside the camera would blow up over the whole image; a large
+Gaussian centred just outside the band is thus dropped although its footprint might
+reach the image), or its footprint misses the image.  A Gaussian whose mean is in
 front of the near plane is rendered with the linearised projection even when its
 ellipsoid straddles the plane or reaches behind the camera (as in 3DGS).
 

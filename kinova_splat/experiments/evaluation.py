@@ -1,0 +1,89 @@
+"""Evaluation of a run: held-out reconstruction quality and true clearance.
+
+Held-out views (:func:`heldout_cameras`) are a fixed, seeded set of external cameras
+in front of the shelf (never a candidate, never integrated): look-at cameras on a
+vertical arc in front of the scene's target region.  Ground truth is MuJoCo's RGB-D
+of the scene with the robot hidden; the map is rendered with the project's renderer
+(:func:`kinova_splat.splat.render.render`, background black = the map's "nothing").
+
+``true_clearance`` is the smallest signed distance between any robot geom and any
+scene geom, from MuJoCo's exact geom–geom distance (``mj_geomDistance``), capped at
+``distmax``.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from kinova_splat.metrics import depth_rmse, psnr, ssim
+from kinova_splat.nbv.candidates import look_at_pose
+from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
+from kinova_splat.sim.shelf_env import ShelfEnv
+from kinova_splat.splat.gaussian_map import GaussianMap
+from kinova_splat.splat.render import render
+
+
+def heldout_cameras(
+    env: ShelfEnv,
+    n: int = 6,
+    seed: int = 12345,
+    width: int | None = None,
+    height: int | None = None,
+    fovy: float = 50.0,
+    region_lower=(0.62, -0.35, 0.12),
+    region_upper=(0.88, 0.35, 0.9),
+) -> list[Camera]:
+    """``n`` fixed external cameras, 0.40–0.55 m in front of the region, looking into it."""
+    rng = np.random.default_rng(seed)
+    lo, hi = np.asarray(region_lower), np.asarray(region_upper)
+    w, h = width or env.width, height or env.height
+    cams = []
+    for k in range(n):
+        target = lo + (hi - lo) * np.array([0.3, (k + 0.5) / n, rng.uniform(0.2, 0.8)])
+        az = rng.uniform(-0.35, 0.35)
+        el = rng.uniform(-0.25, 0.25)
+        d = rng.uniform(0.4, 0.55)
+        direction = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+        cams.append(
+            Camera(
+                intrinsics_from_fovy(fovy, w, h), w, h, look_at_pose(target - d * direction, target)
+            )
+        )
+    return cams
+
+
+def ground_truth_views(env: ShelfEnv, cameras: list[Camera]):
+    """MuJoCo RGB-D of each camera with the robot hidden."""
+    return [env.render_rgbd(c, show_robot=False) for c in cameras]
+
+
+def evaluate_map(gmap: GaussianMap, gt_frames) -> dict[str, float]:
+    """Mean PSNR, SSIM and depth RMSE of the map's renders against ground-truth frames."""
+    p, s, d = [], [], []
+    for f in gt_frames:
+        out = render(gmap, f.camera)
+        rgb = np.clip(out.rgb, 0.0, 1.0)
+        gt = f.rgb.astype(np.float64) / 255.0
+        p.append(psnr(rgb, gt))
+        s.append(ssim(rgb, gt))
+        d.append(depth_rmse(out.depth, f.depth))
+    d = np.asarray(d, float)
+    return {
+        "psnr": float(np.mean(p)),
+        "ssim": float(np.mean(s)),
+        "depth_rmse": float(np.nanmean(d)) if np.isfinite(d).any() else float("nan"),
+    }
+
+
+def true_clearance(env: ShelfEnv, distmax: float = 0.5) -> float:
+    """Smallest signed distance [m] between the robot's and the scene's geoms (≤ distmax)."""
+    m, d = env.model, env.data
+    mujoco.mj_kinematics(m, d)
+    best = distmax
+    for g1 in env.robot_geoms:
+        for g2 in env.scene_geoms:
+            if m.geom_type[g2] == mujoco.mjtGeom.mjGEOM_PLANE:
+                continue  # the floor under the fixed base
+            best = min(best, mujoco.mj_geomDistance(m, d, int(g1), int(g2), distmax, None))
+    return float(best)
