@@ -4,6 +4,7 @@ kinova-splat info                      robot and scene summary
 kinova-splat render [--config home]    RGB-D of a configuration to PNG
 kinova-splat demo                      the end-to-end job on the default scene
 kinova-splat bench SUITE [--quick] [--json PATH]
+kinova-splat viz [--config home | --playback RUN] [--html PATH]
 """
 
 from __future__ import annotations
@@ -67,6 +68,41 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_viz(args) -> int:
+    """The scene, the arm and the ground-truth map in meshcat; a static page or a live server."""
+    import time
+
+    from kinova_splat.runlog import RunLog
+    from kinova_splat.splat.sampler import sample_scene_gaussians
+    from kinova_splat.viz.meshcat import MeshcatViewer
+
+    env = _env(args)
+    env.reset(_config(env, args.config))
+    log = RunLog.load(args.playback) if args.playback else None
+    with MeshcatViewer(zmq_url=args.zmq_url) as viewer:
+        viewer.add_scene(env.model, env.scene_geoms, env.data)
+        viewer.add_robot(env.robot)
+        viewer.show_configuration(env.q)
+        if args.density > 0:
+            gmap = sample_scene_gaussians(env.model, env.scene_geoms, density=args.density)
+            viewer.add_gaussian_map(gmap, max_points=args.max_points)
+        if log is not None:
+            viewer.show_run(log)
+        viewer.set_view(args.eye, env.target)
+        if args.html:
+            print(viewer.save_html(args.html))
+            return 0
+        print(f"meshcat: {viewer.url}  (Ctrl-C to stop)", flush=True)
+        try:
+            if log is not None:
+                viewer.play(log)
+            while True:
+                time.sleep(1.0)
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from kinova_splat.sim.shelf_env import DEFAULT_SCENE
 
@@ -98,6 +134,19 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", default="runs/demo")
     sp.add_argument("--density", type=float, default=4000.0, help="ground-truth Gaussians per m²")
     sp.set_defaults(func=cmd_demo)
+
+    sp = sub.add_parser("viz", help="meshcat view of the scene, the arm and the map")
+    scene_args(sp)
+    sp.add_argument("--config", default="home", help="named configuration or 7 angles")
+    sp.add_argument("--playback", default=None, help="run log (.npz/.json) to replay")
+    sp.add_argument("--html", default=None, help="write a static page here and exit")
+    sp.add_argument("--density", type=float, default=1000.0, help="map Gaussians per m² (0: none)")
+    sp.add_argument("--max-points", type=int, default=100_000, help="map points drawn at most")
+    sp.add_argument(
+        "--eye", type=float, nargs=3, default=[-0.6, -1.4, 1.4], help="browser camera [m]"
+    )
+    sp.add_argument("--zmq-url", default=None, help="attach to a running meshcat server")
+    sp.set_defaults(func=cmd_viz)
 
     sp = sub.add_parser("bench", help="run a benchmark suite")
     sp.add_argument("suite")
