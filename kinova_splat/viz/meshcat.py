@@ -83,7 +83,7 @@ def capsule_mesh(
         raise ShapeError("capsule_mesh: radius must be > 0 and half_length >= 0")
     # rings from the bottom pole to the top pole (poles excluded), (z, ring radius)
     phis_lo = -np.pi / 2 + (np.pi / 2) * np.arange(1, cap_rings + 1) / cap_rings
-    phis_hi = (np.pi / 2) * np.arange(0, cap_rings) / cap_rings
+    phis_hi = (np.pi / 2) * np.arange(0 if half_length > 0 else 1, cap_rings) / cap_rings
     rings = [(-half_length + radius * np.sin(p), radius * np.cos(p)) for p in phis_lo]
     rings += [(half_length + radius * np.sin(p), radius * np.cos(p)) for p in phis_hi]
     ang = 2 * np.pi * np.arange(segments) / segments
