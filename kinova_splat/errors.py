@@ -34,6 +34,10 @@ class SceneFormatError(KinovaSplatError, ValueError):
     """A scene file is missing the sites/bodies the toolkit expects, or fails to load."""
 
 
+class BackendUnavailableError(KinovaSplatError, RuntimeError):
+    """An optional backend (e.g. gsplat on CUDA, the torch reference) cannot run here."""
+
+
 class InfeasibleQPError(KinovaSplatError):
     """The safety-filter QP is infeasible or the solver failed.
 
