@@ -205,11 +205,8 @@ class SafetyFilter:
         lam = np.maximum(-z, 0.0)  # proxsuite: z < 0 on an active lower bound
         rows = np.concatenate([hard.A @ u, soft.A @ u + delta]) - prob.l
         valid = np.concatenate([hard.valid, soft.valid])
-        active = tuple(
-            n
-            for n, r, v, lm in zip(prob.names, rows, valid, lam)
-            if v and (r < self.config.active_tol or lm > 1e-9)
-        )
+        act = np.flatnonzero(valid & ((rows < self.config.active_tol) | (lam > 1e-9)))
+        active = tuple(prob.names[i] for i in act)
         hv = hard.h[hard.valid]
         return FilterResult(
             u,
