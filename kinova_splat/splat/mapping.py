@@ -77,7 +77,7 @@ class MapperConfig:
     init_opacity: float = 0.5
     max_new_per_frame: int = 5000
     # optimisation (paper eq. 3dgs_loss: Σ L1(C) + ψ L1(D))
-    n_iters: int = 8
+    n_iters: int = 6
     depth_weight: float = 0.5  # ψ in [0, 1)
     keyframe_window: int = 12  # most recent integrated frames kept for replay
     lr_means: float = 5e-4  # [m]
