@@ -287,10 +287,9 @@ def greedy_select(
             precision=precision,
         )[all_rows]
         nz = np.flatnonzero(H.any(axis=1))
-        scale = work.scale_for(cam.width * cam.height) if work.pixels else 1.0
-        if work.pixels is None:
+        if work.pixels is None:  # an empty prior takes the first candidate's pixel count
             work.pixels = cam.width * cam.height
-        obs.append((all_rows[nz], scale * H[nz]))
+        obs.append((all_rows[nz], work.scale_for(cam.width * cam.height) * H[nz]))
     chosen, gains = [], []
     for _ in range(min(int(k), len(cameras))):
         best, best_gain = -1, -np.inf

@@ -47,7 +47,7 @@ def test_deterministic_and_bounded(frames):
             assert info["size"] <= 6000
         runs.append(m)
     a, b = runs
-    assert len(a.gmap) == 6000 or len(a.gmap) <= 6000
+    assert 5000 < len(a.gmap) <= 6000  # 4 frames would seed ~19000 without the cap
     assert a.gmap.allclose(b.gmap) and np.array_equal(a.stats.bins, b.stats.bins)
     np.testing.assert_array_equal(a.fisher_prior.H, b.fisher_prior.H)
     c = OnlineMapper(cfg, seed=4)
