@@ -569,6 +569,201 @@ def raster_backward(
                 out[k, q] = acc[q]
 
 
+# --------------------------------------------------------------------- 5b. appearance EIG
+@njit(cache=True, parallel=True)
+def raster_eig(
+    P,
+    rect_s,
+    inst,
+    tile_start,
+    tile_order,
+    n_tx,
+    xc,
+    yc,
+    consts,
+    T_final,
+    last_img,
+    wa,
+    wo,
+    omo,
+    chw,
+    with_grad,
+    out_F,
+    out,
+):
+    """Appearance expected information gain of one view and its reverse pass.
+
+    Per sorted Gaussian k: ``wa[k]`` (colour weight times the RGB channel weight),
+    ``wo[k]`` (opacity weight) and ``omo[k] = 1 - o_k`` (float64).  chw [5] = channel
+    weights W of the outputs (r, g, b, depth_raw, alpha), x = (c_r, c_g, c_b, z, 1).
+    Per pixel, for the contributions k (front to back, ``w_k = α_k T_k``) with
+    ``R_k = Σ_{i>k} x_i α_i Π_{k<l<i}(1-α_l)`` (what lies behind k, normalised) and
+    ``β_k = α_k`` unless the 0.999 clamp is active (then 0)::
+
+        F = Σ_k wa_k w_k² + wo_k (1-o_k)² β_k² T_k² Σ_ch W_ch (x_k,ch - R_k,ch)²
+
+    = Σ_k wa_k ∂C/∂c_k (squared) + wo_k (∂Y/∂ℓ_k)², exactly the colour and opacity-logit
+    entries of :func:`raster_backward`'s Fisher mode, weighted.  out_F [H, W] (float64)
+    receives F per pixel.  With ``with_grad``, a second back-to-front sweep writes
+    dF/d(u, v, a, b, c, o, z, r, g, b) per (tile, Gaussian) instance into out [M, NINT]
+    (same layout as :func:`raster_backward`, for :func:`reduce_instances` and
+    :func:`gauss_backward`), using, with E_k = Σ_{i>k} F-term_i and
+    ``Q_k,ch = Σ_{i<k} wo_i (1-o_i)² β_i² T_i (x_i,ch - R_i,ch) / (1 - α_i)``::
+
+        dF/dα_k = 2 wa_k α_k T_k² + 2 wo_k (1-o_k)² β_k T_k² Σ W (x_k - R_k)²
+                  - 2 E_k / (1 - α_k) - 2 T_k Σ_ch W_ch (x_k,ch - R_k,ch) Q_k,ch
+        dF/dx_k,ch = 2 W_ch [wo_k (1-o_k)² β_k² T_k² (x_k,ch - R_k,ch) - w_k Q_k,ch]
+        dF/do_k |direct = -2 wo_k (1-o_k) β_k² T_k² Σ W (x_k - R_k)²   (the (1-o)² factor)
+
+    Q_k is a prefix sum, obtained in the back-to-front sweep as (total of the first
+    sweep) - (suffix sum); all these accumulators are float64.
+    """
+    amax = consts[0]
+    amin = consts[1]
+    one = amax - amax + 1
+    width, height = xc.shape[0], yc.shape[0]
+    n_tiles = tile_start.shape[0] - 1
+    for it in prange(n_tiles):
+        t = tile_order[it]
+        x0 = (t % n_tx) * TILE
+        y0 = (t // n_tx) * TILE
+        x1 = min(x0 + TILE, width)
+        y1 = min(y0 + TILE, height)
+        tw = x1 - x0
+        npix = tw * (y1 - y0)
+        s = tile_start[t]
+        e = tile_start[t + 1]
+        weighted = False
+        for k in range(s, e):
+            j = inst[k]
+            if wa[j] != 0.0 or wo[j] != 0.0:
+                weighted = True
+                break
+        if not weighted:  # no weighted Gaussian touches the tile: F = 0, gradient 0
+            for py in range(y0, y1):
+                for px in range(x0, x1):
+                    out_F[py, px] = 0.0
+            if with_grad:
+                for k in range(s, e):
+                    for q in range(out.shape[1]):
+                        out[k, q] = 0.0
+            continue
+        T = np.empty(npix, dtype=xc.dtype)
+        last = np.empty(npix, dtype=np.int32)
+        Rb = np.zeros((npix, 5))  # R of the next contribution (towards the front)
+        Qt = np.zeros((npix, 5))  # Σ q over all contributions (first sweep)
+        Fp = np.zeros(npix)  # F of the pixel / suffix sum E (second sweep)
+        xk = np.empty(5)
+        dk = np.empty(5)
+        acc = np.zeros(NINT)
+        for sweep in range(2 if with_grad else 1):
+            grad = sweep == 1
+            for py in range(y0, y1):
+                for px in range(x0, x1):
+                    li = (py - y0) * tw + px - x0
+                    T[li] = T_final[py, px]
+                    last[li] = last_img[py, px]
+                    for ch in range(5):
+                        Rb[li, ch] = 0.0
+                    if grad:
+                        Fp[li] = 0.0
+            for k in range(e - 1, s - 1, -1):
+                j = inst[k]
+                pos = k - s
+                u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
+                oj = P[j, PO]
+                xk[0] = P[j, PR]
+                xk[1] = P[j, PG]
+                xk[2] = P[j, PBL]
+                xk[3] = P[j, PZ]
+                xk[4] = 1.0
+                a_k, wo_k, omo_k = wa[j], wo[j], omo[j]
+                b_k = wo_k * omo_k * omo_k
+                if grad:
+                    acc[:] = 0.0
+                for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
+                    dy = yc[py] - v
+                    row = (py - y0) * tw - x0
+                    xa, xb = _row_span(
+                        P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1)
+                    )
+                    for px in range(xa, xb):
+                        li = row + px
+                        if pos >= last[li]:
+                            continue
+                        dx = xc[px] - u
+                        power = _power(P, j, dx, dy)
+                        if power < pmin:  # then alpha < 1/255 for sure: skip the exp
+                            continue
+                        oG = oj * math.exp(power)
+                        alpha = min(oG, amax)
+                        if alpha < amin:
+                            continue
+                        one_m = one - alpha
+                        Ti = T[li] / one_m  # transmittance in front of this Gaussian
+                        Ti64 = float(Ti)
+                        al64 = float(alpha)
+                        om64 = float(one_m)
+                        w = al64 * Ti64
+                        beta = al64 if oG <= amax else 0.0
+                        # Σ W (x - R)² and the opacity / colour terms of this contribution
+                        sq = 0.0
+                        for ch in range(5):
+                            dk[ch] = xk[ch] - Rb[li, ch]
+                            if chw[ch] != 0.0:
+                                sq += chw[ch] * dk[ch] * dk[ch]
+                        bt2 = b_k * beta * beta * Ti64 * Ti64
+                        own = a_k * w * w + bt2 * sq
+                        if not grad:
+                            Fp[li] += own
+                            if b_k != 0.0 and beta != 0.0:
+                                cq = b_k * beta * beta * Ti64 / om64
+                                for ch in range(5):
+                                    Qt[li, ch] += cq * dk[ch]
+                        else:
+                            if b_k != 0.0 and beta != 0.0:
+                                cq = b_k * beta * beta * Ti64 / om64
+                                for ch in range(5):
+                                    Qt[li, ch] -= cq * dk[ch]  # now Q_k = Σ_{i<k} q_i
+                            tq = 0.0
+                            for ch in range(5):
+                                if chw[ch] != 0.0:
+                                    tq += chw[ch] * dk[ch] * Qt[li, ch]
+                            dF_da = (
+                                2.0 * a_k * al64 * Ti64 * Ti64
+                                + 2.0 * b_k * beta * Ti64 * Ti64 * sq
+                                - 2.0 * Fp[li] / om64
+                                - 2.0 * Ti64 * tq
+                            )
+                            gu, gv, ga, gb, gc, go = _contrib_grads(
+                                P, j, dx, dy, power, oG, alpha, dF_da, amax
+                            )
+                            acc[GU] += gu
+                            acc[GV] += gv
+                            acc[GA] += ga
+                            acc[GB] += gb
+                            acc[GC] += gc
+                            acc[GO] += go
+                            if omo_k > 0.0:
+                                acc[GO] -= 2.0 * bt2 * sq / omo_k
+                            acc[GR] += 2.0 * chw[0] * (bt2 * dk[0] - w * Qt[li, 0])
+                            acc[GG] += 2.0 * chw[1] * (bt2 * dk[1] - w * Qt[li, 1])
+                            acc[GBL] += 2.0 * chw[2] * (bt2 * dk[2] - w * Qt[li, 2])
+                            acc[GZ] += 2.0 * chw[3] * (bt2 * dk[3] - w * Qt[li, 3])
+                            Fp[li] += own  # suffix sum E for the contributions in front
+                        for ch in range(5):
+                            Rb[li, ch] = xk[ch] * al64 + om64 * Rb[li, ch]
+                        T[li] = Ti
+                if grad:
+                    for q in range(NINT):
+                        out[k, q] = acc[q]
+            if not grad:
+                for py in range(y0, y1):
+                    for px in range(x0, x1):
+                        li = (py - y0) * tw + px - x0
+                        out_F[py, px] = Fp[li]
+
+
 @njit(cache=True)
 def reduce_instances(inst, inst_vals, out):
     """out[inst[k]] += inst_vals[k] (serial: deterministic, race free)."""
