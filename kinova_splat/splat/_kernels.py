@@ -570,6 +570,148 @@ def raster_backward(
 
 
 # --------------------------------------------------------------------- 5b. appearance EIG
+# Per pixel, over its contributions k (front to back, w_k = α_k T_k), with the outputs
+# Y = (C_r, C_g, C_b, depth_raw, alpha), x_k = (c_k, z_k, 1), channel weights W_ch,
+# R_k = Σ_{i>k} x_i α_i Π_{k<l<i}(1-α_l) (the image behind k, normalised) and
+# β_k = α_k unless the 0.999 clamp is active (then 0), the appearance EIG term is
+#
+#     F = Σ_k wa_k w_k² + b_k β_k² T_k² Σ_ch W_ch (x_k,ch - R_k,ch)²,  b_k = wo_k (1-o_k)²,
+#
+# i.e. wa_k (∂C/∂c_k)² + wo_k Σ_ch W_ch (∂Y_ch/∂ℓ_k)²: the colour and opacity-logit entries
+# of the Fisher mode of raster_backward, weighted.  Its reverse pass needs the prefix sums
+# Q_k,ch = Σ_{i<k} c_i (x_i,ch - R_i,ch), c_i = b_i β_i² T_i / (1 - α_i)  (see raster_eig).
+
+
+@njit(cache=True, inline="always")
+def _eig_front_update(li, alpha, Ti, x, a_k, b_k, beta, chw, Fc, U, V, G0, G1, G2):
+    """Add one contribution (front to back) to the pixel's EIG accumulators (float64).
+
+    With A_i the part of R_i composited so far and P_i = Π(1-α) between i and the front
+    of the unseen rest, R_i = A_i + P_i R_rest, the accumulators are
+    G0 = Σ c'_i (x_i - A_i)², G1 = Σ c'_i P_i (x_i - A_i), G2 = Σ c'_i P_i² (c'_i =
+    b_i β_i² T_i²), U = Σ c_i (x_i - A_i), V = Σ c_i P_i.  Once the pixel is done
+    (R_rest = 0): F = Fc + Σ W G0 and Q_total = U."""
+    w = alpha * Ti
+    Fc[li] += a_k * w * w
+    om = 1.0 - alpha
+    cp = b_k * beta * beta * Ti * Ti
+    cq = cp / (Ti * om) if cp != 0.0 else 0.0
+    g2, v = G2[li], V[li]
+    for ch in range(5):
+        if chw[ch] == 0.0:
+            continue
+        ax = alpha * x[ch]
+        g1 = G1[li, ch]
+        G0[li, ch] += ax * (ax * g2 - 2.0 * g1) + cp * x[ch] * x[ch]
+        G1[li, ch] = om * (g1 - ax * g2) + cp * x[ch]
+        U[li, ch] += cq * x[ch] - ax * v
+    G2[li] = om * om * g2 + cp
+    V[li] = om * v + cq
+
+
+@njit(cache=True, parallel=True)
+def raster_forward_eig(
+    P,
+    rect_s,
+    inst,
+    tile_start,
+    tile_order,
+    n_tx,
+    xc,
+    yc,
+    consts,
+    wa,
+    wo,
+    omo,
+    chw,
+    out_T,
+    out_last,
+    out_F,
+    out_Q,
+):
+    """:func:`raster_forward` (same compositing, same contributions) that also returns the
+    appearance EIG term F per pixel (out_F [H, W]) and the totals Q [H, W, 5] of the
+    reverse pass (both float64), instead of the images.
+
+    Per sorted Gaussian k: ``wa[k]`` (colour weight times the RGB channel weight), ``wo[k]``
+    (opacity weight), ``omo[k] = 1 - o_k`` (float64); chw [5] = W of (r, g, b, depth_raw,
+    alpha).  out_T / out_last as in :func:`raster_forward`."""
+    amax, amin, tmin = consts[0], consts[1], consts[2]
+    one = amax - amax + 1
+    width, height = xc.shape[0], yc.shape[0]
+    n_tiles = tile_start.shape[0] - 1
+    for it in prange(n_tiles):
+        t = tile_order[it]
+        x0 = (t % n_tx) * TILE
+        y0 = (t // n_tx) * TILE
+        x1 = min(x0 + TILE, width)
+        y1 = min(y0 + TILE, height)
+        tw = x1 - x0
+        npix = tw * (y1 - y0)
+        T = np.ones(npix, dtype=xc.dtype)
+        last = np.zeros(npix, dtype=np.int32)
+        done = np.zeros(npix, dtype=np.bool_)
+        Fc = np.zeros(npix)
+        U = np.zeros((npix, 5))
+        V = np.zeros(npix)
+        G0 = np.zeros((npix, 5))
+        G1 = np.zeros((npix, 5))
+        G2 = np.zeros(npix)
+        x = np.empty(5)
+        ndone = 0
+        s = tile_start[t]
+        for k in range(s, tile_start[t + 1]):
+            j = inst[k]
+            u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
+            oj = P[j, PO]
+            x[0] = P[j, PR]
+            x[1] = P[j, PG]
+            x[2] = P[j, PBL]
+            x[3] = P[j, PZ]
+            x[4] = 1.0
+            a_k = wa[j]
+            b_k = wo[j] * omo[j] * omo[j]
+            for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
+                dy = yc[py] - v
+                row = (py - y0) * tw - x0
+                xa, xb = _row_span(P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1))
+                for px in range(xa, xb):
+                    li = row + px
+                    if done[li]:
+                        continue
+                    dx = xc[px] - u
+                    power = _power(P, j, dx, dy)
+                    if power < pmin:  # then alpha < 1/255 for sure: skip the exp
+                        continue
+                    oG = oj * math.exp(power)
+                    alpha = min(oG, amax)
+                    if alpha < amin:
+                        continue
+                    test_T = T[li] * (one - alpha)
+                    if test_T < tmin:
+                        done[li] = True
+                        ndone += 1
+                        continue
+                    beta = float(alpha) if oG <= amax else 0.0
+                    _eig_front_update(
+                        li, float(alpha), float(T[li]), x, a_k, b_k, beta, chw, Fc, U, V, G0, G1, G2
+                    )
+                    T[li] = test_T
+                    last[li] = k - s + 1
+            if ndone == npix:
+                break
+        for py in range(y0, y1):
+            for px in range(x0, x1):
+                li = (py - y0) * tw + px - x0
+                f = Fc[li]
+                for ch in range(5):
+                    f += chw[ch] * G0[li, ch]
+                    out_Q[py, px, ch] = U[li, ch]
+                out_F[py, px] = f
+                out_T[py, px] = T[li]
+                out_last[py, px] = last[li]
+
+
 @njit(cache=True, parallel=True)
 def raster_eig(
     P,
@@ -583,40 +725,26 @@ def raster_eig(
     consts,
     T_final,
     last_img,
+    Q_img,
     wa,
     wo,
     omo,
     chw,
-    with_grad,
-    out_F,
     out,
 ):
-    """Appearance expected information gain of one view and its reverse pass.
+    """Reverse pass of the appearance EIG (back-to-front replay, like
+    :func:`raster_backward`): out [M, NINT] receives, per (tile, Gaussian) instance,
+    Σ_pixels dF/d(u, v, a, b, c, o, z, r, g, b), for :func:`reduce_instances` and
+    :func:`gauss_backward`.  Q_img [H, W, 5] and the weights come from
+    :func:`raster_forward_eig`.  With E_k = Σ_{i>k} (F-term of i) and Q_k = Q_total -
+    Σ_{i>=k} c_i (x_i - R_i) (suffix sums of this sweep; float64)::
 
-    Per sorted Gaussian k: ``wa[k]`` (colour weight times the RGB channel weight),
-    ``wo[k]`` (opacity weight) and ``omo[k] = 1 - o_k`` (float64).  chw [5] = channel
-    weights W of the outputs (r, g, b, depth_raw, alpha), x = (c_r, c_g, c_b, z, 1).
-    Per pixel, for the contributions k (front to back, ``w_k = α_k T_k``) with
-    ``R_k = Σ_{i>k} x_i α_i Π_{k<l<i}(1-α_l)`` (what lies behind k, normalised) and
-    ``β_k = α_k`` unless the 0.999 clamp is active (then 0)::
-
-        F = Σ_k wa_k w_k² + wo_k (1-o_k)² β_k² T_k² Σ_ch W_ch (x_k,ch - R_k,ch)²
-
-    = Σ_k wa_k ∂C/∂c_k (squared) + wo_k (∂Y/∂ℓ_k)², exactly the colour and opacity-logit
-    entries of :func:`raster_backward`'s Fisher mode, weighted.  out_F [H, W] (float64)
-    receives F per pixel.  With ``with_grad``, a second back-to-front sweep writes
-    dF/d(u, v, a, b, c, o, z, r, g, b) per (tile, Gaussian) instance into out [M, NINT]
-    (same layout as :func:`raster_backward`, for :func:`reduce_instances` and
-    :func:`gauss_backward`), using, with E_k = Σ_{i>k} F-term_i and
-    ``Q_k,ch = Σ_{i<k} wo_i (1-o_i)² β_i² T_i (x_i,ch - R_i,ch) / (1 - α_i)``::
-
-        dF/dα_k = 2 wa_k α_k T_k² + 2 wo_k (1-o_k)² β_k T_k² Σ W (x_k - R_k)²
+        dF/dα_k = 2 wa_k α_k T_k² + 2 b_k β_k T_k² Σ W (x_k - R_k)²
                   - 2 E_k / (1 - α_k) - 2 T_k Σ_ch W_ch (x_k,ch - R_k,ch) Q_k,ch
-        dF/dx_k,ch = 2 W_ch [wo_k (1-o_k)² β_k² T_k² (x_k,ch - R_k,ch) - w_k Q_k,ch]
-        dF/do_k |direct = -2 wo_k (1-o_k) β_k² T_k² Σ W (x_k - R_k)²   (the (1-o)² factor)
+        dF/dx_k,ch = 2 W_ch [b_k β_k² T_k² (x_k,ch - R_k,ch) - w_k Q_k,ch]
+        dF/do_k (direct, through b_k) = -2 wo_k (1-o_k) β_k² T_k² Σ W (x_k - R_k)²
 
-    Q_k is a prefix sum, obtained in the back-to-front sweep as (total of the first
-    sweep) - (suffix sum); all these accumulators are float64.
+    and dF/d(u, v, conic, o) through α_k by :func:`_contrib_grads` (zero under the clamp).
     """
     amax = consts[0]
     amin = consts[1]
@@ -639,129 +767,100 @@ def raster_eig(
             if wa[j] != 0.0 or wo[j] != 0.0:
                 weighted = True
                 break
-        if not weighted:  # no weighted Gaussian touches the tile: F = 0, gradient 0
-            for py in range(y0, y1):
-                for px in range(x0, x1):
-                    out_F[py, px] = 0.0
-            if with_grad:
-                for k in range(s, e):
-                    for q in range(out.shape[1]):
-                        out[k, q] = 0.0
+        if not weighted:  # no weighted Gaussian touches the tile: a zero gradient
+            for k in range(s, e):
+                for q in range(out.shape[1]):
+                    out[k, q] = 0.0
             continue
         T = np.empty(npix, dtype=xc.dtype)
         last = np.empty(npix, dtype=np.int32)
         Rb = np.zeros((npix, 5))  # R of the next contribution (towards the front)
-        Qt = np.zeros((npix, 5))  # Σ q over all contributions (first sweep)
-        Fp = np.zeros(npix)  # F of the pixel / suffix sum E (second sweep)
+        Qt = np.empty((npix, 5))  # Q of the next contribution
+        E = np.zeros(npix)  # Σ F-terms behind
         xk = np.empty(5)
-        dk = np.empty(5)
+        dk = np.zeros(5)
         acc = np.zeros(NINT)
-        for sweep in range(2 if with_grad else 1):
-            grad = sweep == 1
-            for py in range(y0, y1):
-                for px in range(x0, x1):
-                    li = (py - y0) * tw + px - x0
-                    T[li] = T_final[py, px]
-                    last[li] = last_img[py, px]
+        for py in range(y0, y1):
+            for px in range(x0, x1):
+                li = (py - y0) * tw + px - x0
+                T[li] = T_final[py, px]
+                last[li] = last_img[py, px]
+                for ch in range(5):
+                    Qt[li, ch] = Q_img[py, px, ch]
+        for k in range(e - 1, s - 1, -1):
+            j = inst[k]
+            pos = k - s
+            u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
+            oj = P[j, PO]
+            xk[0] = P[j, PR]
+            xk[1] = P[j, PG]
+            xk[2] = P[j, PBL]
+            xk[3] = P[j, PZ]
+            xk[4] = 1.0
+            a_k, omo_k = wa[j], omo[j]
+            b_k = wo[j] * omo_k * omo_k
+            acc[:] = 0.0
+            for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
+                dy = yc[py] - v
+                row = (py - y0) * tw - x0
+                xa, xb = _row_span(P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1))
+                for px in range(xa, xb):
+                    li = row + px
+                    if pos >= last[li]:
+                        continue
+                    dx = xc[px] - u
+                    power = _power(P, j, dx, dy)
+                    if power < pmin:  # then alpha < 1/255 for sure: skip the exp
+                        continue
+                    oG = oj * math.exp(power)
+                    alpha = min(oG, amax)
+                    if alpha < amin:
+                        continue
+                    one_m = one - alpha
+                    Ti = T[li] / one_m  # transmittance in front of this Gaussian
+                    T64 = float(Ti)
+                    al = float(alpha)
+                    om = 1.0 - al
+                    w = al * T64
+                    beta = al if oG <= amax else 0.0
+                    bt2 = b_k * beta * beta * T64 * T64
+                    cq = bt2 / (T64 * om) if bt2 != 0.0 else 0.0
+                    sq = 0.0  # Σ W (x - R)²
+                    tq = 0.0  # Σ W (x - R) Q
                     for ch in range(5):
-                        Rb[li, ch] = 0.0
-                    if grad:
-                        Fp[li] = 0.0
-            for k in range(e - 1, s - 1, -1):
-                j = inst[k]
-                pos = k - s
-                u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
-                oj = P[j, PO]
-                xk[0] = P[j, PR]
-                xk[1] = P[j, PG]
-                xk[2] = P[j, PBL]
-                xk[3] = P[j, PZ]
-                xk[4] = 1.0
-                a_k, wo_k, omo_k = wa[j], wo[j], omo[j]
-                b_k = wo_k * omo_k * omo_k
-                if grad:
-                    acc[:] = 0.0
-                for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
-                    dy = yc[py] - v
-                    row = (py - y0) * tw - x0
-                    xa, xb = _row_span(
-                        P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1)
+                        if chw[ch] == 0.0:
+                            continue
+                        d = xk[ch] - Rb[li, ch]
+                        dk[ch] = d
+                        sq += chw[ch] * d * d
+                        q = Qt[li, ch] - cq * d  # Q_k = Σ_{i<k} c_i (x_i - R_i)
+                        Qt[li, ch] = q
+                        tq += chw[ch] * d * q
+                        Rb[li, ch] = xk[ch] * al + om * Rb[li, ch]
+                    dF_da = (
+                        2.0 * T64 * T64 * (a_k * al + b_k * beta * sq)
+                        - 2.0 * E[li] / om
+                        - 2.0 * T64 * tq
                     )
-                    for px in range(xa, xb):
-                        li = row + px
-                        if pos >= last[li]:
-                            continue
-                        dx = xc[px] - u
-                        power = _power(P, j, dx, dy)
-                        if power < pmin:  # then alpha < 1/255 for sure: skip the exp
-                            continue
-                        oG = oj * math.exp(power)
-                        alpha = min(oG, amax)
-                        if alpha < amin:
-                            continue
-                        one_m = one - alpha
-                        Ti = T[li] / one_m  # transmittance in front of this Gaussian
-                        Ti64 = float(Ti)
-                        al64 = float(alpha)
-                        om64 = float(one_m)
-                        w = al64 * Ti64
-                        beta = al64 if oG <= amax else 0.0
-                        # Σ W (x - R)² and the opacity / colour terms of this contribution
-                        sq = 0.0
-                        for ch in range(5):
-                            dk[ch] = xk[ch] - Rb[li, ch]
-                            if chw[ch] != 0.0:
-                                sq += chw[ch] * dk[ch] * dk[ch]
-                        bt2 = b_k * beta * beta * Ti64 * Ti64
-                        own = a_k * w * w + bt2 * sq
-                        if not grad:
-                            Fp[li] += own
-                            if b_k != 0.0 and beta != 0.0:
-                                cq = b_k * beta * beta * Ti64 / om64
-                                for ch in range(5):
-                                    Qt[li, ch] += cq * dk[ch]
-                        else:
-                            if b_k != 0.0 and beta != 0.0:
-                                cq = b_k * beta * beta * Ti64 / om64
-                                for ch in range(5):
-                                    Qt[li, ch] -= cq * dk[ch]  # now Q_k = Σ_{i<k} q_i
-                            tq = 0.0
-                            for ch in range(5):
-                                if chw[ch] != 0.0:
-                                    tq += chw[ch] * dk[ch] * Qt[li, ch]
-                            dF_da = (
-                                2.0 * a_k * al64 * Ti64 * Ti64
-                                + 2.0 * b_k * beta * Ti64 * Ti64 * sq
-                                - 2.0 * Fp[li] / om64
-                                - 2.0 * Ti64 * tq
-                            )
-                            gu, gv, ga, gb, gc, go = _contrib_grads(
-                                P, j, dx, dy, power, oG, alpha, dF_da, amax
-                            )
-                            acc[GU] += gu
-                            acc[GV] += gv
-                            acc[GA] += ga
-                            acc[GB] += gb
-                            acc[GC] += gc
-                            acc[GO] += go
-                            if omo_k > 0.0:
-                                acc[GO] -= 2.0 * bt2 * sq / omo_k
-                            acc[GR] += 2.0 * chw[0] * (bt2 * dk[0] - w * Qt[li, 0])
-                            acc[GG] += 2.0 * chw[1] * (bt2 * dk[1] - w * Qt[li, 1])
-                            acc[GBL] += 2.0 * chw[2] * (bt2 * dk[2] - w * Qt[li, 2])
-                            acc[GZ] += 2.0 * chw[3] * (bt2 * dk[3] - w * Qt[li, 3])
-                            Fp[li] += own  # suffix sum E for the contributions in front
-                        for ch in range(5):
-                            Rb[li, ch] = xk[ch] * al64 + om64 * Rb[li, ch]
-                        T[li] = Ti
-                if grad:
-                    for q in range(NINT):
-                        out[k, q] = acc[q]
-            if not grad:
-                for py in range(y0, y1):
-                    for px in range(x0, x1):
-                        li = (py - y0) * tw + px - x0
-                        out_F[py, px] = Fp[li]
+                    gu, gv, ga, gb, gc, go = _contrib_grads(
+                        P, j, dx, dy, power, oG, alpha, dF_da, amax
+                    )
+                    acc[GU] += gu
+                    acc[GV] += gv
+                    acc[GA] += ga
+                    acc[GB] += gb
+                    acc[GC] += gc
+                    acc[GO] += go
+                    if omo_k > 0.0:
+                        acc[GO] -= 2.0 * bt2 * sq / omo_k
+                    acc[GR] += 2.0 * chw[0] * (bt2 * dk[0] - w * Qt[li, 0])
+                    acc[GG] += 2.0 * chw[1] * (bt2 * dk[1] - w * Qt[li, 1])
+                    acc[GBL] += 2.0 * chw[2] * (bt2 * dk[2] - w * Qt[li, 2])
+                    acc[GZ] += 2.0 * chw[3] * (bt2 * dk[3] - w * Qt[li, 3])
+                    E[li] += a_k * w * w + bt2 * sq
+                    T[li] = Ti
+            for q in range(NINT):
+                out[k, q] = acc[q]
 
 
 @njit(cache=True)

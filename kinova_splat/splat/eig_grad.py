@@ -42,16 +42,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kinova_splat.errors import ShapeError
+from kinova_splat.errors import ShapeError, UnknownNameError
 from kinova_splat.sim.camera import Camera
 from kinova_splat.splat import _kernels as K
 from kinova_splat.splat.gaussian_map import GaussianMap
 from kinova_splat.splat.render import (
+    _PRECISIONS,
     NEAR,
     FisherDiag,
     RenderGrads,
     RenderOutput,
-    _ctx_for,
+    _prepare_numba,
     _workspace,
 )
 
@@ -132,6 +133,9 @@ def appearance_eig_full(
     ):
         if not (np.isfinite(w) and w >= 0):
             raise ShapeError(f"{nm}: must be finite and >= 0, got {w}")
+    if precision not in _PRECISIONS:
+        raise UnknownNameError(f"unknown precision {precision!r}; available: {list(_PRECISIONS)}")
+    dt = _PRECISIONS[precision]
     H, W = camera.height, camera.width
     wc = wc * weight_rgb
     active = np.any(wc != 0) or (np.any(wo != 0) and weight_rgb + weight_depth + weight_alpha > 0)
@@ -147,40 +151,28 @@ def appearance_eig_full(
                 np.zeros(6),
             )
         return AppearanceEIG(0.0, np.zeros(6) if with_grad else None, grads, np.zeros((H, W)))
-    forward, ctx = _ctx_for(forward, gmap, camera, near, precision)
+    ctx = None if forward is None else forward._ctx
+    if ctx is None or ctx.gmap is not gmap or ctx.camera is not camera or ctx.dtype is not dt:
+        ctx = _prepare_numba(gmap, camera, near, precision)  # a rendered forward: reuse bins
     order = ctx.order
     m = order.shape[0]
     wa_s = np.ascontiguousarray(wc[order])
     wo_s = np.ascontiguousarray(wo[order])
     omo_s = 1.0 / (1.0 + np.exp(gmap.opacity_logits[order]))  # 1 - sigmoid(ℓ), exact
     chw = np.array([weight_rgb, weight_rgb, weight_rgb, weight_depth, weight_alpha], float)
-    per_pixel = np.empty((H, W))
     ws = _workspace()
-    m_inst = ctx.inst.shape[0]
-    inst_g = ws.get("eig_inst_g", (m_inst, K.NINT)) if with_grad else np.zeros((1, K.NINT))
-    K.raster_eig(
-        ctx.P,
-        ctx.rect_s,
-        ctx.inst,
-        ctx.tile_start,
-        ctx.tile_order,
-        ctx.n_tx,
-        ctx.xc,
-        ctx.yc,
-        ctx.consts,
-        ctx.T_final,
-        ctx.last,
-        wa_s,
-        wo_s,
-        omo_s,
-        chw,
-        with_grad,
-        per_pixel,
-        inst_g,
-    )
+    per_pixel = np.empty((H, W))
+    T_final = ws.get("eig_T", (H, W), dt)
+    last = ws.get("eig_last", (H, W), np.int32)
+    Q = ws.get("eig_Q", (H, W, 5))
+    args = (ctx.P, ctx.rect_s, ctx.inst, ctx.tile_start, ctx.tile_order, ctx.n_tx, ctx.xc)
+    args = args + (ctx.yc, ctx.consts)
+    K.raster_forward_eig(*args, wa_s, wo_s, omo_s, chw, T_final, last, per_pixel, Q)
     value = float(per_pixel.sum())
     if not with_grad:
         return AppearanceEIG(value, None, None, per_pixel)
+    inst_g = ws.get("eig_inst_g", (ctx.inst.shape[0], K.NINT))
+    K.raster_eig(*args, T_final, last, Q, wa_s, wo_s, omo_s, chw, inst_g)
     g_int = ws.get("eig_g_int", (m, K.NINT))
     g_int.fill(0.0)
     K.reduce_instances(ctx.inst, inst_g, g_int)

@@ -146,8 +146,8 @@ class _Ctx:
     xc: np.ndarray
     yc: np.ndarray
     consts: np.ndarray
-    T_final: np.ndarray
-    last: np.ndarray
+    T_final: np.ndarray | None
+    last: np.ndarray | None
     Wcw: np.ndarray
     tcw: np.ndarray
 
@@ -163,7 +163,9 @@ def _background(background, rgb_shape_last=3):
     return as_array("background", background, (rgb_shape_last,))
 
 
-def _forward_numba(gmap: GaussianMap, camera: Camera, near: float, precision: str) -> tuple:
+def _prepare_numba(gmap: GaussianMap, camera: Camera, near: float, precision: str) -> _Ctx:
+    """Preprocess, depth sort, pack and bin (steps 1-3): a context without the raster
+    outputs (``T_final`` and ``last`` are None)."""
     if precision not in _PRECISIONS:
         raise UnknownNameError(f"unknown precision {precision!r}; available: {list(_PRECISIONS)}")
     dt = _PRECISIONS[precision]
@@ -219,17 +221,8 @@ def _forward_numba(gmap: GaussianMap, camera: Camera, near: float, precision: st
     xc = np.arange(W, dtype=dt) + dt(0.5)
     yc = np.arange(H, dtype=dt) + dt(0.5)
     consts = np.array([K.ALPHA_MAX, K.ALPHA_MIN, K.T_MIN], dtype=dt)
-    C = np.empty((H, W, 3), dtype=dt)
-    D = np.empty((H, W), dtype=dt)
-    A = np.empty((H, W), dtype=dt)
-    T = np.empty((H, W), dtype=dt)
-    last = np.empty((H, W), dtype=np.int32)
-    cnt = np.empty((H, W), dtype=np.int32)
     tile_order = K.balanced_tile_order(counts, numba.get_num_threads())
-    K.raster_forward(
-        P, rect_s, inst, tile_start, tile_order, n_tx, xc, yc, consts, C, D, A, T, last, cnt
-    )
-    ctx = _Ctx(
+    return _Ctx(
         gmap,
         camera,
         dt,
@@ -243,11 +236,40 @@ def _forward_numba(gmap: GaussianMap, camera: Camera, near: float, precision: st
         xc,
         yc,
         consts,
-        T,
-        last,
+        None,
+        None,
         Wcw,
         tcw,
     )
+
+
+def _forward_numba(gmap: GaussianMap, camera: Camera, near: float, precision: str) -> tuple:
+    ctx = _prepare_numba(gmap, camera, near, precision)
+    H, W, dt = camera.height, camera.width, ctx.dtype
+    C = np.empty((H, W, 3), dtype=dt)
+    D = np.empty((H, W), dtype=dt)
+    A = np.empty((H, W), dtype=dt)
+    T = np.empty((H, W), dtype=dt)
+    last = np.empty((H, W), dtype=np.int32)
+    cnt = np.empty((H, W), dtype=np.int32)
+    K.raster_forward(
+        ctx.P,
+        ctx.rect_s,
+        ctx.inst,
+        ctx.tile_start,
+        ctx.tile_order,
+        ctx.n_tx,
+        ctx.xc,
+        ctx.yc,
+        ctx.consts,
+        C,
+        D,
+        A,
+        T,
+        last,
+        cnt,
+    )
+    ctx.T_final, ctx.last = T, last
     return C, D, A, cnt, ctx
 
 
