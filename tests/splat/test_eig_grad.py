@@ -188,7 +188,7 @@ def _perturbed(g, field, idx, h):
     gp = GaussianMap.__new__(GaussianMap)  # skip re-normalisation of quats on purpose
     for f in FIELDS:
         setattr(gp, f, getattr(g, f).copy())
-    getattr(gp, f"{field}")[idx] += h
+    getattr(gp, field)[idx] += h
     return gp
 
 
@@ -205,8 +205,10 @@ def test_parameter_gradients_match_central_differences():
         arr = getattr(g, field)
         num = np.zeros_like(arr)
         for idx in np.ndindex(arr.shape):
-            vp, _ = appearance_eig(_perturbed(g, field, idx, h), cam, wc, wo, with_grad=False, **kw)
-            vm, _ = appearance_eig(_perturbed(g, field, idx, -h), cam, wc, wo, with_grad=False, **kw)
+            vp, vm = (
+                appearance_eig(_perturbed(g, field, idx, s), cam, wc, wo, with_grad=False, **kw)[0]
+                for s in (h, -h)
+            )
             num[idx] = (vp - vm) / (2 * h)
         ana = getattr(r.grads, field)
         assert np.abs(num).max() > 1e-2, field
