@@ -1057,6 +1057,83 @@ def gauss_backward(
 
 
 @njit(cache=True, parallel=True)
+def gauss_backward_twist(order, g_int, means, quats, log_scales, Wcw, tcw, fx, fy, d_twist):
+    """The camera-twist part of :func:`gauss_backward` alone (same chain, without the map
+    parameters): d_twist [n_vis, 6] per sorted Gaussian from g_int [n_vis, NINT]."""
+    n = order.shape[0]
+    nch = min(n, NCHUNK)
+    for ch in prange(nch):
+        S = np.empty(SCRATCH)
+        GSc = S[45:54].reshape((3, 3))
+        Hm = S[54:60].reshape((2, 3))
+        for j in range(ch * n // nch, (ch + 1) * n // nch):
+            i = order[j]
+            gu, gv, ga, gb, gc, gz = (
+                g_int[j, GU],
+                g_int[j, GV],
+                g_int[j, GA],
+                g_int[j, GB],
+                g_int[j, GC],
+                g_int[j, GZ],
+            )
+            p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+            x, y, z = p[0], p[1], p[2]
+            det = A * C - B * B
+            a, b, c = C / det, -B / det, A / det
+            h = 0.5 * gb
+            q00 = a * ga + b * h
+            q01 = a * h + b * gc
+            q10 = b * ga + c * h
+            q11 = b * h + c * gc
+            g00 = -(q00 * a + q01 * b)  # dL/dSigma2 = -Q G_Q Q
+            g01 = -(q00 * b + q01 * c)
+            g10 = -(q10 * a + q11 * b)
+            g11 = -(q10 * b + q11 * c)
+            j00, j02, j11, j12 = J[0, 0], J[0, 2], J[1, 1], J[1, 2]  # J[0,1] = J[1,0] = 0
+            # Hm = G2 J;  G_Sc = Jᵀ Hm;  G_J = 2 Hm Sc
+            Hm[0, 0] = g00 * j00
+            Hm[0, 1] = g01 * j11
+            Hm[0, 2] = g00 * j02 + g01 * j12
+            Hm[1, 0] = g10 * j00
+            Hm[1, 1] = g11 * j11
+            Hm[1, 2] = g10 * j02 + g11 * j12
+            for k in range(3):
+                GSc[0, k] = j00 * Hm[0, k]
+                GSc[1, k] = j11 * Hm[1, k]
+                GSc[2, k] = j02 * Hm[0, k] + j12 * Hm[1, k]
+            gj00 = 2.0 * (Hm[0, 0] * Sc[0, 0] + Hm[0, 1] * Sc[1, 0] + Hm[0, 2] * Sc[2, 0])
+            gj02 = 2.0 * (Hm[0, 0] * Sc[0, 2] + Hm[0, 1] * Sc[1, 2] + Hm[0, 2] * Sc[2, 2])
+            gj11 = 2.0 * (Hm[1, 0] * Sc[0, 1] + Hm[1, 1] * Sc[1, 1] + Hm[1, 2] * Sc[2, 1])
+            gj12 = 2.0 * (Hm[1, 0] * Sc[0, 2] + Hm[1, 1] * Sc[1, 2] + Hm[1, 2] * Sc[2, 2])
+            iz = 1.0 / z
+            iz2 = iz * iz
+            gp0 = gu * fx * iz + gj02 * (-fx * iz2)
+            gp1 = gv * fy * iz + gj12 * (-fy * iz2)
+            gp2 = (
+                gz
+                - gu * fx * x * iz2
+                - gv * fy * y * iz2
+                + gj00 * (-fx * iz2)
+                + gj02 * (2.0 * fx * x * iz2 * iz)
+                + gj11 * (-fy * iz2)
+                + gj12 * (2.0 * fy * y * iz2 * iz)
+            )
+            k12 = 0.0
+            k20 = 0.0
+            k01 = 0.0
+            for mm in range(3):  # K = G_Sc Sc - Sc G_Sc
+                k12 += GSc[1, mm] * Sc[mm, 2] - Sc[1, mm] * GSc[mm, 2]
+                k20 += GSc[2, mm] * Sc[mm, 0] - Sc[2, mm] * GSc[mm, 0]
+                k01 += GSc[0, mm] * Sc[mm, 1] - Sc[0, mm] * GSc[mm, 1]
+            d_twist[j, 0] = -gp0
+            d_twist[j, 1] = -gp1
+            d_twist[j, 2] = -gp2
+            d_twist[j, 3] = gp1 * z - gp2 * y + 2.0 * k12
+            d_twist[j, 4] = gp2 * x - gp0 * z + 2.0 * k20
+            d_twist[j, 5] = gp0 * y - gp1 * x + 2.0 * k01
+
+
+@njit(cache=True, parallel=True)
 def gauss_jacobians(order, means, quats, log_scales, Wcw, tcw, fx, fy, JAC):
     """JAC[j, r, q] = d(u, v, a, b, c, z)[r] / d(means, quats, log_scales)[q] of sorted j
     (the chain of :func:`_gauss_chain` is linear in its input gradient)."""

@@ -176,36 +176,27 @@ def appearance_eig_full(
     g_int = ws.get("eig_g_int", (m, K.NINT))
     g_int.fill(0.0)
     K.reduce_instances(ctx.inst, inst_g, g_int)
-    if param_grads:
-        d_means, d_quats, d_ls = np.zeros((n, 3)), np.zeros((n, 4)), np.zeros((n, 3))
-        d_ol, d_col = np.zeros(n), np.zeros((n, 3))
-    else:  # gauss_backward writes rows `order` only: scratch of the workspace is enough
-        d_means, d_quats = ws.get("eig_dm", (n, 3)), ws.get("eig_dq", (n, 4))
-        d_ls = ws.get("eig_dls", (n, 3))
-        d_ol, d_col = ws.get("eig_dol", (n,)), ws.get("eig_dcol", (n, 3))
     d_tw = ws.get("eig_d_tw", (m, 6))
-    K.gauss_backward(
-        order,
-        g_int,
-        gmap.means,
-        gmap.quats,
-        gmap.log_scales,
-        gmap.opacity_logits,
-        ctx.Wcw,
-        ctx.tcw,
-        camera.K[0, 0],
-        camera.K[1, 1],
-        d_means,
-        d_quats,
-        d_ls,
-        d_ol,
-        d_col,
-        d_tw,
-    )
-    g_tw = d_tw.sum(axis=0)
+    cam = camera
+    Wcw, tcw, fx, fy = ctx.Wcw, ctx.tcw, cam.K[0, 0], cam.K[1, 1]
     grads = None
     if param_grads:
-        grads = RenderGrads(d_means, d_quats, d_ls, d_ol, d_col, g_tw.copy())
+        grads = RenderGrads(
+            np.zeros((n, 3)), np.zeros((n, 4)), np.zeros((n, 3)), np.zeros(n), np.zeros((n, 3)),
+            np.zeros(6),
+        )  # fmt: skip
+        K.gauss_backward(
+            order, g_int, gmap.means, gmap.quats, gmap.log_scales, gmap.opacity_logits,
+            Wcw, tcw, fx, fy, grads.means, grads.quats, grads.log_scales,
+            grads.opacity_logits, grads.colors, d_tw,
+        )  # fmt: skip
+    else:  # the twist part of the chain only
+        K.gauss_backward_twist(
+            order, g_int, gmap.means, gmap.quats, gmap.log_scales, Wcw, tcw, fx, fy, d_tw
+        )
+    g_tw = d_tw.sum(axis=0)
+    if grads is not None:
+        grads.cam_twist = g_tw.copy()
     return AppearanceEIG(value, g_tw, grads, per_pixel)
 
 

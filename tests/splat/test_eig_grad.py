@@ -228,6 +228,17 @@ def test_forward_reuse_and_determinism():
     assert c[0] == pytest.approx(a[0], rel=1e-5)
 
 
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+def test_twist_only_chain_equals_full_chain(precision):
+    # without param_grads the twist goes through gauss_backward_twist (no map parameters)
+    g, cam = random_scene(11, 200, width=50, height=40, scale=(0.02, 0.2))
+    wc, wo = random_weights(len(g), 11)
+    full = appearance_eig_full(g, cam, wc, wo, param_grads=True, precision=precision)
+    fast = appearance_eig_full(g, cam, wc, wo, precision=precision)
+    assert fast.grads is None and full.value == fast.value
+    np.testing.assert_allclose(fast.grad_twist, full.grad_twist, rtol=1e-12, atol=1e-12)
+
+
 # ----------------------------------------------------------------- edge cases
 def test_empty_map_and_zero_weights():
     cam = Camera(intrinsics_from_fovy(60, 20, 10), 20, 10, np.eye(4))
