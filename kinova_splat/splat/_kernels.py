@@ -19,7 +19,12 @@ Pipeline (one call of :func:`kinova_splat.splat.render.render`):
    parameter Jacobian and squared before being summed over pixels (diagonal Fisher).
 6. :func:`reduce_instances` (serial) sums the slots per Gaussian;
    :func:`gauss_backward` (float64, prange over Gaussians) chains them to the map
-   parameters and to the camera twist.
+   parameters and to the camera twist (:func:`gauss_backward_twist`: the twist only).
+
+Appearance EIG (:mod:`.eig_grad`): :func:`raster_forward_eig` replaces step 4 (same
+contributions; per-pixel EIG term and the totals its reverse pass needs) and
+:func:`raster_eig` replaces step 5 (dEIG/d(u, v, conic, o, z, colour) into the same
+instance slots), so steps 1-3 and 6 are shared.
 
 Per-contribution math lives in small inlined helpers shared by the forward, backward and
 Fisher kernels.  fastmath is off: the results match the PyTorch reference to float32

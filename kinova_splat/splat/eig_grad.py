@@ -19,10 +19,16 @@ compositing weights alone (``w_k = α_k T_k``, see :mod:`.render`):
   ``α = 0.999`` clamp is active.
 
 So ``EIG_app = Σ_p F_p(α_1p, α_2p, …, z, c)`` and ``∂EIG_app/∂ξ`` is a *first-order*
-reverse pass: :func:`._kernels.raster_eig` computes ``∂F/∂α`` and ``∂F/∂z`` of every
-contribution (two back-to-front sweeps: one for the value and the prefix sums, one for
-the gradient) and the renderer's own chain (instance slots → reduce → gauss_backward)
-maps them to the camera twist (and, for free, to every Gaussian parameter).
+reverse pass.  :func:`._kernels.raster_forward_eig` (one front-to-back sweep, the same
+compositing as the renderer) gives ``F_p`` and the per-pixel totals of the prefix sums
+the reverse pass needs, without knowing ``R`` yet (running sums, see
+:func:`._kernels._eig_front_update`); :func:`._kernels.raster_eig` (one back-to-front
+replay) computes ``∂F/∂α``, ``∂F/∂z`` (depth channel), ``∂F/∂c`` and ``∂F/∂o`` of every
+contribution into the renderer's per-(tile, Gaussian) instance slots; the renderer's
+chain (``reduce_instances`` → ``gauss_backward``, or its twist-only part
+``gauss_backward_twist``) maps them to the camera twist (and, with ``param_grads``, to
+every Gaussian parameter).  Cost of value + gradient ≈ 2 renders; a central finite
+difference over the 6 twist directions costs 12.
 
 The **geometry** parameters (means, quaternions, log-scales) are not covered: their
 per-pixel derivatives are ``∂α/∂(u, v, conic) · ∂(u, v, conic)/∂θ`` and the second
@@ -119,7 +125,8 @@ def appearance_eig_full(
     (``weight_rgb``, ``weight_depth``, ``weight_alpha``).  ``w_color`` is [N] (the sum over
     the channels, e.g. from :func:`eig_weights`) or per channel [N, 3] (summed: the three
     colour entries of H are equal).  ``forward``: a :func:`.render.render` output of the same
-    ``gmap`` / ``camera`` objects and precision (numba), to reuse its forward pass.
+    ``gmap`` / ``camera`` objects and precision (numba), to reuse its preprocessing and
+    binning (the EIG forward sweep is always run).
     ``precision`` is the raster dtype; projection, chain rule and the EIG accumulators are
     float64.
     """
