@@ -19,7 +19,12 @@ Pipeline (one call of :func:`kinova_splat.splat.render.render`):
    parameter Jacobian and squared before being summed over pixels (diagonal Fisher).
 6. :func:`reduce_instances` (serial) sums the slots per Gaussian;
    :func:`gauss_backward` (float64, prange over Gaussians) chains them to the map
-   parameters and to the camera twist.
+   parameters and to the camera twist (:func:`gauss_backward_twist`: the twist only).
+
+Appearance EIG (:mod:`.eig_grad`): :func:`raster_forward_eig` replaces step 4 (same
+contributions; per-pixel EIG term and the totals its reverse pass needs) and
+:func:`raster_eig` replaces step 5 (dEIG/d(u, v, conic, o, z, colour) into the same
+instance slots), so steps 1-3 and 6 are shared.
 
 Per-contribution math lives in small inlined helpers shared by the forward, backward and
 Fisher kernels.  fastmath is off: the results match the PyTorch reference to float32
@@ -569,6 +574,300 @@ def raster_backward(
                 out[k, q] = acc[q]
 
 
+# --------------------------------------------------------------------- 5b. appearance EIG
+# Per pixel, over its contributions k (front to back, w_k = α_k T_k), with the outputs
+# Y = (C_r, C_g, C_b, depth_raw, alpha), x_k = (c_k, z_k, 1), channel weights W_ch,
+# R_k = Σ_{i>k} x_i α_i Π_{k<l<i}(1-α_l) (the image behind k, normalised) and
+# β_k = α_k unless the 0.999 clamp is active (then 0), the appearance EIG term is
+#
+#     F = Σ_k wa_k w_k² + b_k β_k² T_k² Σ_ch W_ch (x_k,ch - R_k,ch)²,  b_k = wo_k (1-o_k)²,
+#
+# i.e. wa_k (∂C/∂c_k)² + wo_k Σ_ch W_ch (∂Y_ch/∂ℓ_k)²: the colour and opacity-logit entries
+# of the Fisher mode of raster_backward, weighted.  Its reverse pass needs the prefix sums
+# Q_k,ch = Σ_{i<k} c_i (x_i,ch - R_i,ch), c_i = b_i β_i² T_i / (1 - α_i)  (see raster_eig).
+
+
+@njit(cache=True, inline="always")
+def _eig_front_update(li, alpha, Ti, x, a_k, b_k, beta, chw, Fc, U, V, G0, G1, G2):
+    """Add one contribution (front to back) to the pixel's EIG accumulators (float64).
+
+    With A_i the part of R_i composited so far and P_i = Π(1-α) between i and the front
+    of the unseen rest, R_i = A_i + P_i R_rest, the accumulators are
+    G0 = Σ c'_i (x_i - A_i)², G1 = Σ c'_i P_i (x_i - A_i), G2 = Σ c'_i P_i² (c'_i =
+    b_i β_i² T_i²), U = Σ c_i (x_i - A_i), V = Σ c_i P_i.  Once the pixel is done
+    (R_rest = 0): F = Fc + Σ W G0 and Q_total = U."""
+    w = alpha * Ti
+    Fc[li] += a_k * w * w
+    om = 1.0 - alpha
+    cp = b_k * beta * beta * Ti * Ti
+    cq = cp / (Ti * om) if cp != 0.0 else 0.0
+    g2, v = G2[li], V[li]
+    for ch in range(5):
+        if chw[ch] == 0.0:
+            continue
+        ax = alpha * x[ch]
+        g1 = G1[li, ch]
+        G0[li, ch] += ax * (ax * g2 - 2.0 * g1) + cp * x[ch] * x[ch]
+        G1[li, ch] = om * (g1 - ax * g2) + cp * x[ch]
+        U[li, ch] += cq * x[ch] - ax * v
+    G2[li] = om * om * g2 + cp
+    V[li] = om * v + cq
+
+
+@njit(cache=True, parallel=True)
+def raster_forward_eig(
+    P,
+    rect_s,
+    inst,
+    tile_start,
+    tile_order,
+    n_tx,
+    xc,
+    yc,
+    consts,
+    wa,
+    wo,
+    omo,
+    chw,
+    out_T,
+    out_last,
+    out_F,
+    out_Q,
+):
+    """:func:`raster_forward` (same compositing, same contributions) that also returns the
+    appearance EIG term F per pixel (out_F [H, W]) and the totals Q [H, W, 5] of the
+    reverse pass (both float64), instead of the images.
+
+    Per sorted Gaussian k: ``wa[k]`` (colour weight times the RGB channel weight), ``wo[k]``
+    (opacity weight), ``omo[k] = 1 - o_k`` (float64); chw [5] = W of (r, g, b, depth_raw,
+    alpha).  out_T / out_last as in :func:`raster_forward`."""
+    amax, amin, tmin = consts[0], consts[1], consts[2]
+    one = amax - amax + 1
+    width, height = xc.shape[0], yc.shape[0]
+    n_tiles = tile_start.shape[0] - 1
+    for it in prange(n_tiles):
+        t = tile_order[it]
+        x0 = (t % n_tx) * TILE
+        y0 = (t // n_tx) * TILE
+        x1 = min(x0 + TILE, width)
+        y1 = min(y0 + TILE, height)
+        tw = x1 - x0
+        npix = tw * (y1 - y0)
+        T = np.ones(npix, dtype=xc.dtype)
+        last = np.zeros(npix, dtype=np.int32)
+        done = np.zeros(npix, dtype=np.bool_)
+        Fc = np.zeros(npix)
+        U = np.zeros((npix, 5))
+        V = np.zeros(npix)
+        G0 = np.zeros((npix, 5))
+        G1 = np.zeros((npix, 5))
+        G2 = np.zeros(npix)
+        x = np.empty(5)
+        ndone = 0
+        s = tile_start[t]
+        for k in range(s, tile_start[t + 1]):
+            j = inst[k]
+            u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
+            oj = P[j, PO]
+            x[0] = P[j, PR]
+            x[1] = P[j, PG]
+            x[2] = P[j, PBL]
+            x[3] = P[j, PZ]
+            x[4] = 1.0
+            a_k = wa[j]
+            b_k = wo[j] * omo[j] * omo[j]
+            for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
+                dy = yc[py] - v
+                row = (py - y0) * tw - x0
+                xa, xb = _row_span(P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1))
+                for px in range(xa, xb):
+                    li = row + px
+                    if done[li]:
+                        continue
+                    dx = xc[px] - u
+                    power = _power(P, j, dx, dy)
+                    if power < pmin:  # then alpha < 1/255 for sure: skip the exp
+                        continue
+                    oG = oj * math.exp(power)
+                    alpha = min(oG, amax)
+                    if alpha < amin:
+                        continue
+                    test_T = T[li] * (one - alpha)
+                    if test_T < tmin:
+                        done[li] = True
+                        ndone += 1
+                        continue
+                    beta = float(alpha) if oG <= amax else 0.0
+                    _eig_front_update(
+                        li, float(alpha), float(T[li]), x, a_k, b_k, beta, chw, Fc, U, V, G0, G1, G2
+                    )
+                    T[li] = test_T
+                    last[li] = k - s + 1
+            if ndone == npix:
+                break
+        for py in range(y0, y1):
+            for px in range(x0, x1):
+                li = (py - y0) * tw + px - x0
+                f = Fc[li]
+                for ch in range(5):
+                    f += chw[ch] * G0[li, ch]
+                    out_Q[py, px, ch] = U[li, ch]
+                out_F[py, px] = f
+                out_T[py, px] = T[li]
+                out_last[py, px] = last[li]
+
+
+@njit(cache=True, parallel=True)
+def raster_eig(
+    P,
+    rect_s,
+    inst,
+    tile_start,
+    tile_order,
+    n_tx,
+    xc,
+    yc,
+    consts,
+    T_final,
+    last_img,
+    Q_img,
+    wa,
+    wo,
+    omo,
+    chw,
+    out,
+):
+    """Reverse pass of the appearance EIG (back-to-front replay, like
+    :func:`raster_backward`): out [M, NINT] receives, per (tile, Gaussian) instance,
+    Σ_pixels dF/d(u, v, a, b, c, o, z, r, g, b), for :func:`reduce_instances` and
+    :func:`gauss_backward`.  Q_img [H, W, 5] and the weights come from
+    :func:`raster_forward_eig`.  With E_k = Σ_{i>k} (F-term of i) and Q_k = Q_total -
+    Σ_{i>=k} c_i (x_i - R_i) (suffix sums of this sweep; float64)::
+
+        dF/dα_k = 2 wa_k α_k T_k² + 2 b_k β_k T_k² Σ W (x_k - R_k)²
+                  - 2 E_k / (1 - α_k) - 2 T_k Σ_ch W_ch (x_k,ch - R_k,ch) Q_k,ch
+        dF/dx_k,ch = 2 W_ch [b_k β_k² T_k² (x_k,ch - R_k,ch) - w_k Q_k,ch]
+        dF/do_k (direct, through b_k) = -2 wo_k (1-o_k) β_k² T_k² Σ W (x_k - R_k)²
+
+    and dF/d(u, v, conic, o) through α_k by :func:`_contrib_grads` (zero under the clamp).
+    """
+    amax = consts[0]
+    amin = consts[1]
+    one = amax - amax + 1
+    width, height = xc.shape[0], yc.shape[0]
+    n_tiles = tile_start.shape[0] - 1
+    for it in prange(n_tiles):
+        t = tile_order[it]
+        x0 = (t % n_tx) * TILE
+        y0 = (t // n_tx) * TILE
+        x1 = min(x0 + TILE, width)
+        y1 = min(y0 + TILE, height)
+        tw = x1 - x0
+        npix = tw * (y1 - y0)
+        s = tile_start[t]
+        e = tile_start[t + 1]
+        weighted = False
+        for k in range(s, e):
+            j = inst[k]
+            if wa[j] != 0.0 or wo[j] != 0.0:
+                weighted = True
+                break
+        if not weighted:  # no weighted Gaussian touches the tile: a zero gradient
+            for k in range(s, e):
+                for q in range(out.shape[1]):
+                    out[k, q] = 0.0
+            continue
+        T = np.empty(npix, dtype=xc.dtype)
+        last = np.empty(npix, dtype=np.int32)
+        Rb = np.zeros((npix, 5))  # R of the next contribution (towards the front)
+        Qt = np.empty((npix, 5))  # Q of the next contribution
+        E = np.zeros(npix)  # Σ F-terms behind
+        xk = np.empty(5)
+        dk = np.zeros(5)
+        acc = np.zeros(NINT)
+        for py in range(y0, y1):
+            for px in range(x0, x1):
+                li = (py - y0) * tw + px - x0
+                T[li] = T_final[py, px]
+                last[li] = last_img[py, px]
+                for ch in range(5):
+                    Qt[li, ch] = Q_img[py, px, ch]
+        for k in range(e - 1, s - 1, -1):
+            j = inst[k]
+            pos = k - s
+            u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
+            oj = P[j, PO]
+            xk[0] = P[j, PR]
+            xk[1] = P[j, PG]
+            xk[2] = P[j, PBL]
+            xk[3] = P[j, PZ]
+            xk[4] = 1.0
+            a_k, omo_k = wa[j], omo[j]
+            b_k = wo[j] * omo_k * omo_k
+            acc[:] = 0.0
+            for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
+                dy = yc[py] - v
+                row = (py - y0) * tw - x0
+                xa, xb = _row_span(P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1))
+                for px in range(xa, xb):
+                    li = row + px
+                    if pos >= last[li]:
+                        continue
+                    dx = xc[px] - u
+                    power = _power(P, j, dx, dy)
+                    if power < pmin:  # then alpha < 1/255 for sure: skip the exp
+                        continue
+                    oG = oj * math.exp(power)
+                    alpha = min(oG, amax)
+                    if alpha < amin:
+                        continue
+                    one_m = one - alpha
+                    Ti = T[li] / one_m  # transmittance in front of this Gaussian
+                    T64 = float(Ti)
+                    al = float(alpha)
+                    om = 1.0 - al
+                    w = al * T64
+                    beta = al if oG <= amax else 0.0
+                    bt2 = b_k * beta * beta * T64 * T64
+                    cq = bt2 / (T64 * om) if bt2 != 0.0 else 0.0
+                    sq = 0.0  # Σ W (x - R)²
+                    tq = 0.0  # Σ W (x - R) Q
+                    for ch in range(5):
+                        if chw[ch] == 0.0:
+                            continue
+                        d = xk[ch] - Rb[li, ch]
+                        dk[ch] = d
+                        sq += chw[ch] * d * d
+                        q = Qt[li, ch] - cq * d  # Q_k = Σ_{i<k} c_i (x_i - R_i)
+                        Qt[li, ch] = q
+                        tq += chw[ch] * d * q
+                        Rb[li, ch] = xk[ch] * al + om * Rb[li, ch]
+                    dF_da = (
+                        2.0 * T64 * T64 * (a_k * al + b_k * beta * sq)
+                        - 2.0 * E[li] / om
+                        - 2.0 * T64 * tq
+                    )
+                    gu, gv, ga, gb, gc, go = _contrib_grads(
+                        P, j, dx, dy, power, oG, alpha, dF_da, amax
+                    )
+                    acc[GU] += gu
+                    acc[GV] += gv
+                    acc[GA] += ga
+                    acc[GB] += gb
+                    acc[GC] += gc
+                    acc[GO] += go
+                    if omo_k > 0.0:
+                        acc[GO] -= 2.0 * bt2 * sq / omo_k
+                    acc[GR] += 2.0 * chw[0] * (bt2 * dk[0] - w * Qt[li, 0])
+                    acc[GG] += 2.0 * chw[1] * (bt2 * dk[1] - w * Qt[li, 1])
+                    acc[GBL] += 2.0 * chw[2] * (bt2 * dk[2] - w * Qt[li, 2])
+                    acc[GZ] += 2.0 * chw[3] * (bt2 * dk[3] - w * Qt[li, 3])
+                    E[li] += a_k * w * w + bt2 * sq
+                    T[li] = Ti
+            for q in range(NINT):
+                out[k, q] = acc[q]
+
+
 @njit(cache=True)
 def reduce_instances(inst, inst_vals, out):
     """out[inst[k]] += inst_vals[k] (serial: deterministic, race free)."""
@@ -760,6 +1059,83 @@ def gauss_backward(
             d_col[i, 0] = g_int[j, GR]
             d_col[i, 1] = g_int[j, GG]
             d_col[i, 2] = g_int[j, GBL]
+
+
+@njit(cache=True, parallel=True)
+def gauss_backward_twist(order, g_int, means, quats, log_scales, Wcw, tcw, fx, fy, d_twist):
+    """The camera-twist part of :func:`gauss_backward` alone (same chain, without the map
+    parameters): d_twist [n_vis, 6] per sorted Gaussian from g_int [n_vis, NINT]."""
+    n = order.shape[0]
+    nch = min(n, NCHUNK)
+    for ch in prange(nch):
+        S = np.empty(SCRATCH)
+        GSc = S[45:54].reshape((3, 3))
+        Hm = S[54:60].reshape((2, 3))
+        for j in range(ch * n // nch, (ch + 1) * n // nch):
+            i = order[j]
+            gu, gv, ga, gb, gc, gz = (
+                g_int[j, GU],
+                g_int[j, GV],
+                g_int[j, GA],
+                g_int[j, GB],
+                g_int[j, GC],
+                g_int[j, GZ],
+            )
+            p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+            x, y, z = p[0], p[1], p[2]
+            det = A * C - B * B
+            a, b, c = C / det, -B / det, A / det
+            h = 0.5 * gb
+            q00 = a * ga + b * h
+            q01 = a * h + b * gc
+            q10 = b * ga + c * h
+            q11 = b * h + c * gc
+            g00 = -(q00 * a + q01 * b)  # dL/dSigma2 = -Q G_Q Q
+            g01 = -(q00 * b + q01 * c)
+            g10 = -(q10 * a + q11 * b)
+            g11 = -(q10 * b + q11 * c)
+            j00, j02, j11, j12 = J[0, 0], J[0, 2], J[1, 1], J[1, 2]  # J[0,1] = J[1,0] = 0
+            # Hm = G2 J;  G_Sc = Jᵀ Hm;  G_J = 2 Hm Sc
+            Hm[0, 0] = g00 * j00
+            Hm[0, 1] = g01 * j11
+            Hm[0, 2] = g00 * j02 + g01 * j12
+            Hm[1, 0] = g10 * j00
+            Hm[1, 1] = g11 * j11
+            Hm[1, 2] = g10 * j02 + g11 * j12
+            for k in range(3):
+                GSc[0, k] = j00 * Hm[0, k]
+                GSc[1, k] = j11 * Hm[1, k]
+                GSc[2, k] = j02 * Hm[0, k] + j12 * Hm[1, k]
+            gj00 = 2.0 * (Hm[0, 0] * Sc[0, 0] + Hm[0, 1] * Sc[1, 0] + Hm[0, 2] * Sc[2, 0])
+            gj02 = 2.0 * (Hm[0, 0] * Sc[0, 2] + Hm[0, 1] * Sc[1, 2] + Hm[0, 2] * Sc[2, 2])
+            gj11 = 2.0 * (Hm[1, 0] * Sc[0, 1] + Hm[1, 1] * Sc[1, 1] + Hm[1, 2] * Sc[2, 1])
+            gj12 = 2.0 * (Hm[1, 0] * Sc[0, 2] + Hm[1, 1] * Sc[1, 2] + Hm[1, 2] * Sc[2, 2])
+            iz = 1.0 / z
+            iz2 = iz * iz
+            gp0 = gu * fx * iz + gj02 * (-fx * iz2)
+            gp1 = gv * fy * iz + gj12 * (-fy * iz2)
+            gp2 = (
+                gz
+                - gu * fx * x * iz2
+                - gv * fy * y * iz2
+                + gj00 * (-fx * iz2)
+                + gj02 * (2.0 * fx * x * iz2 * iz)
+                + gj11 * (-fy * iz2)
+                + gj12 * (2.0 * fy * y * iz2 * iz)
+            )
+            k12 = 0.0
+            k20 = 0.0
+            k01 = 0.0
+            for mm in range(3):  # K = G_Sc Sc - Sc G_Sc
+                k12 += GSc[1, mm] * Sc[mm, 2] - Sc[1, mm] * GSc[mm, 2]
+                k20 += GSc[2, mm] * Sc[mm, 0] - Sc[2, mm] * GSc[mm, 0]
+                k01 += GSc[0, mm] * Sc[mm, 1] - Sc[0, mm] * GSc[mm, 1]
+            d_twist[j, 0] = -gp0
+            d_twist[j, 1] = -gp1
+            d_twist[j, 2] = -gp2
+            d_twist[j, 3] = gp1 * z - gp2 * y + 2.0 * k12
+            d_twist[j, 4] = gp2 * x - gp0 * z + 2.0 * k20
+            d_twist[j, 5] = gp0 * y - gp1 * x + 2.0 * k01
 
 
 @njit(cache=True, parallel=True)
