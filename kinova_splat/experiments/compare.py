@@ -1,0 +1,178 @@
+"""``kinova-splat compare``: every selector × controller × seed, written as it goes.
+
+Layout of ``runs/NAME/`` (see :mod:`kinova_splat.experiments.report`):
+``config.json``, ``results.jsonl`` (one row per finished run, appended and flushed at
+once, so an interrupted compare loses nothing), ``steps/<run_id>.csv``,
+``evals/<run_id>.csv``, then ``report.md`` and plots.  With ``resume=True`` runs whose
+``run_id`` already has a row are skipped.
+
+``run_id = <selector>_<controller>_<seed>``.
+
+The ablation (:func:`run_ablation`) runs Splat-CBF with one selector over slack modes
+(adaptive, fixed weights, hard) and reports the time to reach the task pose and the
+cumulative information gained.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from tqdm import tqdm
+
+from kinova_splat.experiments.report import load_results, write_report
+from kinova_splat.experiments.shelf import CONTROLLERS, ShelfConfig, ShelfRun
+from kinova_splat.nbv import available_selectors
+
+
+def run_id(selector: str, controller: str, seed: int, tag: str = "") -> str:
+    return f"{selector}_{controller}_{seed}" + (f"_{tag}" if tag else "")
+
+
+def _write_csv(path: Path, rows: list[dict]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    keys: list[str] = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def _clean(v):
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def append_result(path: Path, row: dict) -> None:
+    """Append one JSON row and flush it to disk."""
+    with open(path, "a") as f:
+        f.write(json.dumps({k: _clean(v) for k, v in row.items()}) + "\n")
+        f.flush()
+
+
+def run_grid(
+    out: Path,
+    jobs: list[tuple[str, str, int, str, ShelfConfig]],
+    resume: bool = False,
+    viz=None,
+) -> list[dict]:
+    """Run ``jobs`` = [(selector, controller, seed, tag, config)], appending results."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results = out / "results.jsonl"
+    done = {r.get("run_id") for r in load_results(results)} if resume else set()
+    if not resume and results.exists():
+        results.unlink()
+    rows = []
+    todo = [j for j in jobs if run_id(j[0], j[1], j[2], j[3]) not in done]
+    bar = tqdm(todo, desc="runs", unit="run")
+    for selector, controller, seed, tag, cfg in bar:
+        rid = run_id(selector, controller, seed, tag)
+        bar.set_postfix_str(rid)
+        run = ShelfRun(selector, controller, seed, cfg)
+        if viz is not None:
+            viz.attach(run)
+        row = run.run(progress=lambda msg, rid=rid: bar.set_postfix_str(f"{rid}: {msg}"))
+        row["run_id"] = rid
+        row["tag"] = tag
+        _write_csv(out / "steps" / f"{rid}.csv", run.steps)
+        _write_csv(out / "evals" / f"{rid}.csv", run.evals)
+        append_result(results, row)
+        rows.append(row)
+    return rows
+
+
+def run_compare(
+    out: str | Path,
+    config: ShelfConfig,
+    selectors=None,
+    controllers=CONTROLLERS,
+    seeds=(0,),
+    resume: bool = False,
+    viz=None,
+) -> Path:
+    """The main job: every selector × controller × seed, then ``report.md``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    selectors = list(selectors or available_selectors())
+    (out / "config.json").write_text(
+        json.dumps(
+            {
+                "selectors": selectors,
+                "controllers": list(controllers),
+                "seeds": list(seeds),
+                "protocol": config.to_dict(),
+            },
+            indent=2,
+            default=str,
+        )
+    )
+    t0 = time.perf_counter()
+    jobs = [(s, c, seed, "", config) for seed in seeds for s in selectors for c in controllers]
+    run_grid(out, jobs, resume=resume, viz=viz)
+    report = write_report(out, title="kinova_splat: NBV selectors × controllers on the shelf")
+    print(f"compare finished in {time.perf_counter() - t0:.1f} s -> {report}")
+    return report
+
+
+ABLATION_MODES = (
+    ("adaptive", None),
+    ("fixed", 0.05),
+    ("fixed", 0.25),
+    ("fixed", 0.5),
+    ("fixed", 2.0),
+    ("hard", None),
+)
+
+
+def run_ablation(
+    out: str | Path,
+    config: ShelfConfig,
+    selector: str = "fisherrf",
+    seeds=(0,),
+    resume: bool = False,
+) -> Path:
+    """Splat-CBF under each slack mode (paper's ablation); writes ``ablation.md``."""
+    from kinova_splat.experiments.report import markdown_table
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = []
+    for mode, xi in ABLATION_MODES:
+        tag = mode if xi is None else f"fixed{xi}"
+        cfg = replace(config, slack_mode=mode, xi_fixed=xi if xi is not None else config.xi_fixed)
+        jobs += [(selector, "splat_cbf", seed, tag, cfg) for seed in seeds]
+    (out / "config.json").write_text(
+        json.dumps(
+            {
+                "ablation": [list(m) for m in ABLATION_MODES],
+                "selector": selector,
+                "seeds": list(seeds),
+                "protocol": config.to_dict(),
+            },
+            indent=2,
+            default=str,
+        )
+    )
+    run_grid(out, jobs, resume=resume)
+    rows = load_results(out / "results.jsonl")
+    metrics = [
+        ("time_to_task_s", "time to task [s] ↓", 2),
+        ("info_gain_total", "cumulative info gain ↑", 1),
+        ("delta_p_share", "share δ_p > 0", 2),
+        ("psnr", "PSNR [dB] ↑", 2),
+        ("min_h_env_map", "min h_env [m]", 3),
+        ("contacts", "contacts", 0),
+    ]
+    text = "# Perception-slack ablation\n\n" + markdown_table(rows, metrics, keys=("tag",)) + "\n"
+    path = out / "ablation.md"
+    path.write_text(text)
+    print(text)
+    return path

@@ -1,0 +1,312 @@
+"""The shelf comparison protocol (the paper's Kinova evaluation), one run at a time.
+
+One run = (scene, selector, controller, seed):
+
+1. **Initial map**: the arm captures ``start_views`` wrist frames (configurations offset
+   from ``home``), integrated by the :class:`~kinova_splat.splat.mapping.OnlineMapper`
+   and the :class:`~kinova_splat.splat.occupancy.OccupancyGrid`.
+2. **Planning iterations** (``iterations``): candidate views are sampled around the
+   target region, solved to joint configurations (camera IK), and kept if within the
+   joint limits, free of self-collision and with a margin in the current map
+   (:func:`generate_candidates`); the selector picks ``views_per_iteration`` of them.
+   The arm moves to each under the chosen controller — ``safety_only`` (every hard
+   barrier) or ``splat_cbf`` (the same plus the soft perception row) — from a mink
+   nominal command toward the view's camera pose, capturing ``transit_frames`` frames on
+   the way and one at the end (so up to 9 frames per iteration with the defaults); each
+   frame updates the map at once.  A motion ends when the camera is within tolerance of
+   its goal or after ``max_steps_per_view`` control steps.
+3. **Task pose**: the run ends with a motion to a view of the target object from
+   ``task_standoff`` m.
+4. **Evaluation** after every iteration and at the end, on ``heldout_views`` fixed
+   external cameras no selector may use (:mod:`kinova_splat.experiments.evaluation`):
+   PSNR, SSIM, depth RMSE; plus the minimum environment barrier against the map, the
+   minimum true clearance (MuJoCo geom distances), simulator contacts, QP solve times.
+
+Both controllers get the same goals, observation budget, motion limits and mapping
+settings; only the perception row differs.  The per-step log and the per-iteration
+quality are returned as lists of dicts (the comparison writes them to CSV).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from kinova_splat.cbf.filter import FilterConfig
+from kinova_splat.cbf.nominal import NominalController
+from kinova_splat.cbf.perception import PerceptionConfig
+from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
+from kinova_splat.errors import UnknownNameError
+from kinova_splat.experiments.evaluation import (
+    evaluate_map,
+    ground_truth_views,
+    heldout_cameras,
+    true_clearance,
+)
+from kinova_splat.nbv import (
+    SelectionContext,
+    ViewCandidate,
+    look_at_pose,
+    make_selector,
+    sample_view_poses,
+)
+from kinova_splat.nbv.candidates import solve_camera_ik
+from kinova_splat.sim.shelf_env import DEFAULT_SCENE, ShelfEnv
+from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
+from kinova_splat.splat.occupancy import OccupancyGrid
+
+CONTROLLERS = ("safety_only", "splat_cbf")
+
+# Offsets from "home" (rad) of the initial views: straight ahead, and panned either side.
+START_OFFSETS = (
+    (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    (0.3, 0.0, 0.0, 0.0, 0.0, -0.1, 0.0),
+    (-0.3, 0.0, 0.0, 0.0, 0.0, -0.1, 0.0),
+)
+
+
+@dataclass
+class ShelfConfig:
+    scene: str = str(DEFAULT_SCENE)
+    width: int = 160  # wrist camera [px]
+    height: int = 120
+    iterations: int = 3
+    views_per_iteration: int = 3
+    transit_frames: int = 2
+    n_candidates: int = 24
+    max_steps_per_view: int = 150  # control steps (control_dt = 0.02 s)
+    goal_tolerance: float = 0.03  # [m] camera position error that ends a motion
+    task_standoff: float = 0.3  # [m] camera–target distance of the final task pose
+    heldout_views: int = 6
+    region_lower: tuple = (0.62, -0.38, 0.12)  # look-at region of the candidates [m]
+    region_upper: tuple = (0.88, 0.38, 0.92)
+    view_distance: tuple = (0.28, 0.45)  # [m] candidate camera–look-at distance
+    candidate_margin: float = 0.03  # [m] min environment / self-collision h of a candidate
+    slack_mode: str = "adaptive"
+    xi_fixed: float = 10.0
+    info_threshold_factor: float = 1.5  # I_c = factor × EIG of the view at each motion's start
+    mapper: MapperConfig = field(default_factory=MapperConfig)
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
+    filter: FilterConfig = field(default_factory=FilterConfig)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def generate_candidates(
+    env: ShelfEnv, controller: SplatCBFController, rng, cfg: ShelfConfig, q_now
+):
+    """Reachable, collision-free candidate views (see the module docstring)."""
+    robot = env.robot
+    poses = sample_view_poses(
+        rng,
+        cfg.n_candidates * 3,
+        cfg.region_lower,
+        cfg.region_upper,
+        d_min=cfg.view_distance[0],
+        d_max=cfg.view_distance[1],
+    )
+    seeds = [q_now, robot.configuration("home")]
+    barriers = [
+        b
+        for b in controller.filter.barriers
+        if b.name in ("self_collision", "environment", "joint_limits")
+    ]
+    out: list[ViewCandidate] = []
+    for T, target in poses:
+        if len(out) >= cfg.n_candidates:
+            break
+        q = solve_camera_ik(robot, T, seeds)
+        if q is None:
+            continue
+        robot.update(q)
+        ok, hmin = True, {}
+        for b in barriers:
+            v = b.compute(robot)
+            valid = b.valid_rows()
+            h = v.h if valid is None else v.h[valid]
+            hmin[b.name] = float(h.min()) if h.size else float("inf")
+            ok &= hmin[b.name] > cfg.candidate_margin
+        if not ok:
+            continue
+        cam = env.wrist_camera()
+        cam.T_world_cam = robot.camera_pose(q)
+        out.append(ViewCandidate(q, cam, np.asarray(target), {"h": hmin}))
+    robot.update(env.q_ref)
+    return out
+
+
+class ShelfRun:
+    """One (selector, controller, seed) run of the protocol; :meth:`run` returns its row."""
+
+    def __init__(
+        self, selector: str, controller: str, seed: int, config: ShelfConfig | None = None
+    ):
+        if controller not in CONTROLLERS:
+            raise UnknownNameError(
+                f"unknown controller {controller!r}; available: {list(CONTROLLERS)}"
+            )
+        self.cfg = config or ShelfConfig()
+        self.selector_name, self.controller_name, self.seed = selector, controller, int(seed)
+        self.rng = np.random.default_rng(seed)
+        cfg = self.cfg
+        self.env = ShelfEnv(cfg.scene, width=cfg.width, height=cfg.height)
+        self.robot = self.env.robot
+        self.mapper = OnlineMapper(cfg.mapper, seed=seed)
+        self.grid = OccupancyGrid()
+        self.selector = make_selector(selector, seed=seed)
+        ccfg = ControllerConfig(
+            perception=(controller == "splat_cbf"),
+            slack_mode=cfg.slack_mode,
+            xi_fixed=cfg.xi_fixed,
+            perception_config=cfg.perception,
+            filter_config=cfg.filter,
+        )
+        self.ctrl = SplatCBFController(self.robot, ccfg, occupancy=self.grid)
+        self.nominal = NominalController(self.env.model, self.robot, dt=self.env.control_dt)
+        self.steps: list[dict] = []
+        self.evals: list[dict] = []
+        self.frames = 0
+        self.info_gain = 0.0  # Σ EIG of the integrated frames against the prior before each
+        self.contact_steps = 0
+        self.min_clearance = np.inf
+        self.t_sim = 0.0
+        self.heldout = ground_truth_views(self.env, heldout_cameras(self.env, cfg.heldout_views))
+
+    # ------------------------------------------------------------------ pieces
+    def capture(self, tag: str) -> None:
+        """Render the wrist frame, record its information gain, integrate it everywhere."""
+        from kinova_splat.splat.fisher import eig
+
+        frame = self.env.render_rgbd()
+        if len(self.mapper.gmap):
+            self.info_gain += eig(
+                self.mapper.gmap, self.mapper.fisher_prior, frame.camera, resolution=(80, 60)
+            )
+        self.mapper.integrate(frame)
+        self.grid.integrate(frame)
+        self.ctrl.update_map(self.mapper.gmap, self.mapper.fisher_prior)
+        self.frames += 1
+
+    def evaluate(self, iteration: int) -> dict:
+        q = evaluate_map(self.mapper.gmap, self.heldout)
+        row = {
+            "iteration": iteration,
+            "frames": self.frames,
+            "gaussians": len(self.mapper.gmap),
+            **q,
+        }
+        self.evals.append(row)
+        return row
+
+    def move_to(self, T_goal: np.ndarray, phase: str) -> bool:
+        """Drive the camera toward ``T_goal`` under the controller; capture transit frames."""
+        cfg, env = self.cfg, self.env
+        n_transit = cfg.transit_frames if phase.startswith("view") else 0
+        capture_at = {
+            int(cfg.max_steps_per_view * (k + 1) / (n_transit + 2)) for k in range(n_transit)
+        }
+        if self.ctrl.perception is not None:
+            self.ctrl.perception.config.info_threshold = 0.0
+            self.ctrl.perception.prepare(env.q_ref, np.zeros(self.robot.nv))
+            eig0, _ = self.ctrl.perception.eig(self.robot.camera_pose(env.q_ref))
+            self.ctrl.perception.config.info_threshold = cfg.info_threshold_factor * eig0
+        reached = False
+        for k in range(cfg.max_steps_per_view):
+            q = env.q_ref
+            u_ref = self.nominal.compute(q, position=T_goal[:3, 3], rotation=T_goal[:3, :3])
+            res, log = self.ctrl.step(q, u_ref)
+            env.step(res.u)
+            self.t_sim += env.control_dt
+            contacts = env.contacts()
+            self.contact_steps += bool(contacts)
+            clearance = true_clearance(env)
+            self.min_clearance = min(self.min_clearance, clearance)
+            cam = self.robot.camera_pose(env.q_ref)
+            err = float(np.linalg.norm(cam[:3, 3] - T_goal[:3, 3]))
+            self.steps.append(
+                {
+                    "t": round(self.t_sim, 4),
+                    "phase": phase,
+                    **log,
+                    "contacts": len(contacts),
+                    "clearance_true": clearance,
+                    "goal_error": err,
+                    "cam_x": cam[0, 3],
+                    "cam_y": cam[1, 3],
+                    "cam_z": cam[2, 3],
+                }
+            )
+            if k in capture_at:
+                self.capture(phase + "_transit")
+            if err < cfg.goal_tolerance:
+                reached = True
+                break
+        if phase.startswith("view"):
+            self.capture(phase + "_end")
+        return reached
+
+    # ------------------------------------------------------------------ protocol
+    def run(self, progress=None) -> dict:
+        t0 = time.perf_counter()
+        cfg, env = self.cfg, self.env
+        home = self.robot.configuration("home")
+        for off in START_OFFSETS:  # initial map (teleported start views)
+            env.reset(home + np.asarray(off))
+            self.capture("start")
+        env.reset(home)
+        self.robot.update(env.q_ref)
+        self.evaluate(0)
+        reached_views = 0
+        for it in range(1, cfg.iterations + 1):
+            cands = generate_candidates(env, self.ctrl, self.rng, cfg, env.q_ref)
+            ctx = SelectionContext(gmap=self.mapper.gmap, mapper=self.mapper)
+            picks = self.selector.select(cands, cfg.views_per_iteration, ctx) if cands else []
+            for j, i in enumerate(picks):
+                reached_views += self.move_to(cands[i].camera.T_world_cam, f"view{it}.{j}")
+                if progress is not None:
+                    progress(f"iter {it} view {j}")
+            self.evaluate(it)
+        target = env.target
+        eye = target + np.array([-cfg.task_standoff, 0.0, 0.05])
+        t_task = self.t_sim
+        reached_task = self.move_to(look_at_pose(eye, target), "task")
+        time_to_task = self.t_sim - t_task if reached_task else float("nan")
+        final = self.evaluate(cfg.iterations + 1)
+        h_env = [
+            s["h_environment"] for s in self.steps if np.isfinite(s.get("h_environment", np.nan))
+        ]
+        solve = [s["solve_ms"] for s in self.steps]
+        eigs = [s["eig"] for s in self.steps if "eig" in s and np.isfinite(s["eig"])]
+        delta = [s["delta_p"] for s in self.steps if "h_p" in s]
+        xi = [s["xi"] for s in self.steps if "h_p" in s]
+        return {
+            "scene": Path(cfg.scene).name,
+            "selector": self.selector_name,
+            "controller": self.controller_name,
+            "seed": self.seed,
+            "psnr": final["psnr"],
+            "ssim": final["ssim"],
+            "depth_rmse": final["depth_rmse"],
+            "min_h_env_map": float(min(h_env)) if h_env else float("nan"),
+            "min_clearance_true": float(self.min_clearance),
+            "contacts": int(self.contact_steps),
+            "qp_solve_ms_median": float(np.median(solve)) if solve else float("nan"),
+            "frames": self.frames,
+            "steps": len(self.steps),
+            "wall_s": round(time.perf_counter() - t0, 2),
+            "gaussians": len(self.mapper.gmap),
+            "views_reached": int(reached_views),
+            "task_reached": bool(reached_task),
+            "time_to_task_s": time_to_task,
+            "sim_time_s": round(self.t_sim, 3),
+            "fallback_steps": int(sum(s["fallback"] for s in self.steps)),
+            "delta_p_share": float(np.mean(np.asarray(delta) > 1e-9)) if delta else float("nan"),
+            "xi_min": float(min(xi)) if xi else float("nan"),
+            "xi_max": float(max(xi)) if xi else float("nan"),
+            "eig_mean": float(np.mean(eigs)) if eigs else float("nan"),
+            "info_gain_total": float(self.info_gain),
+        }
