@@ -73,6 +73,53 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def _shelf_config(args):
+    from kinova_splat.experiments.shelf import ShelfConfig, quick_config
+
+    cfg = quick_config(args.scene) if args.quick else ShelfConfig(scene=args.scene)
+    if args.iterations is not None:
+        cfg.iterations = args.iterations
+    return cfg
+
+
+def _seeds(text: str) -> list[int]:
+    if "-" in text and "," not in text:
+        a, b = text.split("-")
+        return list(range(int(a), int(b) + 1))
+    return [int(v) for v in text.split(",")]
+
+
+def cmd_compare(args) -> int:
+    from kinova_splat.experiments.compare import run_compare
+
+    selectors = args.selectors.split(",") if args.selectors else None
+    controllers = args.controllers.split(",")
+    out = Path(args.out) / args.name
+    run_compare(
+        out,
+        _shelf_config(args),
+        selectors,
+        controllers,
+        _seeds(args.seeds),
+        resume=args.resume,
+        viz=args.viz,
+    )
+    return 0
+
+
+def cmd_ablation(args) -> int:
+    from kinova_splat.experiments.compare import run_ablation
+
+    run_ablation(
+        Path(args.out) / args.name,
+        _shelf_config(args),
+        args.selector,
+        _seeds(args.seeds),
+        resume=args.resume,
+    )
+    return 0
+
+
 def cmd_viz(args) -> int:
     """The scene, the arm and the ground-truth map in meshcat; a static page or a live server."""
     import time
@@ -154,6 +201,33 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.add_argument("--zmq-url", default=None, help="attach to a running meshcat server")
     sp.set_defaults(func=cmd_viz)
+
+    def protocol_args(sp, name):
+        sp.add_argument(
+            "--scene", default=str(DEFAULT_SCENE), help="scene MJCF (see docs/scenes.md)"
+        )
+        sp.add_argument("--seeds", default="0", help="e.g. 0,1,2 or 0-4")
+        sp.add_argument("--out", default="runs")
+        sp.add_argument("--name", default=name, help="results go to OUT/NAME/")
+        sp.add_argument(
+            "--quick", action="store_true", help="smoke size: 1 iteration, 80x60 images"
+        )
+        sp.add_argument("--iterations", type=int, default=None, help="planning iterations")
+        sp.add_argument("--resume", action="store_true", help="skip runs already in results.jsonl")
+
+    sp = sub.add_parser("compare", help="NBV selectors x controllers on a scene (the main job)")
+    protocol_args(sp, "compare")
+    sp.add_argument(
+        "--selectors", default=None, help="comma list (default: every registered selector)"
+    )
+    sp.add_argument("--controllers", default="safety_only,splat_cbf")
+    sp.add_argument("--viz", action="store_true", help="watch live in meshcat (localhost)")
+    sp.set_defaults(func=cmd_compare)
+
+    sp = sub.add_parser("ablation", help="perception-slack ablation of Splat-CBF")
+    protocol_args(sp, "ablation")
+    sp.add_argument("--selector", default="fisherrf")
+    sp.set_defaults(func=cmd_ablation)
 
     sp = sub.add_parser("bench", help="run a benchmark suite")
     sp.add_argument("suite")

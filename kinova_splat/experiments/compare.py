@@ -67,8 +67,12 @@ def run_grid(
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results = out / "results.jsonl"
-    done = {r.get("run_id") for r in load_results(results)} if resume else set()
-    if not resume and results.exists():
+    done: set = set()
+    if resume:
+        kept = load_results(results)  # drops a line cut short by an interruption
+        results.write_text("".join(json.dumps(r) + "\n" for r in kept))
+        done = {r.get("run_id") for r in kept}
+    elif results.exists():
         results.unlink()
     rows = []
     todo = [j for j in jobs if run_id(j[0], j[1], j[2], j[3]) not in done]
@@ -78,12 +82,14 @@ def run_grid(
         bar.set_postfix_str(rid)
         run = ShelfRun(selector, controller, seed, cfg)
         if viz is not None:
-            viz.attach(run)
+            run.observers.append(viz)
         row = run.run(progress=lambda msg, rid=rid: bar.set_postfix_str(f"{rid}: {msg}"))
         row["run_id"] = rid
         row["tag"] = tag
         _write_csv(out / "steps" / f"{rid}.csv", run.steps)
         _write_csv(out / "evals" / f"{rid}.csv", run.evals)
+        (out / "runlogs").mkdir(exist_ok=True)
+        run.runlog().save(out / "runlogs" / f"{rid}.npz")
         append_result(results, row)
         rows.append(row)
     return rows
@@ -116,7 +122,13 @@ def run_compare(
     )
     t0 = time.perf_counter()
     jobs = [(s, c, seed, "", config) for seed in seeds for s in selectors for c in controllers]
-    run_grid(out, jobs, resume=resume, viz=viz)
+    viewer = None
+    if viz:
+        from kinova_splat.viz.live import LiveRunViewer
+
+        viewer = LiveRunViewer()
+        print(f"meshcat (live): {viewer.url}", flush=True)
+    run_grid(out, jobs, resume=resume, viz=viewer)
     report = write_report(out, title="kinova_splat: NBV selectors × controllers on the shelf")
     print(f"compare finished in {time.perf_counter() - t0:.1f} s -> {report}")
     return report

@@ -5,7 +5,7 @@ A run directory holds
 * ``results.jsonl``: one JSON object per finished run (selector × controller × seed),
   appended as soon as the run ends;
 * ``steps/<run_id>.csv``: the per-control-step log of that run (columns such as
-  ``t, h_env, h_self, h_joint, h_sing, h_p, delta_p, xi, eig, solve_ms, cam_x, cam_y, cam_z``);
+  ``t, h_environment, h_self_collision, h_joint_limits, h_singularity, h_p, delta_p, xi, eig, solve_ms, cam_x, cam_y, cam_z``);
 * ``evals/<run_id>.csv``: reconstruction quality after each planning iteration
   (``frames, psnr, ssim, depth_rmse``);
 * ``config.json``: the configuration used.
@@ -118,7 +118,7 @@ def _plt():
 
 
 def plot_step_signals(
-    run_dir: Path, out: Path, signals=("h_env", "h_p", "delta_p", "xi")
+    run_dir: Path, out: Path, signals=("h_environment", "h_p", "delta_p", "xi")
 ) -> Path | None:
     """``h_s``, ``h_p``, ``δ_p``, ``ξ`` over time, one line per run."""
     files = sorted((run_dir / "steps").glob("*.csv"))
@@ -138,7 +138,7 @@ def plot_step_signals(
         ax.grid(alpha=0.3)
     axes[0].axhline(0.0, color="k", lw=0.6)
     axes[-1].set_xlabel("time [s]")
-    if len(files) <= 8:
+    if len(files) <= 8 and axes[0].get_legend_handles_labels()[0]:
         axes[0].legend(fontsize=6, ncol=2)
     fig.tight_layout()
     fig.savefig(out, dpi=110)

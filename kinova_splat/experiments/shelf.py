@@ -96,6 +96,21 @@ class ShelfConfig:
         return asdict(self)
 
 
+def quick_config(scene: str | Path = DEFAULT_SCENE) -> ShelfConfig:
+    """Smoke size: one iteration, 80×60 images, fewer candidates and held-out views."""
+    cfg = ShelfConfig(
+        scene=str(scene),
+        width=80,
+        height=60,
+        iterations=1,
+        n_candidates=8,
+        max_steps_per_view=100,
+        heldout_views=3,
+    )
+    cfg.mapper.fisher_resolution = (40, 30)
+    return cfg
+
+
 def generate_candidates(
     env: ShelfEnv, controller: SplatCBFController, rng, cfg: ShelfConfig, q_now
 ):
@@ -175,6 +190,38 @@ class ShelfRun:
         self.min_clearance = np.inf
         self.t_sim = 0.0
         self.heldout = ground_truth_views(self.env, heldout_cameras(self.env, cfg.heldout_views))
+        self.q_log: list[np.ndarray] = []  # executed q per step (for the run log)
+        self.candidate_poses: list[np.ndarray] = []
+        self.selected_poses: list[np.ndarray] = []
+        self.observers: list = []  # objects with notify(run, event, **data), e.g. a live viewer
+
+    def _notify(self, event: str, **data) -> None:
+        for o in self.observers:
+            o.notify(self, event, **data)
+
+    def runlog(self):
+        """The run as a :class:`~kinova_splat.runlog.RunLog` (joint path, views, camera)."""
+        from kinova_splat.runlog import RunLog
+
+        t = np.array([s["t"] for s in self.steps])
+        cam = self.env.wrist_camera()
+        return RunLog(
+            t=t,
+            q=np.array(self.q_log).reshape(len(t), self.robot.nq),
+            joint_names=list(self.robot.joint_names),
+            executed_path=np.array(
+                [[s["cam_x"], s["cam_y"], s["cam_z"]] for s in self.steps]
+            ).reshape(-1, 3),
+            candidate_views=np.array(self.candidate_poses).reshape(-1, 4, 4),
+            selected_views=np.array(self.selected_poses).reshape(-1, 4, 4),
+            camera_K=cam.K,
+            camera_size=np.array([cam.width, cam.height]),
+            meta={
+                "selector": self.selector_name,
+                "controller": self.controller_name,
+                "seed": self.seed,
+            },
+        )
 
     # ------------------------------------------------------------------ pieces
     def capture(self, tag: str) -> None:
@@ -190,6 +237,7 @@ class ShelfRun:
         self.grid.integrate(frame)
         self.ctrl.update_map(self.mapper.gmap, self.mapper.fisher_prior)
         self.frames += 1
+        self._notify("map", gmap=self.mapper.gmap, frame=frame, tag=tag)
 
     def evaluate(self, iteration: int) -> dict:
         q = evaluate_map(self.mapper.gmap, self.heldout)
@@ -221,6 +269,7 @@ class ShelfRun:
             res, log = self.ctrl.step(q, u_ref)
             env.step(res.u)
             self.t_sim += env.control_dt
+            self.q_log.append(env.q)
             contacts = env.contacts()
             self.contact_steps += bool(contacts)
             clearance = true_clearance(env)
@@ -240,6 +289,7 @@ class ShelfRun:
                     "cam_z": cam[2, 3],
                 }
             )
+            self._notify("step", q=env.q, log=self.steps[-1], result=res)
             if k in capture_at:
                 self.capture(phase + "_transit")
             if err < cfg.goal_tolerance:
@@ -265,6 +315,9 @@ class ShelfRun:
             cands = generate_candidates(env, self.ctrl, self.rng, cfg, env.q_ref)
             ctx = SelectionContext(gmap=self.mapper.gmap, mapper=self.mapper)
             picks = self.selector.select(cands, cfg.views_per_iteration, ctx) if cands else []
+            self.candidate_poses += [c.camera.T_world_cam for c in cands]
+            self.selected_poses += [cands[i].camera.T_world_cam for i in picks]
+            self._notify("views", candidates=cands, picks=picks)
             for j, i in enumerate(picks):
                 reached_views += self.move_to(cands[i].camera.T_world_cam, f"view{it}.{j}")
                 if progress is not None:
@@ -276,6 +329,7 @@ class ShelfRun:
         reached_task = self.move_to(look_at_pose(eye, target), "task")
         time_to_task = self.t_sim - t_task if reached_task else float("nan")
         final = self.evaluate(cfg.iterations + 1)
+        self._notify("end")
         h_env = [
             s["h_environment"] for s in self.steps if np.isfinite(s.get("h_environment", np.nan))
         ]

@@ -42,7 +42,7 @@ def test_truncated_jsonl_line_is_ignored_and_report_is_written(tmp_path):
     assert len(load_results(p)) == 1
     (tmp_path / "steps").mkdir()
     (tmp_path / "steps" / "random_safety_only_0.csv").write_text(
-        "t,h_env,h_p,delta_p,xi,cam_x,cam_y,cam_z\n0,0.1,0,0,1,0,0,0\n0.02,0.09,0.1,0,1,0.1,0,0.1\n"
+        "t,h_environment,h_p,delta_p,xi,cam_x,cam_y,cam_z\n0,0.1,0,0,1,0,0,0\n0.02,0.09,0.1,0,1,0.1,0,0.1\n"
     )
     (tmp_path / "evals").mkdir()
     (tmp_path / "evals" / "random_safety_only_0.csv").write_text(
