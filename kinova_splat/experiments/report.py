@@ -5,7 +5,8 @@ A run directory holds
 * ``results.jsonl``: one JSON object per finished run (selector × controller × seed),
   appended as soon as the run ends;
 * ``steps/<run_id>.csv``: the per-control-step log of that run (columns such as
-  ``t, h_environment, h_self_collision, h_joint_limits, h_singularity, h_p, delta_p, xi, eig, solve_ms, cam_x, cam_y, cam_z``);
+  ``t, h_environment, h_self_collision, h_joint_limits, h_singularity, h_p, delta_p, xi,
+  eig, solve_ms, cam_x, cam_y, cam_z``);
 * ``evals/<run_id>.csv``: reconstruction quality after each planning iteration
   (``frames, psnr, ssim, depth_rmse``);
 * ``config.json``: the configuration used.
