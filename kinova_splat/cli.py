@@ -5,6 +5,8 @@ kinova-splat render [--config home]    RGB-D of a configuration to PNG
 kinova-splat demo                      the end-to-end job on the default scene
 kinova-splat bench SUITE [--quick] [--json PATH]
 kinova-splat viz [--config home | --playback RUN] [--html PATH]
+kinova-splat compare [--quick] [--viz]   NBV selectors x controllers (runs/compare/)
+kinova-splat run --selector S --controller C --seed N [--quick] [--viz]   one run
 """
 
 from __future__ import annotations
@@ -107,6 +109,21 @@ def cmd_compare(args) -> int:
     return 0
 
 
+def cmd_run(args) -> int:
+    """One (selector, controller, seed) run: the compare's files for a one-job grid."""
+    from kinova_splat.experiments.compare import run_compare
+    from kinova_splat.experiments.report import load_results
+
+    out = Path(args.out) / args.name
+    run_compare(
+        out, _shelf_config(args), [args.selector], [args.controller], [args.seed], viz=args.viz
+    )
+    row = load_results(out / "results.jsonl")[-1]
+    keys = ("run_id", "psnr", "ssim", "depth_rmse", "min_clearance_true", "contacts", "wall_s")
+    print(json.dumps({k: row.get(k) for k in keys}))
+    return 0
+
+
 def cmd_ablation(args) -> int:
     from kinova_splat.experiments.compare import run_ablation
 
@@ -202,18 +219,22 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--zmq-url", default=None, help="attach to a running meshcat server")
     sp.set_defaults(func=cmd_viz)
 
-    def protocol_args(sp, name):
+    def protocol_args(sp, name, grid=True):
         sp.add_argument(
             "--scene", default=str(DEFAULT_SCENE), help="scene MJCF (see docs/scenes.md)"
         )
-        sp.add_argument("--seeds", default="0", help="e.g. 0,1,2 or 0-4")
+        if grid:
+            sp.add_argument("--seeds", default="0", help="e.g. 0,1,2 or 0-4")
         sp.add_argument("--out", default="runs")
         sp.add_argument("--name", default=name, help="results go to OUT/NAME/")
         sp.add_argument(
             "--quick", action="store_true", help="smoke size: 1 iteration, 80x60 images"
         )
         sp.add_argument("--iterations", type=int, default=None, help="planning iterations")
-        sp.add_argument("--resume", action="store_true", help="skip runs already in results.jsonl")
+        if grid:
+            sp.add_argument(
+                "--resume", action="store_true", help="skip runs already in results.jsonl"
+            )
 
     sp = sub.add_parser("compare", help="NBV selectors x controllers on a scene (the main job)")
     protocol_args(sp, "compare")
@@ -223,6 +244,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--controllers", default="safety_only,splat_cbf")
     sp.add_argument("--viz", action="store_true", help="watch live in meshcat (localhost)")
     sp.set_defaults(func=cmd_compare)
+
+    sp = sub.add_parser("run", help="one selector/controller/seed run (compare's files)")
+    protocol_args(sp, "single", grid=False)
+    sp.add_argument("--selector", default="fisherrf")
+    sp.add_argument("--controller", default="splat_cbf", choices=["safety_only", "splat_cbf"])
+    sp.add_argument("--seed", type=int, default=0)
+    sp.add_argument("--viz", action="store_true", help="watch live in meshcat (localhost)")
+    sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("ablation", help="perception-slack ablation of Splat-CBF")
     protocol_args(sp, "ablation")

@@ -3,8 +3,11 @@
 Layout of ``runs/NAME/`` (see :mod:`kinova_splat.experiments.report`):
 ``config.json``, ``results.jsonl`` (one row per finished run, appended and flushed at
 once, so an interrupted compare loses nothing), ``steps/<run_id>.csv``,
-``evals/<run_id>.csv``, then ``report.md`` and plots.  With ``resume=True`` runs whose
-``run_id`` already has a row are skipped.
+``evals/<run_id>.csv``, ``runlogs/<run_id>.npz`` (joint path, views), ``maps/<run_id>.ply``
+(the run's final Gaussian map, 3DGS PLY with degree-0 colours), then ``report.md`` and plots, and
+``scene.html`` (a static meshcat page of the last run's final state, linked from the
+report; ``scene_html=False`` skips it).  With ``resume=True`` runs whose ``run_id``
+already has a row are skipped.
 
 ``run_id = <selector>_<controller>_<seed>``.
 
@@ -27,6 +30,7 @@ from tqdm import tqdm
 from kinova_splat.experiments.report import load_results, write_report
 from kinova_splat.experiments.shelf import CONTROLLERS, ShelfConfig, ShelfRun
 from kinova_splat.nbv import available_selectors
+from kinova_splat.splat.ply import write_ply
 
 
 def run_id(selector: str, controller: str, seed: int, tag: str = "") -> str:
@@ -90,6 +94,8 @@ def run_grid(
         _write_csv(out / "evals" / f"{rid}.csv", run.evals)
         (out / "runlogs").mkdir(exist_ok=True)
         run.runlog().save(out / "runlogs" / f"{rid}.npz")
+        (out / "maps").mkdir(exist_ok=True)  # degree-0 colours only (no zero f_rest bands)
+        write_ply(run.mapper.gmap, out / "maps" / f"{rid}.ply", sh_rest=False)
         append_result(results, row)
         rows.append(row)
     return rows
@@ -103,8 +109,15 @@ def run_compare(
     seeds=(0,),
     resume: bool = False,
     viz=None,
+    scene_html: bool = True,
 ) -> Path:
-    """The main job: every selector × controller × seed, then ``report.md``."""
+    """The main job: every selector × controller × seed, then ``report.md``.
+
+    ``viz``: True to watch live (a :class:`~kinova_splat.viz.live.LiveRunViewer` on
+    localhost, closed at the end), or any observer with ``notify(run, event, **data)``.
+    ``scene_html``: write ``scene.html`` beside the report (needs meshcat; a failure
+    there is reported and skipped, the results stay).
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     selectors = list(selectors or available_selectors())
@@ -122,16 +135,37 @@ def run_compare(
     )
     t0 = time.perf_counter()
     jobs = [(s, c, seed, "", config) for seed in seeds for s in selectors for c in controllers]
-    viewer = None
-    if viz:
+    viewer, own = (viz, False) if hasattr(viz, "notify") else (None, False)
+    if viz is True:
         from kinova_splat.viz.live import LiveRunViewer
 
-        viewer = LiveRunViewer()
+        viewer, own = LiveRunViewer(), True
         print(f"meshcat (live): {viewer.url}", flush=True)
-    run_grid(out, jobs, resume=resume, viz=viewer)
+    try:
+        run_grid(out, jobs, resume=resume, viz=viewer)
+    finally:
+        if own:
+            viewer.close()
     report = write_report(out, title="kinova_splat: NBV selectors × controllers on the shelf")
+    if scene_html:
+        _scene_page(out, report)
     print(f"compare finished in {time.perf_counter() - t0:.1f} s -> {report}")
     return report
+
+
+def _scene_page(out: Path, report: Path) -> Path | None:
+    """``scene.html`` of the last run, and a line linking it from the report."""
+    try:
+        from kinova_splat.viz.live import save_run_page
+
+        page = save_run_page(out)
+    except Exception as exc:  # noqa: BLE001 - the page is optional; the results are kept
+        print(f"scene.html skipped: {type(exc).__name__}: {exc}")
+        return None
+    rid = load_results(out / "results.jsonl")[-1]["run_id"]
+    with open(report, "a") as f:
+        f.write(f"\n[3D scene of the last run ({rid}): final map, arm, path, views](scene.html)\n")
+    return page
 
 
 ABLATION_MODES = (
