@@ -87,3 +87,19 @@ def test_run_command_with_live_viewer_writes_map_and_scene_page(
     np.testing.assert_allclose(
         M.T, robot.geometry_pose(robot.link_geoms["bracelet_link"][0]), atol=1e-6
     )
+
+
+def test_run_command_arguments():
+    from kinova_splat.cli import build_parser
+
+    a = build_parser().parse_args(["run"])
+    assert (a.selector, a.controller, a.seed, a.out, a.name) == (
+        "fisherrf",
+        "splat_cbf",
+        0,
+        "runs",
+        "single",
+    )
+    assert not a.viz and not a.quick and not hasattr(a, "seeds")
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["run", "--controller", "nominal"])
