@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 export MUJOCO_GL ?= egl
 
-.PHONY: demo test lint format bench clean
+.PHONY: compare demo test lint format bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -19,7 +19,11 @@ $(VENV)/.installed-dev: pyproject.toml | $(PY)
 	$(PIP) install -q -e ".[dev]"
 	touch $@ $(VENV)/.installed-run
 
-## The main job: an end-to-end run on the default shelf scene (results in runs/demo).
+## The main job: the default comparison on the shelf scene (results in runs/compare/).
+compare: $(VENV)/.installed-run
+	$(PY) -m kinova_splat compare --out runs --name compare
+
+## Rendering demo: wrist RGB-D views and the ground-truth map as PLY (runs/demo).
 demo: $(VENV)/.installed-run
 	$(PY) -m kinova_splat demo --out runs/demo
 

@@ -21,11 +21,19 @@ A solve that is infeasible, fails, or returns a point that violates a row or bou
 than ``feasibility_tol`` raises :class:`~kinova_splat.errors.InfeasibleQPError` (carrying the
 :class:`QPProblem`) inside :meth:`SafetyFilter.solve`.  Unless ``raise_on_failure`` is set,
 the filter then logs the event (``logging`` and :attr:`SafetyFilter.events`) and returns the
-documented fallback, **zero joint velocity** (brake), flagged ``fallback=True``.  For a
-velocity-controlled arm ``u = 0`` gives ``ḣ = 0`` for every barrier, so it satisfies every
-CBF row ``ḣ ≥ −α(h)`` whenever all ``h ≥ 0``; the QP can only be infeasible once some
-``h < 0`` (or numerically), and braking is then the safest command available.  The filter
-never returns a command it has not checked.
+documented fallback, flagged ``fallback=True``:
+
+* inside the safe set (every hard ``h ≥ 0``): **zero joint velocity** (brake).  For a
+  velocity-controlled arm ``u = 0`` gives ``ḣ = 0`` for every barrier, so it satisfies every
+  CBF row ``ḣ ≥ −α(h)``; the QP can then only have failed numerically;
+* outside it (some ``h < 0``, e.g. after a map update put new Gaussians inside a sphere's
+  margin, where braking would hold the arm in the violation for ever): the **recovery**
+  command, the minimiser of the squared row violations within the velocity box (an always
+  feasible QP), which drives the violated rows back toward ``h ≥ 0``; if even that fails,
+  the brake.
+
+The filter never returns a command it has not checked: a solved command satisfies every
+row and bound to ``feasibility_tol``; a fallback command satisfies the velocity box.
 
 >>> from kinova_splat.robot.model import RobotModel
 >>> from kinova_splat.cbf.joint_limits import JointLimitBarrier
@@ -70,6 +78,7 @@ class FilterConfig:
     feasibility_tol: float = 1e-6  # accepted row/bound violation of a returned command
     active_tol: float = 1e-6  # a row with A u − b below this is reported active
     raise_on_failure: bool = False  # True: let InfeasibleQPError propagate
+    recovery_weight: float = 1e4  # row-violation weight of the recovery QP (see _fallback)
 
 
 @dataclass(frozen=True)
@@ -286,18 +295,55 @@ class SafetyFilter:
         z = np.array(r.z)
         return x, z[:m], z[m:], status, int(r.info.iter), t_qp
 
+    def _recovery(self, hard: Constraint) -> np.ndarray | None:
+        """The command that violates the hard rows least (always-feasible QP), or None.
+
+        ``min_u,s ½ ε‖u‖² + ½ w‖s‖²  s.t.  A u + s ≥ b,  s ≥ 0,  |u| ≤ v_box``.
+        """
+        nv, m = self.robot.nv, hard.m
+        if m == 0:
+            return None
+        n = nv + m
+        H = np.zeros((n, n))
+        H[:nv, :nv] = 1e-6 * np.eye(nv)
+        H[nv:, nv:] = self.config.recovery_weight * np.eye(m)
+        C = np.hstack([hard.A, np.eye(m)])
+        lb = np.concatenate([-self.v_box, np.zeros(m)])
+        ub = np.concatenate([self.v_box, np.full(m, _BIG)])
+        qp = _PX.dense.QP(n, 0, m, True)
+        qp.settings.eps_abs, qp.settings.max_iter, qp.settings.verbose = 1e-9, 2000, False
+        qp.init(H, np.zeros(n), None, None, C, hard.b, np.full(m, _BIG), lb, ub)
+        qp.solve()
+        if qp.results.info.status != _PX.QPSolverOutput.PROXQP_SOLVED:
+            return None
+        u = np.clip(np.array(qp.results.x[:nv]), -self.v_box, self.v_box)
+        return u if np.all(np.isfinite(u)) else None
+
     def _fallback(
         self, exc: InfeasibleQPError, hard: Constraint, soft: Constraint, xi: float, t0: float
     ) -> FilterResult:
+        """Brake (u = 0) inside the safe set; outside it, the least-violating command.
+
+        With every hard ``h ≥ 0`` braking keeps ``ḣ = 0``: safe.  Once some ``h < 0`` (for
+        instance a map update put a new Gaussian inside a sphere's margin) braking would hold
+        the arm there for ever, so the filter returns the command of :meth:`_recovery`,
+        which pushes the violated rows back toward feasibility within the velocity box.
+        """
         hv = hard.h[hard.valid]
         h_min = float(hv.min()) if hv.size else np.inf
-        msg = f"{exc}; braking (u = 0). min hard h = {h_min:.4g}"
+        u = np.zeros(self.robot.nv)
+        action = "braking (u = 0)"
+        if h_min < 0:
+            rec = self._recovery(hard)
+            if rec is not None:
+                u, action = rec, "recovering (least-violating command)"
+        msg = f"{exc}; {action}. min hard h = {h_min:.4g}"
         log.warning(msg)
         self.events.append(FilterEvent(time.time(), exc.status, msg, h_min))
         nv = self.robot.nv
         m = hard.m + soft.m
         return FilterResult(
-            np.zeros(nv),
+            u,
             np.zeros(soft.m),
             np.zeros(m),
             np.zeros(nv + soft.m),

@@ -3,7 +3,8 @@
 :class:`SplatCBFController` wires the pieces of :mod:`kinova_splat.cbf` together:
 
 * hard rows: joint limits, self-collision, singularity and the AV@R soft-min environment
-  barrier over the current Gaussian map (:func:`~kinova_splat.cbf.default_barriers`);
+  barrier over the current Gaussian map (:func:`~kinova_splat.cbf.default_barriers`), plus
+  a half-space barrier per known plane (``planes``: the mounting surface, known a priori);
 * with ``perception=True`` (Splat-CBF) the soft perception row
   (:class:`~kinova_splat.cbf.perception.PerceptionBarrier`) over the trajectory mask of
   the nominal command, with the slack weight of :class:`~kinova_splat.cbf.slack.SlackWeight`
@@ -26,6 +27,7 @@ import numpy as np
 
 from kinova_splat.cbf import default_barriers
 from kinova_splat.cbf.filter import FilterConfig, FilterResult, SafetyFilter
+from kinova_splat.cbf.halfspace import HalfSpaceBarrier
 from kinova_splat.cbf.perception import PerceptionBarrier, PerceptionConfig
 from kinova_splat.cbf.slack import SlackWeight
 from kinova_splat.splat.gaussian_map import GaussianMap
@@ -36,6 +38,7 @@ HARD_BARRIERS = {
     "self_collision": ("self[",),
     "singularity": ("singularity",),
     "environment": ("environment",),
+    "halfspace": ("halfspace",),
 }
 
 
@@ -47,6 +50,9 @@ class ControllerConfig:
     perception_config: PerceptionConfig = field(default_factory=PerceptionConfig)
     filter_config: FilterConfig = field(default_factory=FilterConfig)
     env_kwargs: dict = field(default_factory=dict)  # EnvironmentBarrier options
+    planes: list = field(
+        default_factory=list
+    )  # known planes [(normal [3], offset)], e.g. the floor
 
 
 class SplatCBFController:
@@ -58,6 +64,8 @@ class SplatCBFController:
         c = self.config
         barriers = default_barriers(robot, GaussianMap.empty(), **c.env_kwargs)
         self.env_barrier = barriers[-1]
+        for k, (normal, offset) in enumerate(c.planes):
+            barriers.append(HalfSpaceBarrier(robot, normal, offset, label=f"plane{k}"))
         self.perception = None
         if c.perception:
             self.perception = PerceptionBarrier(robot, c.perception_config)

@@ -7,8 +7,8 @@ of the scene with the robot hidden; the map is rendered with the project's rende
 (:func:`kinova_splat.splat.render.render`, background black = the map's "nothing").
 
 ``true_clearance`` is the smallest signed distance between any robot geom and any
-scene geom, from MuJoCo's exact geom–geom distance (``mj_geomDistance``), capped at
-``distmax``.
+scene geom (planes included, except under the fixed base), from MuJoCo's exact geom–geom
+distance (``mj_geomDistance``), capped at ``distmax``.
 """
 
 from __future__ import annotations
@@ -81,9 +81,10 @@ def true_clearance(env: ShelfEnv, distmax: float = 0.5) -> float:
     m, d = env.model, env.data
     mujoco.mj_kinematics(m, d)
     best = distmax
+    moving = [g for g in env.robot_geoms if m.body_weldid[m.geom_bodyid[g]] != 0]
     for g1 in env.robot_geoms:
         for g2 in env.scene_geoms:
-            if m.geom_type[g2] == mujoco.mjtGeom.mjGEOM_PLANE:
-                continue  # the floor under the fixed base
+            if m.geom_type[g2] == mujoco.mjtGeom.mjGEOM_PLANE and g1 not in moving:
+                continue  # the fixed base stands on the floor
             best = min(best, mujoco.mj_geomDistance(m, d, int(g1), int(g2), distmax, None))
     return float(best)

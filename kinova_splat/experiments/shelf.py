@@ -2,8 +2,9 @@
 
 One run = (scene, selector, controller, seed):
 
-1. **Initial map**: the arm captures ``start_views`` wrist frames (configurations offset
-   from ``home``), integrated by the :class:`~kinova_splat.splat.mapping.OnlineMapper`
+1. **Initial map**: the arm captures wrist frames from three survey views of the scene
+   front (``SURVEY_VIEWS``, solved by camera IK) and three close views offset from
+   ``home`` (``START_OFFSETS``), integrated by the :class:`~kinova_splat.splat.mapping.OnlineMapper`
    and the :class:`~kinova_splat.splat.occupancy.OccupancyGrid`.
 2. **Planning iterations** (``iterations``): candidate views are sampled around the
    target region, solved to joint configurations (camera IK), and kept if within the
@@ -60,7 +61,14 @@ from kinova_splat.splat.occupancy import OccupancyGrid
 
 CONTROLLERS = ("safety_only", "splat_cbf")
 
-# Offsets from "home" (rad) of the initial views: straight ahead, and panned either side.
+# Initial views: survey views of the whole scene front from a distance (camera eye, look-at
+# point; solved by camera IK) so that the map knows the geometry the arm's links sweep
+# through, then close views offset from "home" (straight ahead, panned either side).
+SURVEY_VIEWS = (
+    ((0.15, 0.0, 0.75), (0.75, 0.0, 0.75)),
+    ((0.05, 0.0, 0.55), (0.75, 0.0, 0.55)),
+    ((0.30, 0.0, 0.45), (0.75, 0.0, 0.20)),
+)
 START_OFFSETS = (
     (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
     (0.3, 0.0, 0.0, 0.0, 0.0, -0.1, 0.0),
@@ -85,6 +93,7 @@ class ShelfConfig:
     region_upper: tuple = (0.88, 0.38, 0.92)
     view_distance: tuple = (0.28, 0.45)  # [m] candidate camera–look-at distance
     candidate_margin: float = 0.03  # [m] min environment / self-collision h of a candidate
+    survey: bool = True  # start with the SURVEY_VIEWS (else only the close START_OFFSETS)
     slack_mode: str = "adaptive"
     xi_fixed: float = 10.0
     info_threshold_factor: float = 1.5  # I_c = factor × EIG of the view at each motion's start
@@ -94,6 +103,20 @@ class ShelfConfig:
 
     def to_dict(self) -> dict:
         return asdict(self)
+
+
+def scene_planes(env: ShelfEnv) -> list[tuple[np.ndarray, float]]:
+    """(normal, offset) of every plane geom of the scene: known geometry (e.g. the floor)."""
+    import mujoco
+
+    m, d = env.model, env.data
+    mujoco.mj_kinematics(m, d)
+    out = []
+    for g in env.scene_geoms:
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE:
+            n = d.geom_xmat[g].reshape(3, 3)[:, 2].copy()
+            out.append((n, float(n @ d.geom_xpos[g])))
+    return out
 
 
 def quick_config(scene: str | Path = DEFAULT_SCENE) -> ShelfConfig:
@@ -179,6 +202,7 @@ class ShelfRun:
             xi_fixed=cfg.xi_fixed,
             perception_config=cfg.perception,
             filter_config=cfg.filter,
+            planes=scene_planes(self.env),
         )
         self.ctrl = SplatCBFController(self.robot, ccfg, occupancy=self.grid)
         self.nominal = NominalController(self.env.model, self.robot, dt=self.env.control_dt)
@@ -187,6 +211,7 @@ class ShelfRun:
         self.frames = 0
         self.info_gain = 0.0  # Σ EIG of the integrated frames against the prior before each
         self.contact_steps = 0
+        self.contact_kinds = {"scene": 0, "self": 0}
         self.min_clearance = np.inf
         self.t_sim = 0.0
         self.heldout = ground_truth_views(self.env, heldout_cameras(self.env, cfg.heldout_views))
@@ -272,6 +297,8 @@ class ShelfRun:
             self.q_log.append(env.q)
             contacts = env.contacts()
             self.contact_steps += bool(contacts)
+            for kind in {c.kind for c in contacts}:
+                self.contact_kinds[kind] += 1
             clearance = true_clearance(env)
             self.min_clearance = min(self.min_clearance, clearance)
             cam = self.robot.camera_pose(env.q_ref)
@@ -282,6 +309,7 @@ class ShelfRun:
                     "phase": phase,
                     **log,
                     "contacts": len(contacts),
+                    "contact_geoms": ";".join(sorted({f"{c.geom1}|{c.geom2}" for c in contacts})),
                     "clearance_true": clearance,
                     "goal_error": err,
                     "cam_x": cam[0, 3],
@@ -304,8 +332,16 @@ class ShelfRun:
         t0 = time.perf_counter()
         cfg, env = self.cfg, self.env
         home = self.robot.configuration("home")
-        for off in START_OFFSETS:  # initial map (teleported start views)
-            env.reset(home + np.asarray(off))
+        seeds = [home, self.robot.configuration("retract"), self.robot.configuration("vertical")]
+        starts = [
+            solve_camera_ik(self.robot, look_at_pose(np.array(e), np.array(t)), seeds)
+            for e, t in (SURVEY_VIEWS if cfg.survey else ())
+        ]
+        starts = [q for q in starts if q is not None] + [
+            home + np.asarray(o) for o in START_OFFSETS
+        ]
+        for q0 in starts:  # initial map (teleported start views)
+            env.reset(q0)
             self.capture("start")
         env.reset(home)
         self.robot.update(env.q_ref)
@@ -351,6 +387,8 @@ class ShelfRun:
             "qp_solve_ms_median": float(np.median(solve)) if solve else float("nan"),
             "frames": self.frames,
             "steps": len(self.steps),
+            "contacts_scene": int(self.contact_kinds["scene"]),
+            "contacts_self": int(self.contact_kinds["self"]),
             "wall_s": round(time.perf_counter() - t0, 2),
             "gaussians": len(self.mapper.gmap),
             "views_reached": int(reached_views),

@@ -60,14 +60,31 @@ def test_active_row_is_enforced_and_reported(robot):
     assert res.active == ("wall[0]",) and res.multipliers[0] > 0
 
 
-def test_infeasible_qp_falls_back_to_brake(robot, caplog):
+def test_infeasible_qp_inside_the_safe_set_brakes(robot, caplog):
+    q = robot.configuration("home")
+    # h = 0.05 ≥ 0 but the row asks for h ≥ buffer = 1: u₀ ≤ −9.5 rad/s, beyond the box
+    f = SafetyFilter(robot, [_Wall(q[0] + 0.05, buffer=1.0)])
+    with caplog.at_level(logging.WARNING):
+        res = f.solve(q, np.ones(robot.nv))
+    assert res.fallback and np.all(res.u == 0) and len(f.events) == 1
+    assert "braking" in caplog.text
+
+
+def test_infeasible_qp_outside_the_safe_set_recovers(robot, caplog):
     q = robot.configuration("home")
     # h = −1 and γ = 10 demand u₀ ≤ −10 rad/s, beyond the velocity box: infeasible
     f = SafetyFilter(robot, [_Wall(q[0] - 1.0)])
     with caplog.at_level(logging.WARNING):
         res = f.solve(q, np.ones(robot.nv))
-    assert res.fallback and np.all(res.u == 0) and len(f.events) == 1
-    assert "braking" in caplog.text
+    assert res.fallback and len(f.events) == 1 and "recovering" in caplog.text
+    # the least-violating command: joint 0 at full speed toward h > 0, nothing else moves
+    np.testing.assert_allclose(res.u[0], -f.v_box[0], rtol=1e-6)
+    np.testing.assert_allclose(res.u[1:], 0.0, atol=1e-6)
+    assert np.all(np.abs(res.u) <= f.v_box + 1e-12)
+
+
+def test_infeasible_qp_can_raise_with_the_problem(robot):
+    q = robot.configuration("home")
     f2 = SafetyFilter(robot, [_Wall(q[0] - 1.0)], config=FilterConfig(raise_on_failure=True))
     with pytest.raises(InfeasibleQPError) as ei:
         f2.solve(q, np.ones(robot.nv))
