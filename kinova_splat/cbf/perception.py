@@ -3,31 +3,78 @@
 Trajectory mask
 ---------------
 :class:`TrajectoryMask` rolls the nominal command out over a short horizon,
-``q_τ = q + τ·dt·u_ref`` (τ = 0..H, position limits clipped), takes the camera-frame
+``q_τ = q + τ·dt·s·u_ref`` (τ = 0..H, position limits clipped), takes the camera-frame
 positions ``p̄_τ`` and gives each a radius
 
     r_τ = r_min + β₁ exp(−β₂ min_i ρ_i(p̄_τ)),   ρ_i(p) = ‖μ_i − p‖ − c_ε σ_i − r_rob
 
 (the AV@R clearance of the environment barrier, ``σ_i = max scale``; the minimum is
-taken over the ``k`` nearest means).  The masked set is every Gaussian whose mean lies
-in the union of the balls ``B(p̄_τ, r_τ)`` — larger where the path runs close to the map.
+taken over the ``k`` nearest means, floored at 0).  The masked set is every Gaussian whose
+mean lies in the union of the balls ``B(p̄_τ, r_τ)`` — larger where the path runs close to
+the map.  Two additions to the paper's mask, both documented choices for a wrist camera:
+
+* **minimum look-ahead**: at the start of a motion ``u_ref`` is ≈ 0 and the rollout
+  collapses to a ball of ``r_min`` around the camera (often empty).  When the
+  first-order camera travel ``‖J_cam,v u_ref‖·H·dt`` is below ``min_lookahead`` the
+  command is stretched by ``s`` (direction kept, ``s ≤ max_stretch``) so that the
+  predicted path reaches ``min_lookahead`` metres ahead; otherwise ``s = 1``.
+* **view look-ahead**: balls (same radius rule) at the points ``d·forward`` ahead of the
+  current camera for ``d`` in ``view_lookahead``: the part of the scene the camera is
+  about to approach / is looking at, which a wrist camera must see before the arm
+  gets there.  ``view_lookahead = ()`` gives the paper's mask exactly.
+
+``MaskResult.path`` is the predicted camera path (used for the frontier distance ``d_k``),
+``centers``/``radii`` the balls (path, then view points).
 
 Barrier
 -------
-``h_p(q) = EIG(q) − I_c``, the expected information gain of the current wrist view
-about the masked Gaussians minus a threshold.  The EIG here is FisherRF's
-``Σ_j H_obs[j] / (H_prior[j] + λ)`` restricted to the **appearance parameters** (colour
-and opacity) of the masked Gaussians, over RGB and depth (see
+The information of the current wrist view about the masked Gaussians is FisherRF's
+``EIG = Σ_j H_obs[j] / (H_prior[j] + λ)`` restricted to the **appearance parameters**
+(colour and opacity) of the masked set, over RGB and depth (see
 :mod:`kinova_splat.splat.eig_grad`): their observed Fisher information is a function of
-the compositing weights alone, which is what makes an exact, first-order (reverse
-mode) camera-pose gradient possible; the geometry parameters would need image-space
-second derivatives.  The FisherRF *selector* scores views with all parameters.
+the compositing weights alone, which makes an exact first-order (reverse-mode)
+camera-pose gradient possible.  The FisherRF *selector* scores views with all parameters.
 
-``∂h_p/∂q = (∂EIG/∂ξ) · J_cam(q)`` with ``ξ`` the camera twist (right perturbation,
+Conditioning.  With FisherRF's absolute ``λ = 1e-6`` a Gaussian the prior has (almost)
+never informed weighs ~1e6 while a well-observed one weighs ~1: the EIG of the online map
+is then the count of a few barely-observed Gaussians in view (values 1e3–4e4 in the
+shelf) and jumps by orders of magnitude when one of them enters or leaves the view.
+Two documented changes, neither altering the paper's semantics ``h_p = I − I_c``:
+
+* ``damping_rel`` (default 0.1): ``λ = max(damping, damping_rel · median of the positive
+  prior entries)``, per parameter group (colour, opacity).  A never-observed Gaussian
+  then counts as ``1/damping_rel`` (= 10) typical observations, and EIG is in units of
+  "typical observations' worth of information".  ``damping_rel = 0`` gives FisherRF's λ.
+* ``info_threshold_mode = "relative"`` (default): ``I_c = κ · I_ref`` with ``κ =
+  info_ratio`` and ``I_ref`` the EIG of the view at the first step after the latest
+  :meth:`PerceptionBarrier.set_map` or :meth:`PerceptionBarrier.start_motion` (floored
+  at ``ref_floor``), and the row is divided by the positive constant ``I_ref``::
+
+      h_p = EIG / I_ref − κ          (same zero set as EIG − κ I_ref)
+
+  so that ``h_p`` is dimensionless and the slack weight ``ξ`` (in units of ``h_p⁻²``)
+  means the same on every map.  The reference is reset on every map update because the
+  prior changes the scale of EIG: the view just integrated is, by construction, less
+  informative afterwards.  ``κ < 1`` starts every segment inside the safe set (the
+  barrier then only slows the loss of path-relevant information), ``κ > 1`` asks for
+  more information than the current view holds (a persistent, slack-arbitrated pull).
+  ``"absolute"``: ``h_p = EIG − info_threshold`` in EIG units (the paper's form).
+
+Cost per step: the view's *support* — the image window (at the barrier resolution)
+covering the projected masked Gaussians with a ``cull_guard``-σ band, and the Gaussians of
+the whole map inside that window's frustum (occluders included) — is found once, and only
+that sub-map is rendered in the cropped window (exact: other pixels and Gaussians carry no
+information about the masked set).  These renders are small (a ≤ 40×30 window over a
+few thousand Gaussians), so the numba kernels run single-threaded (``threads = 1``): the
+parallel fork/join costs more than it saves, and on a shared 2-core CPU a parallel launch
+waits for a busy core (measured 95 ms vs 24 ms per controller step at 1e5 Gaussians).
+The support is held fixed during one step (the FD mode evaluates the same function).
+
+``∂h_p/∂q = (∂h_p/∂ξ) · J_cam(q)`` with ``ξ`` the camera twist (right perturbation,
 camera frame) and ``J_cam`` Pinocchio's LOCAL Jacobian of the camera frame.
 ``gradient="fd"`` instead differentiates ``h_p`` by central finite differences over the
 joints (the paper's approach; ``2·nv`` EIG evaluations), for comparison and tests.
-The map, the prior and the mask are held fixed during one control step.
+The map, the prior, the mask, the support and ``I_ref`` are held fixed during one step.
 
 The row is soft: ``∇h_pᵀ u + δ_p ≥ −γ_p h_p`` with slack cost ``½ ξ_k δ_p²`` (see
 :class:`~kinova_splat.cbf.slack.SlackWeight`).
@@ -35,15 +82,21 @@ The row is soft: ``∇h_pᵀ u + δ_p ≥ −γ_p h_p`` with slack cost ``½ ξ_
 
 from __future__ import annotations
 
+import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy.spatial import cKDTree
 
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK
 from kinova_splat.cbf.environment import avar_factor
 from kinova_splat.errors import KinovaSplatError, UnknownNameError
 from kinova_splat.splat.gaussian_map import GaussianMap
+from kinova_splat.splat.render import NEAR
+
+GEN3_WRIST_FOVY = 41.83792730009236  # [deg] the Gen3 wrist camera (robots/kinova_gen3/gen3.xml)
 
 
 @dataclass
@@ -56,22 +109,39 @@ class PerceptionConfig:
     r_rob: float = 0.05  # [m] radius of the camera body in ρ
     epsilon: float = 0.3  # AV@R level of ρ
     k_nearest: int = 8  # neighbours searched for min ρ
-    info_threshold: float = 0.0  # I_c (EIG units)
+    min_lookahead: float = 0.15  # [m] predicted camera travel the rollout is stretched to
+    max_stretch: float = 50.0  # cap on that stretch factor s
+    view_lookahead: tuple[float, ...] = (0.15, 0.3)  # [m] mask balls ahead of the camera
+    info_threshold_mode: str = "relative"  # "relative" (h = EIG/I_ref − κ) | "absolute"
+    info_ratio: float = 0.8  # κ of the relative mode
+    info_threshold: float = 0.0  # I_c of the absolute mode (EIG units)
+    ref_floor: float = 1.0  # floor of I_ref (EIG units)
     resolution: tuple[int, int] = (40, 30)  # EIG render size (W, H)
+    fovy: float = GEN3_WRIST_FOVY  # [deg] used when no K is given to set_map
     weight_rgb: float = 1.0
     weight_depth: float = 1.0
-    damping: float = 1e-6  # λ regularising the prior
+    damping: float = 1e-6  # absolute λ (FisherRF); the floor of the relative one
+    damping_rel: float = 0.1  # λ = max(damping, damping_rel · median positive prior)
     gradient: str = "analytic"  # "analytic" or "fd"
     fd_eps: float = 1e-4  # [rad] joint step of the FD gradient
     max_masked: int = 20000  # cap on the masked set (nearest to the path kept)
+    cull_guard: float = 3.5  # σ band of the support window / frustum cull
+    precision: str = "float32"  # raster precision of the EIG
+    threads: int | None = 1  # numba threads of the EIG kernels (None: numba's setting)
 
 
 @dataclass
 class MaskResult:
     index: np.ndarray  # [M] masked Gaussian indices
-    centers: np.ndarray  # [H+1, 3] predicted camera positions
-    radii: np.ndarray  # [H+1]
-    min_rho: np.ndarray  # [H+1]
+    centers: np.ndarray  # [B, 3] ball centres: the path, then the view look-ahead points
+    radii: np.ndarray  # [B]
+    min_rho: np.ndarray  # [B]
+    path: np.ndarray | None = None  # [H+1, 3] predicted camera positions
+    stretch: float = 1.0  # factor s applied to u_ref in the rollout
+
+    def __post_init__(self) -> None:
+        if self.path is None:
+            self.path = self.centers
 
 
 class TrajectoryMask:
@@ -89,6 +159,17 @@ class TrajectoryMask:
         self._sigma = gmap.max_sigma()
         self._tree = cKDTree(self._means) if len(gmap) else None
 
+    def stretch(self, robot, q, u_ref) -> float:
+        """The factor ``s`` of the minimum look-ahead (1 when the path is long enough)."""
+        c = self.config
+        if c.min_lookahead <= 0:
+            return 1.0
+        v = robot.frame_jacobian(robot.camera_frame, q, reference="world")[:3] @ u_ref
+        travel = float(np.linalg.norm(v)) * c.horizon * c.dt
+        if travel >= c.min_lookahead or travel < 1e-9:
+            return 1.0
+        return float(min(c.min_lookahead / travel, c.max_stretch))
+
     def rollout(self, robot, q, u_ref) -> np.ndarray:
         c = self.config
         lim = robot.limited
@@ -102,10 +183,15 @@ class TrajectoryMask:
 
     def compute(self, robot, q, u_ref) -> MaskResult:
         c = self.config
-        P = self.rollout(robot, np.asarray(q, float), np.asarray(u_ref, float))
+        q, u_ref = np.asarray(q, float), np.asarray(u_ref, float)
+        s = self.stretch(robot, q, u_ref)
+        path = self.rollout(robot, q, s * u_ref)
+        T = robot.camera_pose()
+        ahead = [T[:3, 3] + d * T[:3, 2] for d in c.view_lookahead]
+        P = np.vstack([path, *ahead]) if ahead else path
         if self._tree is None:
             z = np.zeros(len(P))
-            return MaskResult(np.zeros(0, dtype=np.int64), P, z + c.r_min, z + np.inf)
+            return MaskResult(np.zeros(0, dtype=np.int64), P, z + c.r_min, z + np.inf, path, s)
         k = min(c.k_nearest, len(self._means))
         d, idx = self._tree.query(P, k=k)
         d, idx = d.reshape(len(P), k), idx.reshape(len(P), k)
@@ -117,14 +203,89 @@ class TrajectoryMask:
         if len(index) > c.max_masked:  # keep those nearest to the path
             dist = np.min(np.linalg.norm(self._means[index, None] - P[None], axis=2), axis=1)
             index = np.sort(index[np.argsort(dist)[: c.max_masked]])
-        return MaskResult(index, P, radii, min_rho)
+        return MaskResult(index, P, radii, min_rho, path, s)
+
+
+@dataclass
+class ViewSupport:
+    """What one EIG evaluation renders: a sub-map in a cropped camera window."""
+
+    gmap: GaussianMap  # the Gaussians of the map inside the window's frustum
+    w_color: np.ndarray  # [n] EIG weights (zero outside the masked set)
+    w_opacity: np.ndarray  # [n]
+    K: np.ndarray  # [3, 3] intrinsics of the cropped window
+    width: int
+    height: int
+    n_masked_in_view: int
+
+
+def _project(means, sigma, R, t, K, guard):
+    """Pixel (u, v) of the means, in front of the near plane (ok), guard radii (ru, rv)."""
+    pc = (means - t) @ R
+    z = pc[:, 2]
+    ok = z > NEAR
+    zs = np.where(ok, z, 1.0)
+    u = K[0, 0] * pc[:, 0] / zs + K[0, 2]
+    v = K[1, 1] * pc[:, 1] / zs + K[1, 2]
+    r = guard * sigma / zs
+    return ok, u, v, K[0, 0] * r + 2.0, K[1, 1] * r + 2.0
+
+
+@njit(cache=True)
+def _cull_window(means, sigma, R, t, K, guard, window):  # pragma: no cover - numba
+    """Bool [N]: the guard-σ footprint of Gaussian i may touch the pixel window
+    ``[u0, u1) × [v0, v1)`` (same test as :func:`_project`, one pass, no temporaries)."""
+    n = means.shape[0]
+    out = np.zeros(n, dtype=np.bool_)
+    fx, fy, cx, cy = K[0, 0], K[1, 1], K[0, 2], K[1, 2]
+    u0, u1, v0, v1 = window[0], window[1], window[2], window[3]
+    for i in range(n):
+        dx, dy, dz = means[i, 0] - t[0], means[i, 1] - t[1], means[i, 2] - t[2]
+        z = dx * R[0, 2] + dy * R[1, 2] + dz * R[2, 2]
+        if z <= NEAR:
+            continue
+        x = dx * R[0, 0] + dy * R[1, 0] + dz * R[2, 0]
+        y = dx * R[0, 1] + dy * R[1, 1] + dz * R[2, 1]
+        r = guard * sigma[i] / z
+        ru, rv = fx * r + 2.0, fy * r + 2.0
+        u = fx * x / z + cx
+        v = fy * y / z + cy
+        out[i] = (u > u0 - ru) and (u < u1 + ru) and (v > v0 - rv) and (v < v1 + rv)
+    return out
+
+
+@contextmanager
+def _numba_threads(n: int | None):
+    """Run numba's parallel kernels on ``n`` threads inside the block (None: unchanged)."""
+    if n is None:
+        yield
+        return
+    import numba
+
+    old = numba.get_num_threads()
+    numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(old)
+
+
+def _relative_damping(H: np.ndarray, rel: float, floor: float) -> float:
+    if rel <= 0 or H.size == 0:
+        return floor
+    flat = H.ravel()
+    if flat.size > 200_000:  # a deterministic stride sample is plenty for a median
+        flat = flat[:: flat.size // 100_000]
+    pos = flat[flat > 0]
+    return max(floor, rel * float(np.median(pos))) if pos.size else floor
 
 
 class PerceptionBarrier(Barrier):
-    """Soft barrier ``h_p = EIG − I_c`` of the wrist view over the trajectory mask.
+    """Soft barrier ``h_p`` of the wrist view over the trajectory mask (module docstring).
 
     Call :meth:`set_map` after every map update (with the prior's appearance
-    information) and :meth:`prepare` with the nominal command before each filter solve.
+    information), :meth:`start_motion` when a new motion begins, and :meth:`prepare` with
+    the nominal command before each filter solve.
     """
 
     name = "perception"
@@ -132,9 +293,13 @@ class PerceptionBarrier(Barrier):
     def __init__(self, robot, config: PerceptionConfig | None = None, alpha: ClassK | None = None):
         super().__init__(alpha, soft=True)
         self.config = config or PerceptionConfig()
-        if self.config.gradient not in ("analytic", "fd"):
+        c = self.config
+        if c.gradient not in ("analytic", "fd"):
+            raise UnknownNameError(f"unknown gradient mode {c.gradient!r}; use 'analytic' or 'fd'")
+        if c.info_threshold_mode not in ("relative", "absolute"):
             raise UnknownNameError(
-                f"unknown gradient mode {self.config.gradient!r}; use 'analytic' or 'fd'"
+                f"unknown info_threshold_mode {c.info_threshold_mode!r}; "
+                "use 'relative' or 'absolute'"
             )
         self.robot = robot
         self.mask = TrajectoryMask(self.config)
@@ -143,81 +308,164 @@ class PerceptionBarrier(Barrier):
         self.prior_opacity = np.zeros(0)
         self.K = None
         self.last: dict = {}
-        self._w_color = np.zeros(0)
+        self.lam_color = self.lam_opacity = c.damping
+        self.reference: float | None = None  # I_ref of the relative mode
+        self._index = np.zeros(0, dtype=np.int64)
+        self._w_color = np.zeros(0)  # [M] weights of the masked set
         self._w_opacity = np.zeros(0)
+        self._sigma = np.zeros(0)
 
     # ------------------------------------------------------------------ inputs
     def set_map(
         self, gmap: GaussianMap, prior_color: np.ndarray, prior_opacity: np.ndarray, K=None
     ) -> None:
-        """The current map, its prior Fisher information of colour [N, 3] and opacity [N]."""
+        """The current map, its prior Fisher information of colour [N, 3] and opacity [N]
+        (at the barrier's resolution).  Resets the reference ``I_ref``."""
         if prior_color.shape != (len(gmap), 3) or prior_opacity.shape != (len(gmap),):
             raise KinovaSplatError("set_map: prior shapes must be [N, 3] and [N] for a map of N")
+        c = self.config
         self.gmap = gmap
         self.prior_color, self.prior_opacity = prior_color, prior_opacity
         self.mask.set_map(gmap)
+        self._sigma = gmap.max_sigma()
+        self.lam_color = _relative_damping(prior_color, c.damping_rel, c.damping)
+        self.lam_opacity = _relative_damping(prior_opacity, c.damping_rel, c.damping)
+        self.reference = None
         if K is not None:
             self.K = np.asarray(K, float)
 
+    def start_motion(self) -> None:
+        """Forget ``I_ref``: the next step's view sets it (relative mode)."""
+        self.reference = None
+
     def prepare(self, q, u_ref) -> MaskResult:
         """Compute the trajectory mask for this step and the EIG weights of the masked set."""
+        t0 = time.perf_counter()
         m = self.mask.compute(self.robot, q, u_ref)
-        lam = self.config.damping
-        n = len(self.gmap)
-        self._w_color = np.zeros(n)
-        self._w_opacity = np.zeros(n)
-        if len(m.index):
-            self._w_color[m.index] = np.sum(1.0 / (self.prior_color[m.index] + lam), axis=1)
-            self._w_opacity[m.index] = 1.0 / (self.prior_opacity[m.index] + lam)
-        self.last = {"mask": m, "masked": int(len(m.index))}
+        idx = m.index
+        self._index = idx
+        if len(idx):
+            self._w_color = np.sum(1.0 / (self.prior_color[idx] + self.lam_color), axis=1)
+            self._w_opacity = 1.0 / (self.prior_opacity[idx] + self.lam_opacity)
+        else:
+            self._w_color = self._w_opacity = np.zeros(0)
+        self.last = {
+            "mask": m,
+            "masked": int(len(idx)),
+            "prepare_ms": (time.perf_counter() - t0) * 1e3,
+        }
         return m
 
-    # ------------------------------------------------------------------ value and gradient
-    def _camera(self, T):
-        from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
+    # ------------------------------------------------------------------ support and EIG
+    def base_camera_K(self) -> np.ndarray:
+        from kinova_splat.sim.camera import intrinsics_from_fovy
 
         w, h = self.config.resolution
-        K = intrinsics_from_fovy(42.0, w, h) if self.K is None else self.K
-        return Camera(K, w, h, T)
+        return intrinsics_from_fovy(self.config.fovy, w, h) if self.K is None else self.K
 
-    def eig(self, T_world_cam, with_grad: bool = False):
-        """EIG of the view ``T_world_cam`` over the masked set (and ∂/∂ξ [6] if asked)."""
+    def support(self, T_world_cam) -> ViewSupport | None:
+        """The cropped window and sub-map of the view (None: no masked Gaussian in view)."""
+        c = self.config
+        idx = self._index
+        if len(idx) == 0:
+            return None
+        K = self.base_camera_K()
+        W, H = c.resolution
+        R, t = T_world_cam[:3, :3], T_world_cam[:3, 3]
+        Rt = np.ascontiguousarray(R)
+        ok, u, v, ru, rv = _project(self.gmap.means[idx], self._sigma[idx], Rt, t, K, c.cull_guard)
+        ok &= (u > -ru) & (u < W + ru) & (v > -rv) & (v < H + rv)
+        if not ok.any():
+            return None
+        u0 = int(max(0, np.floor(np.min(u[ok] - ru[ok]))))
+        u1 = int(min(W, np.ceil(np.max(u[ok] + ru[ok]))))
+        v0 = int(max(0, np.floor(np.min(v[ok] - rv[ok]))))
+        v1 = int(min(H, np.ceil(np.max(v[ok] + rv[ok]))))
+        if u1 <= u0 or v1 <= v0:
+            return None
+        window = np.array([u0, u1, v0, v1], dtype=np.float64)
+        keep = _cull_window(self.gmap.means, self._sigma, Rt, t, K, c.cull_guard, window)
+        sub = np.flatnonzero(keep)
+        wc = np.zeros(len(self.gmap))
+        wo = np.zeros(len(self.gmap))
+        wc[idx], wo[idx] = self._w_color, self._w_opacity
+        Kc = K.copy()
+        Kc[0, 2] -= u0
+        Kc[1, 2] -= v0
+        return ViewSupport(
+            self.gmap.subset(sub), wc[sub], wo[sub], Kc, u1 - u0, v1 - v0, int(ok.sum())
+        )
+
+    def _eig_on(self, sup: ViewSupport, T_world_cam, with_grad: bool):
+        from kinova_splat.sim.camera import Camera
         from kinova_splat.splat.eig_grad import appearance_eig
 
         c = self.config
-        return appearance_eig(
-            self.gmap,
-            self._camera(T_world_cam),
-            self._w_color,
-            self._w_opacity,
-            weight_rgb=c.weight_rgb,
-            weight_depth=c.weight_depth,
-            with_grad=with_grad,
-        )
+        with _numba_threads(c.threads):
+            return appearance_eig(
+                sup.gmap,
+                Camera(sup.K, sup.width, sup.height, T_world_cam),
+                sup.w_color,
+                sup.w_opacity,
+                weight_rgb=c.weight_rgb,
+                weight_depth=c.weight_depth,
+                with_grad=with_grad,
+                precision=c.precision,
+            )
 
+    def eig(self, T_world_cam, with_grad: bool = False):
+        """Raw EIG of the view ``T_world_cam`` over the masked set (and ∂/∂ξ [6] if asked)."""
+        sup = self.support(np.asarray(T_world_cam, float))
+        if sup is None:
+            return 0.0, (np.zeros(6) if with_grad else None)
+        return self._eig_on(sup, T_world_cam, with_grad)
+
+    # ------------------------------------------------------------------ barrier
     def n_rows(self) -> int:
         return 1
 
+    def threshold(self) -> float:
+        """``I_c`` in EIG units (relative mode: κ·I_ref once the reference is set)."""
+        c = self.config
+        if c.info_threshold_mode == "absolute":
+            return c.info_threshold
+        return c.info_ratio * self.reference if self.reference is not None else np.nan
+
     def compute(self, robot) -> BarrierValue:
+        t0 = time.perf_counter()
         c = self.config
         T = robot.frame_pose(robot.camera_frame)
-        if not self._w_color.any() and not self._w_opacity.any():
-            self.last.update(eig=0.0, h=-c.info_threshold)
-            return BarrierValue(np.array([-c.info_threshold]), np.zeros((1, robot.nv)))
-        if c.gradient == "analytic":
-            eig, g_xi = self.eig(T, with_grad=True)
+        sup = self.support(T)
+        if sup is None:
+            eig, grad = 0.0, np.zeros(robot.nv)
+        elif c.gradient == "analytic":
+            eig, g_xi = self._eig_on(sup, T, with_grad=True)
             grad = g_xi @ robot.camera_jacobian(reference="local")
         else:
-            eig, _ = self.eig(T)
+            eig, _ = self._eig_on(sup, T, with_grad=False)
             q0 = robot._q.copy()
             grad = np.zeros(robot.nv)
             for i in range(robot.nv):
                 dq = np.zeros(robot.nv)
                 dq[i] = c.fd_eps
-                ep, _ = self.eig(robot.camera_pose(q0 + dq))
-                em, _ = self.eig(robot.camera_pose(q0 - dq))
+                ep, _ = self._eig_on(sup, robot.camera_pose(q0 + dq), False)
+                em, _ = self._eig_on(sup, robot.camera_pose(q0 - dq), False)
                 grad[i] = (ep - em) / (2 * c.fd_eps)
             robot.update(q0)
-        h = eig - c.info_threshold
-        self.last.update(eig=float(eig), h=float(h))
+        if c.info_threshold_mode == "absolute":
+            h = eig - c.info_threshold
+        else:
+            if self.reference is None:
+                self.reference = max(float(eig), c.ref_floor)
+            h = eig / self.reference - c.info_ratio
+            grad = grad / self.reference
+        self.last.update(
+            eig=float(eig),
+            h=float(h),
+            eig_ref=float(self.reference) if self.reference is not None else np.nan,
+            in_view=0 if sup is None else len(sup.gmap),
+            masked_in_view=0 if sup is None else sup.n_masked_in_view,
+            grad_norm=float(np.linalg.norm(grad)),
+            compute_ms=(time.perf_counter() - t0) * 1e3,
+        )
         return BarrierValue(np.array([h]), grad[None, :])

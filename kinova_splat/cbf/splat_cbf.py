@@ -13,8 +13,22 @@
 * with ``perception=False`` the same filter without it (the Safety-Only baseline).
 
 :meth:`step` returns the filter result and a flat per-step log: the minimum ``h`` of every
-hard barrier, ``h_p``, ``δ_p``, ``ξ``, EIG, the masked-set size, the frontier distance and
-the solve/step times.
+hard barrier (and with ``log_rows`` every hard row by name), ``h_p``, ``δ_p``, ``λ_p``,
+``ξ``, EIG and its reference, the masked-set size, the frontier distance and the
+solve/perception/step times.
+
+The map frontier
+----------------
+``d_k`` (the frontier cue of the adaptive slack weight) is
+``min_τ dist(p̄_τ, frontier)`` over the predicted camera path ``p̄_0..p̄_H`` of the
+trajectory mask, where the frontier is that of the
+:class:`~kinova_splat.splat.occupancy.OccupancyGrid` built from the same depth frames as
+the map: free voxels (observed free by ray casting) with an unknown face neighbour.
+Without a grid (or with no frontier yet) ``d_k = inf``.
+
+Ablations: ``slack_mode="fixed"`` (ξ = ``xi_fixed``) and ``slack_mode="hard"`` (the
+perception row is hard; a conflict with the safety rows makes the QP infeasible and the
+filter brakes, ``u = 0``, flagged ``fallback`` — see :mod:`kinova_splat.cbf.filter`).
 """
 
 from __future__ import annotations
@@ -39,6 +53,11 @@ HARD_BARRIERS = {
 }
 
 
+def _nanmin(values) -> float:
+    v = [x for x in values if np.isfinite(x)]
+    return float(min(v)) if v else float("nan")
+
+
 @dataclass
 class ControllerConfig:
     perception: bool = True  # False: Safety-Only
@@ -47,6 +66,7 @@ class ControllerConfig:
     perception_config: PerceptionConfig = field(default_factory=PerceptionConfig)
     filter_config: FilterConfig = field(default_factory=FilterConfig)
     env_kwargs: dict = field(default_factory=dict)  # EnvironmentBarrier options
+    log_rows: bool = False  # also log h of every hard row as "h[<row name>]"
 
 
 class SplatCBFController:
@@ -85,6 +105,11 @@ class SplatCBFController:
                 K,
             )
 
+    def start_motion(self) -> None:
+        """A new motion begins: the next step's view sets the perception reference."""
+        if self.perception is not None:
+            self.perception.start_motion()
+
     def step(self, q, u_ref) -> tuple[FilterResult, dict]:
         t0 = time.perf_counter()
         d_k = float("inf")
@@ -92,17 +117,31 @@ class SplatCBFController:
         if self.perception is not None:
             m = self.perception.prepare(q, u_ref)
             if self.occupancy is not None:
-                d_k = float(np.min(self.occupancy.distance_to_frontier(m.centers)))
+                d_k = float(np.min(self.occupancy.distance_to_frontier(m.path)))
             log["masked"] = len(m.index)
         res = self.filter.solve(q, u_ref, frontier_distance=d_k)
+        n_hard = len(res.names) - res.slack.size
         for name, prefixes in HARD_BARRIERS.items():
             vals = [
-                h for n, h in zip(res.names, res.h) if n.startswith(prefixes) and np.isfinite(h)
+                h
+                for n, h in zip(res.names[:n_hard], res.h[:n_hard])
+                if n.startswith(prefixes) and np.isfinite(h)
             ]
             log[f"h_{name}"] = float(min(vals)) if vals else float("nan")
+        if self.config.log_rows:
+            for n, h in zip(res.names[:n_hard], res.h[:n_hard]):
+                log[f"h[{n}]"] = float(h)
         if self.perception is not None:
             last = self.perception.last
-            log.update(h_p=last.get("h", np.nan), eig=last.get("eig", np.nan))
+            i_p = res.names.index("perception[0]") if "perception[0]" in res.names else None
+            log.update(
+                h_p=last.get("h", np.nan),
+                eig=last.get("eig", np.nan),
+                eig_ref=last.get("eig_ref", np.nan),
+                in_view=last.get("in_view", 0),
+                lambda_p=float(res.multipliers[i_p]) if i_p is not None else np.nan,
+                perception_ms=last.get("prepare_ms", 0.0) + last.get("compute_ms", 0.0),
+            )
         log.update(
             delta_p=float(res.slack.sum()) if res.slack.size else 0.0,
             xi=res.xi,
@@ -110,6 +149,6 @@ class SplatCBFController:
             solve_ms=res.solve_ms,
             step_ms=(time.perf_counter() - t0) * 1e3,
             fallback=int(res.fallback),
-            h_min=res.h_min,
+            h_min=_nanmin([log[f"h_{n}"] for n in HARD_BARRIERS]),
         )
         return res, log
