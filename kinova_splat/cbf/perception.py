@@ -76,8 +76,12 @@ camera frame) and ``J_cam`` Pinocchio's LOCAL Jacobian of the camera frame.
 joints (the paper's approach; ``2·nv`` EIG evaluations), for comparison and tests.
 The map, the prior, the mask, the support and ``I_ref`` are held fixed during one step.
 
-The row is soft: ``∇h_pᵀ u + δ_p ≥ −γ_p h_p`` with slack cost ``½ ξ_k δ_p²`` (see
-:class:`~kinova_splat.cbf.slack.SlackWeight`).
+The row is soft: ``∇h_pᵀ u + δ_p ≥ −α_p(h_p)`` with slack cost ``½ ξ_k δ_p²`` (see
+:class:`~kinova_splat.cbf.slack.SlackWeight`).  The default ``α_p`` is
+``TanhClassK(γ = 10 s⁻¹, scale = 1)``: linear (``γ h_p``) for ``|h_p| ≲ 1`` — the range of
+the dimensionless relative barrier — and saturating at ``γ`` beyond, so that a far-violated
+row asks for a bounded rate (an unbounded ``b_p`` of ~1e5, as the absolute EIG of the online
+map produced, leaves the QP so badly scaled that the solver fails and the filter brakes).
 """
 
 from __future__ import annotations
@@ -90,7 +94,7 @@ import numpy as np
 from numba import njit
 from scipy.spatial import cKDTree
 
-from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK
+from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK, TanhClassK
 from kinova_splat.cbf.environment import avar_factor
 from kinova_splat.errors import KinovaSplatError, UnknownNameError
 from kinova_splat.splat.gaussian_map import GaussianMap
@@ -291,7 +295,7 @@ class PerceptionBarrier(Barrier):
     name = "perception"
 
     def __init__(self, robot, config: PerceptionConfig | None = None, alpha: ClassK | None = None):
-        super().__init__(alpha, soft=True)
+        super().__init__(alpha if alpha is not None else TanhClassK(10.0, 1.0), soft=True)
         self.config = config or PerceptionConfig()
         c = self.config
         if c.gradient not in ("analytic", "fd"):

@@ -1,0 +1,153 @@
+"""Perception barrier: the trajectory mask, the support render, the relative threshold and
+∂h_p/∂q against finite differences over the joints."""
+
+import numpy as np
+import pytest
+
+from kinova_splat.cbf.perception import PerceptionBarrier, PerceptionConfig, TrajectoryMask
+from kinova_splat.errors import UnknownNameError
+from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
+from kinova_splat.splat.eig_grad import appearance_eig
+
+
+def spread_prior(n, seed=0):
+    """A plausible prior: log-normal information, 10 % of the Gaussians never observed."""
+    rng = np.random.default_rng(seed)
+    seen = rng.uniform(size=n) > 0.1
+    color = rng.lognormal(-4.0, 1.5, (n, 3)) * seen[:, None]
+    opacity = rng.lognormal(-5.0, 1.5, n) * seen
+    return color, opacity
+
+
+# configurations of the Gen3 looking into the shelf, with a nominal command toward it
+U_TOWARD = np.array([0.0, 0.4, 0.0, 0.3, 0.0, 0.2, 0.0])
+
+
+@pytest.fixture(scope="module")
+def barrier_factory(robot, shelf_map):
+    color, opacity = spread_prior(len(shelf_map))
+
+    def make(**kw):
+        b = PerceptionBarrier(robot, PerceptionConfig(**kw))
+        b.set_map(shelf_map, color, opacity)
+        return b
+
+    return make
+
+
+def test_mask_is_the_union_of_balls(robot, shelf_map):
+    cfg = PerceptionConfig(view_lookahead=(), min_lookahead=0.0)
+    mask = TrajectoryMask(cfg)
+    mask.set_map(shelf_map)
+    q = robot.configuration("home")
+    m = mask.compute(robot, q, U_TOWARD)
+    assert m.stretch == 1.0 and len(m.centers) == cfg.horizon + 1
+    # radius rule r = r_min + β1 exp(−β2 max(min ρ, 0)), brute force over all Gaussians
+    rho = (
+        np.linalg.norm(shelf_map.means[None] - m.centers[:, None], axis=2)
+        - mask.c_eps * shelf_map.max_sigma()[None]
+        - cfg.r_rob
+    ).min(axis=1)
+    # min ρ over the k nearest means is an upper bound of the exact one (and equal here)
+    assert np.all(m.min_rho >= rho - 1e-12)
+    np.testing.assert_allclose(
+        m.radii, cfg.r_min + cfg.beta1 * np.exp(-cfg.beta2 * np.maximum(m.min_rho, 0)), 1e-12
+    )
+    d = np.linalg.norm(shelf_map.means[:, None] - m.centers[None], axis=2)
+    inside = np.flatnonzero(np.any(d <= m.radii[None], axis=1))
+    np.testing.assert_array_equal(m.index, inside)
+
+
+def test_mask_at_rest_reaches_ahead(robot, shelf_map):
+    q = robot.configuration("home")
+    paper = TrajectoryMask(PerceptionConfig(view_lookahead=(), min_lookahead=0.0))
+    ours = TrajectoryMask(PerceptionConfig())
+    for m in (paper, ours):
+        m.set_map(shelf_map)
+    # u_ref = 0: the paper's mask is one ball of r_min around the camera
+    assert np.ptp(paper.compute(robot, q, np.zeros(7)).centers, axis=0).max() == 0.0
+    m = ours.compute(robot, q, np.zeros(7))
+    assert len(m.index) > 0 and len(m.centers) == 11 + 2
+    # a tiny command is stretched to the minimum look-ahead, its direction kept
+    small = 0.05 * U_TOWARD
+    ms = ours.compute(robot, q, small)
+    assert ms.stretch > 1.0
+    travel = np.linalg.norm(ms.path[-1] - ms.path[0])
+    assert 0.5 * ours.config.min_lookahead < travel < 2.0 * ours.config.min_lookahead
+    full = ours.compute(robot, q, ms.stretch * small)
+    np.testing.assert_allclose(full.path, ms.path, atol=1e-12)
+
+
+def test_support_window_render_equals_full_render(robot, barrier_factory, shelf_map):
+    b = barrier_factory(precision="float64")
+    q = robot.configuration("home")
+    b.prepare(q, U_TOWARD)
+    T = robot.camera_pose(q)
+    sup = b.support(T)
+    assert sup is not None and sup.n_masked_in_view > 0
+    assert len(sup.gmap) < len(shelf_map)
+    eig, g = b.eig(T, with_grad=True)
+    # reference: the whole map in the whole barrier image
+    W, H = b.config.resolution
+    cam = Camera(intrinsics_from_fovy(b.config.fovy, W, H), W, H, T)
+    wc = np.zeros(len(shelf_map))
+    wo = np.zeros(len(shelf_map))
+    wc[b._index], wo[b._index] = b._w_color, b._w_opacity
+    ref, g_ref = appearance_eig(shelf_map, cam, wc, wo, precision="float64")
+    assert eig > 0
+    np.testing.assert_allclose(eig, ref, rtol=1e-9)
+    np.testing.assert_allclose(g, g_ref, rtol=1e-7, atol=1e-9 * np.abs(g_ref).max())
+
+
+def test_relative_damping_and_threshold(robot, barrier_factory):
+    b = barrier_factory()
+    med = np.median(b.prior_color[b.prior_color > 0])
+    np.testing.assert_allclose(b.lam_color, 0.1 * med, rtol=1e-12)
+    q = robot.configuration("home")
+    robot.update(q)
+    b.prepare(q, U_TOWARD)
+    v1 = b.compute(robot)
+    assert b.reference == pytest.approx(max(b.last["eig"], 1.0))
+    assert v1.h[0] == pytest.approx(1.0 - b.config.info_ratio)
+    assert b.threshold() == pytest.approx(b.config.info_ratio * b.reference)
+    b.start_motion()
+    assert b.reference is None and np.isnan(b.threshold())
+    # absolute mode: the paper's form in EIG units, FisherRF's λ
+    a = barrier_factory(info_threshold_mode="absolute", info_threshold=5.0, damping_rel=0.0)
+    assert a.lam_color == 1e-6
+    a.prepare(q, U_TOWARD)
+    va = a.compute(robot)
+    assert va.h[0] == pytest.approx(a.last["eig"] - 5.0)
+    with pytest.raises(UnknownNameError):
+        PerceptionBarrier(robot, PerceptionConfig(info_threshold_mode="max"))
+
+
+@pytest.mark.parametrize("mode", ["relative", "absolute"])
+def test_analytic_gradient_matches_joint_finite_differences(robot, barrier_factory, mode):
+    # the rasteriser is piecewise smooth (alpha cut-offs, integer footprints): a tiny step
+    # in float64 stays on one smooth piece
+    kw = dict(precision="float64", info_threshold_mode=mode, fd_eps=1e-8)
+    ana = barrier_factory(**kw)
+    fd = barrier_factory(gradient="fd", **kw)
+    rng = np.random.default_rng(3)
+    home = robot.configuration("home")
+    checked = 0
+    for k in range(3):
+        # generic states: at "home" the camera faces the shelf's planes square-on, many
+        # Gaussians share one depth and any translation reorders them (a discontinuity)
+        q = home + rng.uniform(-0.1, 0.1, 7)
+        for b in (ana, fd):
+            robot.update(q)
+            b.prepare(q, U_TOWARD)
+            b.start_motion()
+        robot.update(q)
+        va = ana.compute(robot)
+        vf = fd.compute(robot)
+        robot.update(q)
+        assert va.h[0] == pytest.approx(vf.h[0], rel=1e-12)
+        if ana.last["eig"] <= 0:
+            continue
+        err = np.linalg.norm(va.grad - vf.grad) / np.linalg.norm(vf.grad)
+        assert err < 1e-3, (k, err, va.grad, vf.grad)
+        checked += 1
+    assert checked >= 2
