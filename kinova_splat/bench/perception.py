@@ -5,12 +5,32 @@ Cases (one function per case, listed in :data:`CASES`; add a case by appending o
 * ``eig_view``: :func:`~kinova_splat.splat.fisher.eig` of one view (render + diagonal
   Fisher over RGB and depth + the trace against a prior), target ≤ 40 ms at 160x120
   with 2e4 Gaussians; also at 80x60 (the perception barrier's resolution);
-* ``eig_batch_64``: :func:`~kinova_splat.splat.fisher.eig_batch` over 64 candidate views.
+* ``eig_batch_64``: :func:`~kinova_splat.splat.fisher.eig_batch` over 64 candidate views;
+* ``appearance_eig_view``: the perception barrier's EIG (appearance parameters, value
+  only, :func:`~kinova_splat.splat.eig_grad.appearance_eig`) of the bench view at the
+  barrier resolution 40x30 with every Gaussian weighted (single-threaded, as the barrier).
 
 Maps: the synthetic splat scene of the ``render`` suite (2e4 and 1e5 Gaussians, all in
 view of the bench camera); candidates are the bench camera moved by up to ±0.3 m and
 turned by up to ±0.1 rad; the prior holds the information of 4 other such views.
 ``params`` state the resolution (W, H) and the map size N.
+
+Shelf cases (the Gen3 in the shelf; ground-truth map of
+:func:`~kinova_splat.splat.sampler.sample_scene_gaussians` at the density giving ~2e4 and
+~1e5 Gaussians; a :class:`~kinova_splat.splat.fisher.FisherPrior` with log-normal
+information, 10 % never observed; 16 seeded states ``home + U(±0.15 rad)`` with nominal
+commands toward the shelf; barrier resolution 40x30, float32):
+
+* ``perception_grad``: :meth:`PerceptionBarrier.compute` with the analytic gradient
+  (mask + support + one EIG forward/reverse + chain through the camera Jacobian);
+* ``perception_grad_fd``: the same with the paper's central FD over the 7 joints
+  (``ratios["fd_over_analytic_N"]``, target ≥ 5); ``extra`` holds the measured agreement
+  ``‖∇_ana − ∇_fd‖ / ‖∇_fd‖`` at the timed settings (float32, 1e-4 rad) and in float64
+  with a 1e-8 rad step (the rasteriser is piecewise smooth, a large step straddles its
+  cut-offs), median over the states;
+* ``splat_cbf_step``: one :meth:`SplatCBFController.step` (mask, EIG + gradient, every
+  hard barrier, frontier distance over an occupancy grid of the three start views, QP),
+  target ≤ 30 ms at 1e5.
 
 >>> from kinova_splat.bench import run_suite
 >>> _ = run_suite("perception", quick=True)  # doctest: +SKIP
@@ -24,7 +44,13 @@ from scipy.spatial.transform import Rotation
 from kinova_splat.bench import Suite, time_call
 from kinova_splat.bench.render import bench_camera, synthetic_scene
 from kinova_splat.sim.camera import Camera
-from kinova_splat.splat.fisher import FisherPrior, eig, eig_batch, observed_fisher
+from kinova_splat.splat.fisher import (
+    FisherPrior,
+    eig,
+    eig_batch,
+    observed_fisher,
+    param_columns,
+)
 
 
 def jittered_cameras(rng: np.random.Generator, n: int, width: int, height: int) -> list[Camera]:
@@ -64,7 +90,130 @@ def _case_eig_batch_64(suite, g, prior, cams, params, reps):
     )
 
 
-CASES = [_case_eig_view, _case_eig_batch_64]
+def _case_appearance_eig_view(suite, g, prior, cams, params, reps):
+    from kinova_splat.cbf.perception import _numba_threads
+    from kinova_splat.splat.eig_grad import appearance_eig
+
+    cam = cams[0].scaled(40, 30)
+    cols = param_columns(prior.params)
+    H = prior.H
+    color, opac = H[:, cols["colors"]], H[:, cols["opacity_logits"]][:, 0]
+    lam = 0.1 * float(np.median(color[color > 0])) if np.any(color > 0) else 1e-6
+    wc = np.sum(1.0 / (color + lam), axis=1)
+    wo = 1.0 / (opac + lam)
+
+    def fn(_i):
+        with _numba_threads(1):
+            appearance_eig(g, cam, wc, wo, with_grad=False)
+
+    suite.results.append(
+        time_call(fn, reps, 2, "appearance_eig_view", dict(params, W=40, H=30, threads=1))
+    )
+
+
+CASES = [_case_eig_view, _case_eig_batch_64, _case_appearance_eig_view]
+
+SHELF_DENSITY = {20_000: 1190.0, 100_000: 5935.0}  # Gaussians / m² giving ~N in the shelf
+U_TOWARD = np.array([0.0, 0.4, 0.0, 0.3, 0.0, 0.2, 0.0])
+
+
+def shelf_setup(n: int, seed: int = 0):
+    """(env, map, prior, states) of the shelf cases (see the module docstring)."""
+    from kinova_splat.sim.shelf_env import ShelfEnv
+    from kinova_splat.splat.sampler import sample_scene_gaussians
+
+    env = ShelfEnv()
+    g = sample_scene_gaussians(env.model, env.scene_geoms, density=SHELF_DENSITY[n])
+    rng = np.random.default_rng(seed)
+    prior = FisherPrior(len(g))
+    prior.pixels = 80 * 60
+    seen = rng.uniform(size=len(g)) > 0.1
+    prior.H[:] = rng.lognormal(-4.0, 1.5, prior.H.shape) * seen[:, None]
+    home = env.robot.configuration("home")
+    states = [
+        (home + rng.uniform(-0.15, 0.15, 7), U_TOWARD + rng.normal(0.0, 0.1, 7)) for _ in range(16)
+    ]
+    return env, g, prior, states
+
+
+def _shelf_cases(suite, n, reps):
+    from kinova_splat.cbf.perception import PerceptionConfig
+    from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
+    from kinova_splat.splat.occupancy import OccupancyGrid
+
+    env, g, prior, states = shelf_setup(n)
+    robot = env.robot
+    home = robot.configuration("home")
+    grid = OccupancyGrid()
+    for dq0 in (0.0, 0.3, -0.3):
+        env.reset(home + np.array([dq0, 0, 0, 0, 0, -0.1 * abs(np.sign(dq0)), 0]))
+        grid.integrate(env.render_rgbd())
+    env.reset(home)
+    params = {"W": 40, "H": 30, "N": len(g), "states": len(states)}
+    ctrls = {}
+    for mode in ("analytic", "fd"):
+        cc = ControllerConfig(perception_config=PerceptionConfig(gradient=mode))
+        ctrls[mode] = SplatCBFController(robot, cc, occupancy=grid)
+        ctrls[mode].update_map(g, prior)
+
+    def grad_fn(mode):
+        b = ctrls[mode].perception
+
+        def fn(i):
+            q, u = states[i % len(states)]
+            b.prepare(q, u)
+            robot.update(q)
+            return b.compute(robot)
+
+        return fn
+
+    r_a = time_call(grad_fn("analytic"), reps, 3, "perception_grad", params)
+    r_f = time_call(grad_fn("fd"), max(3, reps // 2), 1, "perception_grad_fd", params)
+    # agreement, at the timed settings and in float64 with a small step
+    agree = {}
+    for tag, kw in (("float32_1e-4", {}), ("float64_1e-8", dict(precision="float64"))):
+        errs = []
+        bars = {}
+        for mode in ("analytic", "fd"):
+            eps = 1e-8 if kw else 1e-4
+            pc = PerceptionConfig(gradient=mode, fd_eps=eps, info_threshold_mode="absolute", **kw)
+            c = SplatCBFController(robot, ControllerConfig(perception_config=pc))
+            c.update_map(g, prior)
+            bars[mode] = c.perception
+        for q, u in states:
+            vals = []
+            for mode in ("analytic", "fd"):
+                bars[mode].prepare(q, u)
+                robot.update(q)
+                vals.append(bars[mode].compute(robot).grad[0])
+            if np.linalg.norm(vals[1]) > 0:
+                errs.append(np.linalg.norm(vals[0] - vals[1]) / np.linalg.norm(vals[1]))
+        agree[f"rel_err_{tag}"] = float(np.median(errs)) if errs else float("nan")
+        agree[f"rel_err_{tag}_max"] = float(np.max(errs)) if errs else float("nan")
+    agree["states_compared"] = len(errs)
+    r_f.extra = agree
+    print(f"perception gradient agreement (N={len(g)}): " + ", ".join(
+        f"{k}={v:.3g}" for k, v in agree.items()
+    ))  # fmt: skip
+    suite.results += [r_a, r_f]
+    suite.ratios[f"fd_over_analytic_{n}"] = r_f.median_ms / r_a.median_ms
+
+    ctrl = ctrls["analytic"]
+    logs = []
+
+    def step(i):
+        q, u = states[i % len(states)]
+        ctrl.start_motion()
+        _, log = ctrl.step(q, u)
+        logs.append(log)
+
+    r = time_call(step, reps, 3, "splat_cbf_step", dict(params, target_ms=30))
+    r.extra = {
+        k: float(np.median([lg[k] for lg in logs]))
+        for k in ("masked", "in_view", "perception_ms", "solve_ms")
+    }
+    suite.results.append(r)
+    env.close()
 
 
 def run(quick: bool = False) -> Suite:
@@ -82,4 +231,6 @@ def run(quick: bool = False) -> Suite:
         params = {"W": W, "H": H, "N": n}
         for case in CASES:
             case(suite, g, prior, cams, params, reps)
+    for n in counts:
+        _shelf_cases(suite, n, 3 * reps)
     return suite
