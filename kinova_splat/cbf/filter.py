@@ -173,6 +173,7 @@ class SafetyFilter:
             (soft if b.soft else hard).append(b.rows(self.robot))
         if extra_soft is not None:
             soft.append(extra_soft)
+        self._n_safety = sum(c.m for c in hard)  # rows of safety barriers (first in `hard`)
         if self.slack.hard:
             hard, soft = hard + soft, []
         return Constraint.stack(hard, nv), Constraint.stack(soft, nv, soft=True)
@@ -324,16 +325,18 @@ class SafetyFilter:
     ) -> FilterResult:
         """Brake (u = 0) inside the safe set; outside it, the least-violating command.
 
-        With every hard ``h ≥ 0`` braking keeps ``ḣ = 0``: safe.  Once some ``h < 0`` (for
+        With every safety ``h ≥ 0`` braking keeps ``ḣ = 0``: safe.  Once some ``h < 0`` (for
         instance a map update put a new Gaussian inside a sphere's margin) braking would hold
         the arm there for ever, so the filter returns the command of :meth:`_recovery`,
         which pushes the violated rows back toward feasibility within the velocity box.
         """
         hv = hard.h[hard.valid]
         h_min = float(hv.min()) if hv.size else np.inf
+        n_s = getattr(self, "_n_safety", hard.m)
+        hs = hard.h[:n_s][hard.valid[:n_s]]  # safety rows only (not a hardened perception row)
         u = np.zeros(self.robot.nv)
         action = "braking (u = 0)"
-        if h_min < 0:
+        if hs.size and hs.min() < 0:
             rec = self._recovery(hard)
             if rec is not None:
                 u, action = rec, "recovering (least-violating command)"

@@ -96,7 +96,6 @@ class ShelfConfig:
     survey: bool = True  # start with the SURVEY_VIEWS (else only the close START_OFFSETS)
     slack_mode: str = "adaptive"
     xi_fixed: float = 10.0
-    info_threshold_factor: float = 1.5  # I_c = factor × EIG of the view at each motion's start
     mapper: MapperConfig = field(default_factory=MapperConfig)
     perception: PerceptionConfig = field(default_factory=PerceptionConfig)
     filter: FilterConfig = field(default_factory=FilterConfig)
@@ -282,11 +281,7 @@ class ShelfRun:
         capture_at = {
             int(cfg.max_steps_per_view * (k + 1) / (n_transit + 2)) for k in range(n_transit)
         }
-        if self.ctrl.perception is not None:
-            self.ctrl.perception.config.info_threshold = 0.0
-            self.ctrl.perception.prepare(env.q_ref, np.zeros(self.robot.nv))
-            eig0, _ = self.ctrl.perception.eig(self.robot.camera_pose(env.q_ref))
-            self.ctrl.perception.config.info_threshold = cfg.info_threshold_factor * eig0
+        self.ctrl.start_motion()  # the perception reference I_ref is the first view of the motion
         reached = False
         for k in range(cfg.max_steps_per_view):
             q = env.q_ref
