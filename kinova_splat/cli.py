@@ -219,12 +219,12 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--zmq-url", default=None, help="attach to a running meshcat server")
     sp.set_defaults(func=cmd_viz)
 
-    def protocol_args(sp, name, grid=True):
+    def protocol_args(sp, name, grid=True, default_seeds="0"):
         sp.add_argument(
             "--scene", default=str(DEFAULT_SCENE), help="scene MJCF (see docs/scenes.md)"
         )
         if grid:
-            sp.add_argument("--seeds", default="0", help="e.g. 0,1,2 or 0-4")
+            sp.add_argument("--seeds", default=default_seeds, help="e.g. 0,1,2 or 0-4")
         sp.add_argument("--out", default="runs")
         sp.add_argument("--name", default=name, help="results go to OUT/NAME/")
         sp.add_argument(
@@ -237,7 +237,7 @@ def build_parser() -> argparse.ArgumentParser:
             )
 
     sp = sub.add_parser("compare", help="NBV selectors x controllers on a scene (the main job)")
-    protocol_args(sp, "compare")
+    protocol_args(sp, "compare", default_seeds="0-2")
     sp.add_argument(
         "--selectors", default=None, help="comma list (default: every registered selector)"
     )

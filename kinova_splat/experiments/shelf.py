@@ -101,7 +101,19 @@ class ShelfConfig:
     filter: FilterConfig = field(default_factory=FilterConfig)
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        """Plain dict for ``config.json`` and the report; the scene path is written
+        relative to the working directory when it lies below it (portable reports)."""
+        d = asdict(self)
+        d["scene"] = _portable_path(self.scene)
+        return d
+
+
+def _portable_path(path: str | Path) -> str:
+    p = Path(path).resolve()
+    try:
+        return str(p.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
 
 
 def scene_planes(env: ShelfEnv) -> list[tuple[np.ndarray, float]]:

@@ -426,6 +426,27 @@ def _contrib_grads(P, j, dx, dy, power, oG, alpha, dL_dalpha, amax):
     )
 
 
+@njit(cache=True, inline="always")
+def _fisher_finish(st, JAC, j, acc):
+    """acc[0:14] from the per-instance Fisher sums ``st`` of :func:`raster_backward`."""
+    for q in range(10):
+        j0, j1, j2, j3, j4 = JAC[j, 0, q], JAC[j, 1, q], JAC[j, 2, q], JAC[j, 3, q], JAC[j, 4, q]
+        quad = (
+            j0 * (j0 * st[0] + 2.0 * (j1 * st[1] + j2 * st[2] + j3 * st[3] + j4 * st[4]))
+            + j1 * (j1 * st[5] + 2.0 * (j2 * st[6] + j3 * st[7] + j4 * st[8]))
+            + j2 * (j2 * st[9] + 2.0 * (j3 * st[10] + j4 * st[11]))
+            + j3 * (j3 * st[12] + 2.0 * j4 * st[13])
+            + j4 * j4 * st[14]
+        )
+        lin = j0 * st[15] + j1 * st[16] + j2 * st[17] + j3 * st[18] + j4 * st[19]
+        j5 = JAC[j, 5, q]
+        acc[q] = quad + 2.0 * j5 * lin + j5 * j5 * st[20]
+    acc[10] = st[21]
+    acc[11] = st[22]
+    acc[12] = st[23]
+    acc[13] = st[24]
+
+
 @njit(cache=True, parallel=True)
 def raster_backward(
     P,
@@ -483,6 +504,7 @@ def raster_backward(
                 G[li, 3] = gD[py, px]
                 G[li, 4] = gA[py, px]
         acc = np.empty(out.shape[1])
+        st = np.empty(25, dtype=np.float64)  # Fisher sums, see below
         s = tile_start[t]
         for k in range(tile_start[t + 1] - 1, s - 1, -1):
             j = inst[k]
@@ -490,6 +512,7 @@ def raster_backward(
             u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
             zj, cr, cg, cb, oj = P[j, PZ], P[j, PR], P[j, PG], P[j, PBL], P[j, PO]
             acc[:] = 0.0
+            st[:] = 0.0
             for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
                 dy = yc[py] - v
                 row = (py - y0) * tw - x0
@@ -536,40 +559,63 @@ def raster_backward(
                         acc[GG] += w * g1
                         acc[GBL] += w * g2
                     else:
-                        # each weighted output channel Y_ch = G_ch·X_ch is one observation
+                        # Each weighted output channel Y_ch = G_ch·X_ch is one observation.
+                        # dY_ch/d(u, v, a, b, c, o) = dl_ch · base (linear in dL/dalpha,
+                        # see _contrib_grads) and only depth adds its z term w·G_d·∂z/∂θ,
+                        # so Σ_px Σ_ch (dY_ch/dθ_q)² = J_qᵀ M J_q + 2 J5_q (J_q·V) + J5_q² Z
+                        # with J_q = JAC[j, 0:5, q], J5_q = JAC[j, 5, q] and per-instance sums
+                        # M = Σ s·base baseᵀ, V = Σ dl_d·w G_d·base, Z = Σ (w G_d)²; the
+                        # 10 geometric entries are formed once per instance, not per pixel.
                         o = P[j, PO]
-                        for ch in range(5):
-                            gch = G[li, ch]
-                            if gch == 0:
-                                continue
-                            xch = cr if ch == 0 else cg if ch == 1 else cb if ch == 2 else zj
-                            if ch == 4:
-                                xch = one
-                            dLa = gch * (Ti * xch - rest[li, ch] / one_m)
-                            gu, gv, ga, gb, gc, go = _contrib_grads(
-                                P, j, dx, dy, power, oG, alpha, dLa, amax
-                            )
-                            gzz = w * gch if ch == 3 else 0.0
-                            for q in range(10):
-                                d = (
-                                    JAC[j, 0, q] * gu
-                                    + JAC[j, 1, q] * gv
-                                    + JAC[j, 2, q] * ga
-                                    + JAC[j, 3, q] * gb
-                                    + JAC[j, 4, q] * gc
-                                    + JAC[j, 5, q] * gzz
-                                )
-                                acc[q] += d * d
-                            d = go * o * (1.0 - o)
-                            acc[10] += d * d
-                            if ch < 3:
-                                acc[11 + ch] += (w * gch) ** 2
+                        dl0 = g0 * (Ti * cr - rest[li, 0] / one_m)
+                        dl1 = g1 * (Ti * cg - rest[li, 1] / one_m)
+                        dl2 = g2 * (Ti * cb - rest[li, 2] / one_m)
+                        dl3 = g3 * (Ti * zj - rest[li, 3] / one_m)
+                        dl4 = g4 * (Ti * one - rest[li, 4] / one_m)
+                        s_all = dl0 * dl0 + dl1 * dl1 + dl2 * dl2 + dl3 * dl3 + dl4 * dl4
+                        gzz = w * g3
+                        st[20] += gzz * gzz
+                        if oG <= amax:  # else the clamp is active: alpha flat in base
+                            b0 = alpha * (P[j, PA] * dx + P[j, PB] * dy)
+                            b1 = alpha * (P[j, PB] * dx + P[j, PC] * dy)
+                            b2 = alpha * (-0.5 * dx * dx)
+                            b3 = alpha * (-dx * dy)
+                            b4 = alpha * (-0.5 * dy * dy)
+                            sb0, sb1, sb2, sb3 = s_all * b0, s_all * b1, s_all * b2, s_all * b3
+                            st[0] += sb0 * b0
+                            st[1] += sb0 * b1
+                            st[2] += sb0 * b2
+                            st[3] += sb0 * b3
+                            st[4] += sb0 * b4
+                            st[5] += sb1 * b1
+                            st[6] += sb1 * b2
+                            st[7] += sb1 * b3
+                            st[8] += sb1 * b4
+                            st[9] += sb2 * b2
+                            st[10] += sb2 * b3
+                            st[11] += sb2 * b4
+                            st[12] += sb3 * b3
+                            st[13] += sb3 * b4
+                            st[14] += s_all * b4 * b4
+                            t3 = dl3 * gzz
+                            st[15] += t3 * b0
+                            st[16] += t3 * b1
+                            st[17] += t3 * b2
+                            st[18] += t3 * b3
+                            st[19] += t3 * b4
+                            d = alpha * (1.0 - o)  # ∂alpha/∂logit(o) per unit dL/dalpha
+                            st[21] += d * d * s_all
+                        st[22] += (w * g0) ** 2
+                        st[23] += (w * g1) ** 2
+                        st[24] += (w * g2) ** 2
                     rest[li, 0] += w * cr
                     rest[li, 1] += w * cg
                     rest[li, 2] += w * cb
                     rest[li, 3] += w * zj
                     rest[li, 4] += w
                     T[li] = Ti
+            if fisher:
+                _fisher_finish(st, JAC, j, acc)
             for q in range(out.shape[1]):
                 out[k, q] = acc[q]
 
@@ -882,8 +928,17 @@ def reduce_instances(inst, inst_vals, out):
 def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy, S):
     """Map dL/d(u, v, a, b, c, z) of Gaussian i (gi [6]) to dL/d(means [3], quats [4],
     log_scales [3]) and to the camera twist (v, ω) [6]; returns (g_theta [10], g_twist [6])."""
-    gu, gv, ga, gb, gc, gz = gi[0], gi[1], gi[2], gi[3], gi[4], gi[5]
     p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+    return _chain_back(i, gi, p, R, s, Sc, J, A, B, C, quats, Wcw, fx, fy, S, True)
+
+
+@njit(cache=True, inline="always")
+def _chain_back(i, gi, p, R, s, Sc, J, A, B, C, quats, Wcw, fx, fy, S, twist):
+    """The reverse part of :func:`_gauss_chain`, given :func:`_project`'s outputs (so a
+    Jacobian needs one projection for its six rows).  Skips the covariance chain when
+    dL/d(a, b, c) is zero (then only the mean and the twist's translation part move);
+    ``twist=False`` skips the camera-twist gradient (left stale in the scratch)."""
+    gu, gv, ga, gb, gc, gz = gi[0], gi[1], gi[2], gi[3], gi[4], gi[5]
     G2 = S[45:49].reshape((2, 2))
     GJ_ = S[49:55].reshape((2, 3))  # G2 J
     GSc = S[55:64].reshape((3, 3))
@@ -895,28 +950,34 @@ def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy, S):
     GS3 = S[98:107].reshape((3, 3))
     GR = S[107:116].reshape((3, 3))
     x, y, z = p[0], p[1], p[2]
-    det = A * C - B * B
-    a, b, c = C / det, -B / det, A / det
-    # dL/dSigma2 = -Q G_Q Q with Q = [[a, b], [b, c]], G_Q = [[ga, gb/2], [gb/2, gc]]
-    h = 0.5 * gb
-    q00 = a * ga + b * h
-    q01 = a * h + b * gc
-    q10 = b * ga + c * h
-    q11 = b * h + c * gc
-    G2[0, 0] = -(q00 * a + q01 * b)
-    G2[0, 1] = -(q00 * b + q01 * c)
-    G2[1, 0] = -(q10 * a + q11 * b)
-    G2[1, 1] = -(q10 * b + q11 * c)
-    # Sigma2 = J Sc J^T:  G_Sc = J^T G2 J,  G_J = 2 G2 J Sc
-    for r in range(2):
-        for k in range(3):
-            GJ_[r, k] = G2[r, 0] * J[0, k] + G2[r, 1] * J[1, k]
-    for r in range(3):
-        for k in range(3):
-            GSc[r, k] = J[0, r] * GJ_[0, k] + J[1, r] * GJ_[1, k]
-    for r in range(2):
-        for k in range(3):
-            GJ[r, k] = 2.0 * (GJ_[r, 0] * Sc[0, k] + GJ_[r, 1] * Sc[1, k] + GJ_[r, 2] * Sc[2, k])
+    cov = ga != 0.0 or gb != 0.0 or gc != 0.0
+    if not cov:
+        GJ[:, :] = 0.0
+    else:
+        det = A * C - B * B
+        a, b, c = C / det, -B / det, A / det
+        # dL/dSigma2 = -Q G_Q Q with Q = [[a, b], [b, c]], G_Q = [[ga, gb/2], [gb/2, gc]]
+        h = 0.5 * gb
+        q00 = a * ga + b * h
+        q01 = a * h + b * gc
+        q10 = b * ga + c * h
+        q11 = b * h + c * gc
+        G2[0, 0] = -(q00 * a + q01 * b)
+        G2[0, 1] = -(q00 * b + q01 * c)
+        G2[1, 0] = -(q10 * a + q11 * b)
+        G2[1, 1] = -(q10 * b + q11 * c)
+        # Sigma2 = J Sc J^T:  G_Sc = J^T G2 J,  G_J = 2 G2 J Sc
+        for r in range(2):
+            for k in range(3):
+                GJ_[r, k] = G2[r, 0] * J[0, k] + G2[r, 1] * J[1, k]
+        for r in range(3):
+            for k in range(3):
+                GSc[r, k] = J[0, r] * GJ_[0, k] + J[1, r] * GJ_[1, k]
+        for r in range(2):
+            for k in range(3):
+                GJ[r, k] = 2.0 * (
+                    GJ_[r, 0] * Sc[0, k] + GJ_[r, 1] * Sc[1, k] + GJ_[r, 2] * Sc[2, k]
+                )
     # camera-frame mean: through u, v, z and J(p)
     iz = 1.0 / z
     iz2 = iz * iz
@@ -934,80 +995,86 @@ def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy, S):
     g_theta[:] = 0.0
     for k in range(3):  # means: p = W mu + t
         g_theta[k] = Wcw[0, k] * gp[0] + Wcw[1, k] * gp[1] + Wcw[2, k] * gp[2]
-    # twist of T_world_cam·exp(ξ^):  dp = -v - ω×p,  dSc = Sc[ω]× - [ω]×Sc
-    g_tw[0] = -gp[0]
-    g_tw[1] = -gp[1]
-    g_tw[2] = -gp[2]
-    for r in range(3):
-        for k in range(3):
-            K[r, k] = 0.0
-            for m in range(3):
-                K[r, k] += GSc[r, m] * Sc[m, k] - Sc[r, m] * GSc[m, k]
-    g_tw[3] = gp[1] * z - gp[2] * y + 2.0 * K[1, 2]
-    g_tw[4] = gp[2] * x - gp[0] * z + 2.0 * K[2, 0]
-    g_tw[5] = gp[0] * y - gp[1] * x + 2.0 * K[0, 1]
-    # world covariance Sigma3 = R S² R^T, Sc = W Sigma3 W^T:  G_S3 = W^T G_Sc W
-    for r in range(3):
-        for k in range(3):
-            acc = 0.0
-            for m in range(3):
-                for n in range(3):
-                    acc += Wcw[m, r] * GSc[m, n] * Wcw[n, k]
-            GS3[r, k] = acc
-    # Sigma3 = Mw Mw^T, Mw = R diag(s):  G_Mw = 2 G_S3 Mw;  G_R = G_Mw diag(s)
-    for r in range(3):
-        for k in range(3):
-            gm = 2.0 * (GS3[r, 0] * R[0, k] + GS3[r, 1] * R[1, k] + GS3[r, 2] * R[2, k]) * s[k]
-            GR[r, k] = gm * s[k]
-            if r == 0:
-                g_theta[7 + k] = 0.0
-            g_theta[7 + k] += R[r, k] * gm * s[k]  # d/dlog s = s · d/ds
-    qn = math.sqrt(quats[i, 0] ** 2 + quats[i, 1] ** 2 + quats[i, 2] ** 2 + quats[i, 3] ** 2)
-    w, qx, qy, qz = quats[i, 0] / qn, quats[i, 1] / qn, quats[i, 2] / qn, quats[i, 3] / qn
-    gw = 2.0 * (
-        -qz * GR[0, 1]
-        + qy * GR[0, 2]
-        + qz * GR[1, 0]
-        - qx * GR[1, 2]
-        - qy * GR[2, 0]
-        + qx * GR[2, 1]
-    )
-    gx = 2.0 * (
-        qy * GR[0, 1]
-        + qz * GR[0, 2]
-        + qy * GR[1, 0]
-        - 2.0 * qx * GR[1, 1]
-        - w * GR[1, 2]
-        + qz * GR[2, 0]
-        + w * GR[2, 1]
-        - 2.0 * qx * GR[2, 2]
-    )
-    gy = 2.0 * (
-        -2.0 * qy * GR[0, 0]
-        + qx * GR[0, 1]
-        + w * GR[0, 2]
-        + qx * GR[1, 0]
-        + qz * GR[1, 2]
-        - w * GR[2, 0]
-        + qz * GR[2, 1]
-        - 2.0 * qy * GR[2, 2]
-    )
-    gzq = 2.0 * (
-        -2.0 * qz * GR[0, 0]
-        - w * GR[0, 1]
-        + qx * GR[0, 2]
-        + w * GR[1, 0]
-        - 2.0 * qz * GR[1, 1]
-        + qy * GR[1, 2]
-        + qx * GR[2, 0]
-        + qy * GR[2, 1]
-    )
-    # through the normalisation q / |q|
-    dot = w * gw + qx * gx + qy * gy + qz * gzq
-    g_theta[3] = (gw - w * dot) / qn
-    g_theta[4] = (gx - qx * dot) / qn
-    g_theta[5] = (gy - qy * dot) / qn
-    g_theta[6] = (gzq - qz * dot) / qn
+    if twist:  # of T_world_cam·exp(ξ^):  dp = -v - ω×p,  dSc = Sc[ω]× - [ω]×Sc
+        g_tw[0] = -gp[0]
+        g_tw[1] = -gp[1]
+        g_tw[2] = -gp[2]
+        if not cov:
+            K[:, :] = 0.0
+        else:
+            for r in range(3):
+                for k in range(3):
+                    K[r, k] = 0.0
+                    for m in range(3):
+                        K[r, k] += GSc[r, m] * Sc[m, k] - Sc[r, m] * GSc[m, k]
+        g_tw[3] = gp[1] * z - gp[2] * y + 2.0 * K[1, 2]
+        g_tw[4] = gp[2] * x - gp[0] * z + 2.0 * K[2, 0]
+        g_tw[5] = gp[0] * y - gp[1] * x + 2.0 * K[0, 1]
+    if not cov:
+        g_theta[3:10] = 0.0
+    else:
+        # world covariance Sigma3 = R S² R^T, Sc = W Sigma3 W^T:  G_S3 = W^T G_Sc W
+        GW = K  # free after the twist: G_Sc W
+        for r in range(3):
+            for k in range(3):
+                GW[r, k] = GSc[r, 0] * Wcw[0, k] + GSc[r, 1] * Wcw[1, k] + GSc[r, 2] * Wcw[2, k]
+        for r in range(3):
+            for k in range(3):
+                GS3[r, k] = Wcw[0, r] * GW[0, k] + Wcw[1, r] * GW[1, k] + Wcw[2, r] * GW[2, k]
+        # Sigma3 = Mw Mw^T, Mw = R diag(s):  G_Mw = 2 G_S3 Mw;  G_R = G_Mw diag(s)
+        for r in range(3):
+            for k in range(3):
+                gm = 2.0 * (GS3[r, 0] * R[0, k] + GS3[r, 1] * R[1, k] + GS3[r, 2] * R[2, k]) * s[k]
+                GR[r, k] = gm * s[k]
+                if r == 0:
+                    g_theta[7 + k] = 0.0
+                g_theta[7 + k] += R[r, k] * gm * s[k]  # d/dlog s = s · d/ds
+        qn = math.sqrt(quats[i, 0] ** 2 + quats[i, 1] ** 2 + quats[i, 2] ** 2 + quats[i, 3] ** 2)
+        w, qx, qy, qz = quats[i, 0] / qn, quats[i, 1] / qn, quats[i, 2] / qn, quats[i, 3] / qn
+        gw = 2.0 * (
+            -qz * GR[0, 1]
+            + qy * GR[0, 2]
+            + qz * GR[1, 0]
+            - qx * GR[1, 2]
+            - qy * GR[2, 0]
+            + qx * GR[2, 1]
+        )
+        gx = 2.0 * (
+            qy * GR[0, 1]
+            + qz * GR[0, 2]
+            + qy * GR[1, 0]
+            - 2.0 * qx * GR[1, 1]
+            - w * GR[1, 2]
+            + qz * GR[2, 0]
+            + w * GR[2, 1]
+            - 2.0 * qx * GR[2, 2]
+        )
+        gy = 2.0 * (
+            -2.0 * qy * GR[0, 0]
+            + qx * GR[0, 1]
+            + w * GR[0, 2]
+            + qx * GR[1, 0]
+            + qz * GR[1, 2]
+            - w * GR[2, 0]
+            + qz * GR[2, 1]
+            - 2.0 * qy * GR[2, 2]
+        )
+        gzq = 2.0 * (
+            -2.0 * qz * GR[0, 0]
+            - w * GR[0, 1]
+            + qx * GR[0, 2]
+            + w * GR[1, 0]
+            - 2.0 * qz * GR[1, 1]
+            + qy * GR[1, 2]
+            + qx * GR[2, 0]
+            + qy * GR[2, 1]
+        )
+        # through the normalisation q / |q|
+        dot = w * gw + qx * gx + qy * gy + qz * gzq
+        g_theta[3] = (gw - w * dot) / qn
+        g_theta[4] = (gx - qx * dot) / qn
+        g_theta[5] = (gy - qy * dot) / qn
+        g_theta[6] = (gzq - qz * dot) / qn
     return g_theta, g_tw
 
 
@@ -1138,20 +1205,114 @@ def gauss_backward_twist(order, g_int, means, quats, log_scales, Wcw, tcw, fx, f
             d_twist[j, 5] = gp0 * y - gp1 * x + 2.0 * k01
 
 
+@njit(cache=True, inline="always")
+def _conic_diff(dA, dB, dC, A, B, C, idet):
+    """d(a, b, c) of the conic (a, b, c) = (C, −B, A)/det from d(A, B, C) of Σ2."""
+    ddet = dA * C + A * dC - 2.0 * B * dB
+    a, b, c = C * idet, -B * idet, A * idet
+    return (dC - a * ddet) * idet, (-dB - b * ddet) * idet, (dA - c * ddet) * idet
+
+
+@njit(cache=True, inline="always")
+def _drot(qw, qx, qy, qz, dR):
+    """dR[m] = ∂R/∂q̂_m of :func:`_rotmat` for the unit quaternion (w, x, y, z)."""
+    dR[0, 0, 0], dR[0, 0, 1], dR[0, 0, 2] = 0.0, -2.0 * qz, 2.0 * qy
+    dR[0, 1, 0], dR[0, 1, 1], dR[0, 1, 2] = 2.0 * qz, 0.0, -2.0 * qx
+    dR[0, 2, 0], dR[0, 2, 1], dR[0, 2, 2] = -2.0 * qy, 2.0 * qx, 0.0
+    dR[1, 0, 0], dR[1, 0, 1], dR[1, 0, 2] = 0.0, 2.0 * qy, 2.0 * qz
+    dR[1, 1, 0], dR[1, 1, 1], dR[1, 1, 2] = 2.0 * qy, -4.0 * qx, -2.0 * qw
+    dR[1, 2, 0], dR[1, 2, 1], dR[1, 2, 2] = 2.0 * qz, 2.0 * qw, -4.0 * qx
+    dR[2, 0, 0], dR[2, 0, 1], dR[2, 0, 2] = -4.0 * qy, 2.0 * qx, 2.0 * qw
+    dR[2, 1, 0], dR[2, 1, 1], dR[2, 1, 2] = 2.0 * qx, 0.0, 2.0 * qz
+    dR[2, 2, 0], dR[2, 2, 1], dR[2, 2, 2] = -2.0 * qw, 2.0 * qz, -4.0 * qy
+    dR[3, 0, 0], dR[3, 0, 1], dR[3, 0, 2] = -4.0 * qz, -2.0 * qw, 2.0 * qx
+    dR[3, 1, 0], dR[3, 1, 1], dR[3, 1, 2] = 2.0 * qw, -4.0 * qz, 2.0 * qy
+    dR[3, 2, 0], dR[3, 2, 1], dR[3, 2, 2] = 2.0 * qx, 2.0 * qy, 0.0
+
+
 @njit(cache=True, parallel=True)
 def gauss_jacobians(order, means, quats, log_scales, Wcw, tcw, fx, fy, JAC):
-    """JAC[j, r, q] = d(u, v, a, b, c, z)[r] / d(means, quats, log_scales)[q] of sorted j
-    (the chain of :func:`_gauss_chain` is linear in its input gradient)."""
+    """JAC[j, r, q] = d(u, v, a, b, c, z)[r] / d(means, quats, log_scales)[q] of sorted j.
+
+    Closed form (one projection per Gaussian; the same derivatives as the reverse chain
+    :func:`_gauss_chain`, against which the tests check it): with p = W μ + t,
+    Σ2 = J(p) Sc Jᵀ + low-pass, Sc = M Mᵀ, M = W R(q̂) diag(s), conic = Σ2⁻¹:
+    d(u, v, z)/dμ through p; dΣ2/dμ through J(p) only; dΣ2/d log s_k = 2 t_k t_kᵀ with
+    t_k = (J M)[:, k]; dΣ2/dq̂_m = dT Tᵀ + T dTᵀ with T = J M, dT = J W ∂R/∂q̂_m diag(s),
+    then through the normalisation q̂ = q/|q|."""
     n = order.shape[0]
     nch = min(n, NCHUNK)
     for ch in prange(nch):
         S = np.empty(SCRATCH)
-        gi = S[116:122]
+        JS = S[39:45].reshape((2, 3))  # J Sc, left there by _project
+        JW = np.empty((2, 3))
+        TM = np.empty((2, 3))
+        dR = np.empty((4, 3, 3))
+        gq = np.empty((4, 3))
         for j in range(ch * n // nch, (ch + 1) * n // nch):
             i = order[j]
-            for r in range(NGEO):
-                gi[:] = 0.0
-                gi[r] = 1.0
-                g_theta, _ = _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy, S)
-                for q in range(10):
-                    JAC[j, r, q] = g_theta[q]
+            p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+            x, y, z = p[0], p[1], p[2]
+            iz = 1.0 / z
+            iz2 = iz * iz
+            idet = 1.0 / (A * C - B * B)
+            for k in range(3):  # means
+                dx, dy, dz = Wcw[0, k], Wcw[1, k], Wcw[2, k]
+                JAC[j, 0, k] = fx * (dx * iz - x * dz * iz2)
+                JAC[j, 1, k] = fy * (dy * iz - y * dz * iz2)
+                JAC[j, 5, k] = dz
+                dJ00 = -fx * dz * iz2
+                dJ02 = -fx * (dx * iz2 - 2.0 * x * dz * iz2 * iz)
+                dJ11 = -fy * dz * iz2
+                dJ12 = -fy * (dy * iz2 - 2.0 * y * dz * iz2 * iz)
+                e00 = dJ00 * JS[0, 0] + dJ02 * JS[0, 2]  # (dJ Sc Jᵀ)[0, 0]
+                e01 = dJ00 * JS[1, 0] + dJ02 * JS[1, 2]
+                e10 = dJ11 * JS[0, 1] + dJ12 * JS[0, 2]
+                e11 = dJ11 * JS[1, 1] + dJ12 * JS[1, 2]
+                JAC[j, 2, k], JAC[j, 3, k], JAC[j, 4, k] = _conic_diff(
+                    2.0 * e00, e01 + e10, 2.0 * e11, A, B, C, idet
+                )
+            for q in range(3, 10):  # u, v, z do not depend on the shape
+                JAC[j, 0, q] = 0.0
+                JAC[j, 1, q] = 0.0
+                JAC[j, 5, q] = 0.0
+            for r in range(2):
+                for k in range(3):
+                    JW[r, k] = J[r, 0] * Wcw[0, k] + J[r, 1] * Wcw[1, k] + J[r, 2] * Wcw[2, k]
+            for r in range(2):
+                for k in range(3):
+                    TM[r, k] = (JW[r, 0] * R[0, k] + JW[r, 1] * R[1, k] + JW[r, 2] * R[2, k]) * s[k]
+            for k in range(3):  # log scales
+                t0, t1 = TM[0, k], TM[1, k]
+                JAC[j, 2, 7 + k], JAC[j, 3, 7 + k], JAC[j, 4, 7 + k] = _conic_diff(
+                    2.0 * t0 * t0, 2.0 * t0 * t1, 2.0 * t1 * t1, A, B, C, idet
+                )
+            qn = math.sqrt(
+                quats[i, 0] ** 2 + quats[i, 1] ** 2 + quats[i, 2] ** 2 + quats[i, 3] ** 2
+            )
+            qh0, qh1, qh2, qh3 = (
+                quats[i, 0] / qn,
+                quats[i, 1] / qn,
+                quats[i, 2] / qn,
+                quats[i, 3] / qn,
+            )
+            _drot(qh0, qh1, qh2, qh3, dR)
+            for m in range(4):
+                dA, dB, dC = 0.0, 0.0, 0.0
+                for k in range(3):
+                    d0 = (
+                        JW[0, 0] * dR[m, 0, k] + JW[0, 1] * dR[m, 1, k] + JW[0, 2] * dR[m, 2, k]
+                    ) * s[k]
+                    d1 = (
+                        JW[1, 0] * dR[m, 0, k] + JW[1, 1] * dR[m, 1, k] + JW[1, 2] * dR[m, 2, k]
+                    ) * s[k]
+                    dA += 2.0 * d0 * TM[0, k]
+                    dB += d0 * TM[1, k] + TM[0, k] * d1
+                    dC += 2.0 * d1 * TM[1, k]
+                gq[m, 0], gq[m, 1], gq[m, 2] = _conic_diff(dA, dB, dC, A, B, C, idet)
+            for c in range(3):  # through q̂ = q / |q|
+                dot = qh0 * gq[0, c] + qh1 * gq[1, c] + qh2 * gq[2, c] + qh3 * gq[3, c]
+                JAC[j, 2 + c, 3] = (gq[0, c] - qh0 * dot) / qn
+                JAC[j, 2 + c, 4] = (gq[1, c] - qh1 * dot) / qn
+                JAC[j, 2 + c, 5] = (gq[2, c] - qh2 * dot) / qn
+                JAC[j, 2 + c, 6] = (gq[3, c] - qh3 * dot) / qn
