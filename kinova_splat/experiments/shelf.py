@@ -17,7 +17,8 @@ One run = (scene, selector, controller, seed):
    frame updates the map at once.  A motion ends when the camera is within tolerance of
    its goal or after ``max_steps_per_view`` control steps.
 3. **Task pose**: the run ends with a motion to a view of the target object from
-   ``task_standoff`` m.
+   ``task_standoff`` m (at most ``max_steps_task`` control steps; ``time_to_task_s`` is
+   its duration when the camera gets within ``goal_tolerance``).
 4. **Evaluation** after every iteration and at the end, on ``heldout_views`` fixed
    external cameras no selector may use (:mod:`kinova_splat.experiments.evaluation`):
    PSNR, SSIM, depth RMSE; plus the minimum environment barrier against the map, the
@@ -86,6 +87,7 @@ class ShelfConfig:
     transit_frames: int = 2
     n_candidates: int = 24
     max_steps_per_view: int = 150  # control steps (control_dt = 0.02 s)
+    max_steps_task: int = 500  # control steps of the final motion to the task pose
     goal_tolerance: float = 0.03  # [m] camera position error that ends a motion
     task_standoff: float = 0.3  # [m] camera–target distance of the final task pose
     heldout_views: int = 6
@@ -139,6 +141,7 @@ def quick_config(scene: str | Path = DEFAULT_SCENE) -> ShelfConfig:
         iterations=1,
         n_candidates=8,
         max_steps_per_view=100,
+        max_steps_task=200,
         heldout_views=3,
     )
     cfg.mapper.fisher_resolution = (40, 30)
@@ -290,12 +293,11 @@ class ShelfRun:
         """Drive the camera toward ``T_goal`` under the controller; capture transit frames."""
         cfg, env = self.cfg, self.env
         n_transit = cfg.transit_frames if phase.startswith("view") else 0
-        capture_at = {
-            int(cfg.max_steps_per_view * (k + 1) / (n_transit + 2)) for k in range(n_transit)
-        }
+        max_steps = cfg.max_steps_task if phase == "task" else cfg.max_steps_per_view
+        capture_at = {int(max_steps * (k + 1) / (n_transit + 2)) for k in range(n_transit)}
         self.ctrl.start_motion()  # the perception reference I_ref is the first view of the motion
         reached = False
-        for k in range(cfg.max_steps_per_view):
+        for k in range(max_steps):
             q = env.q_ref
             u_ref = self.nominal.compute(q, position=T_goal[:3, 3], rotation=T_goal[:3, :3])
             res, log = self.ctrl.step(q, u_ref)

@@ -32,6 +32,7 @@ def tiny():
     cfg.views_per_iteration = 1
     cfg.n_candidates = 4
     cfg.max_steps_per_view = 40
+    cfg.max_steps_task = 40
     cfg.heldout_views = 2
     return cfg
 
