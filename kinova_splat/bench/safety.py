@@ -9,9 +9,13 @@ along filtered episodes toward targets inside / behind / through the shelf):
 * ``per_gaussian_step``: the same with the per-Gaussian baseline instead of the composite
   barrier (one row per nearby pair);
 * ``qp_solve``: the proxsuite update + solve alone (5e5 map problems);
-* ``panda_safety_step``: the same filter on the Franka Panda (21 spheres) at the shelf.
+* ``panda_safety_step``: the same filter on the Franka Panda (21 spheres) at the shelf;
+* ``no_env_step``: the same filter without any scene barrier (joint limits,
+  self-collision, singularity, QP): the fixed cost both scene-barrier designs share.
 
-Ratios: ``per_gaussian_over_composite`` (at 1e5) and ``safety_step_5e5_over_1e4`` (growth).
+Ratios: ``per_gaussian_over_composite`` (at 1e5, whole steps), ``safety_step_5e5_over_1e4``
+(growth) and ``per_gaussian_env_over_composite_env`` (at 1e5: the scene barrier's own
+share of a step, ``(step − no_env_step)``, per-Gaussian over composite).
 """
 
 from __future__ import annotations
@@ -168,7 +172,13 @@ def run(quick: bool = False) -> Suite:
         res.extra["median_rows"] = float(np.median(rows))
         suite.results.append(res)
         pg[size] = res
+    filt = SafetyFilter(r, default_barriers(r))
+    base = _time_filter(filt, states, n, "no_env_step", {"gaussians": 0, "robot": r.name})
+    suite.results.append(base)
     suite.ratios["per_gaussian_over_composite"] = pg[SIZES[1]].median_ms / step[SIZES[1]].median_ms
+    suite.ratios["per_gaussian_env_over_composite_env"] = (
+        pg[SIZES[1]].median_ms - base.median_ms
+    ) / max(step[SIZES[1]].median_ms - base.median_ms, 1e-6)
     suite.ratios["safety_step_5e5_over_1e4"] = step[SIZES[2]].median_ms / step[SIZES[0]].median_ms
     # the same filter on the Franka Panda at the shelf's robot mount
     panda = RobotModel.load("franka_panda", T_world_base=r.T_world_base)

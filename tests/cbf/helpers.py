@@ -14,10 +14,13 @@ def random_map(rng, n, lo=(0.3, -0.5, 0.0), hi=(1.0, 0.5, 1.0), smax=0.03):
 
 
 def fd_grad(fun, q, eps=1e-6):
-    """Central finite differences of a vector function of q: [m, nq]."""
+    """Central finite differences of a vector function of q: [m, nq].
+
+    Rows that are +inf (inactive padding rows) come out NaN; callers mask them."""
     cols = []
     for i in range(q.size):
         e = np.zeros_like(q)
         e[i] = eps
-        cols.append((fun(q + e) - fun(q - e)) / (2 * eps))
+        with np.errstate(invalid="ignore"):
+            cols.append((fun(q + e) - fun(q - e)) / (2 * eps))
     return np.stack(cols, axis=1)
