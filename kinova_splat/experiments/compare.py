@@ -210,11 +210,13 @@ def run_ablation(
     run_grid(out, jobs, resume=resume)
     rows = load_results(out / "results.jsonl")
     metrics = [
-        ("time_to_task_s", "time to task [s] ↓", 2),
+        ("task_reached", "task reached (share)", 2),
+        ("time_to_task_s", "time to task [s] ↓ (runs that reached it)", 2),
         ("info_gain_total", "cumulative info gain ↑", 1),
         ("delta_p_share", "share δ_p > 0", 2),
         ("psnr", "PSNR [dB] ↑", 2),
         ("min_h_env_map", "min h_env [m]", 3),
+        ("fallback_steps", "fallback steps", 0),
         ("contacts", "contacts", 0),
     ]
     text = "# Perception-slack ablation\n\n" + markdown_table(rows, metrics, keys=("tag",)) + "\n"

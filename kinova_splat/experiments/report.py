@@ -118,11 +118,29 @@ def _plt():
     return plt
 
 
+MAX_LINES = 8  # runs drawn per time-series plot; above it, one seed per group
+
+
+def _plotted_step_files(run_dir: Path) -> tuple[list[Path], str]:
+    """Step CSVs to draw, and a title suffix: all runs, or with more than ``MAX_LINES``
+    runs only those of the lowest seed (one line per selector × controller × tag)."""
+    files = sorted((run_dir / "steps").glob("*.csv"))
+    if len(files) <= MAX_LINES:
+        return files, ""
+    rows = load_results(run_dir / "results.jsonl") if (run_dir / "results.jsonl").exists() else []
+    if not rows:
+        return files, ""
+    seed = min(r["seed"] for r in rows)
+    keep = {r["run_id"] for r in rows if r["seed"] == seed}
+    return [f for f in files if f.stem in keep], f" (seed {seed})"
+
+
 def plot_step_signals(
     run_dir: Path, out: Path, signals=("h_environment", "h_p", "delta_p", "xi")
 ) -> Path | None:
-    """``h_s``, ``h_p``, ``δ_p``, ``ξ`` over time, one line per run."""
-    files = sorted((run_dir / "steps").glob("*.csv"))
+    """``h_s``, ``h_p``, ``δ_p``, ``ξ`` over time, one line per run (see
+    :func:`_plotted_step_files` for many runs)."""
+    files, suffix = _plotted_step_files(run_dir)
     if not files:
         return None
     plt = _plt()
@@ -139,7 +157,8 @@ def plot_step_signals(
         ax.grid(alpha=0.3)
     axes[0].axhline(0.0, color="k", lw=0.6)
     axes[-1].set_xlabel("time [s]")
-    if len(files) <= 8 and axes[0].get_legend_handles_labels()[0]:
+    axes[0].set_title(f"barrier signals{suffix}", fontsize=9)
+    if len(files) <= MAX_LINES and axes[0].get_legend_handles_labels()[0]:
         axes[0].legend(fontsize=6, ncol=2)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
@@ -175,8 +194,8 @@ def plot_quality_vs_frames(run_dir: Path, out: Path) -> Path | None:
 
 
 def plot_trajectories(run_dir: Path, out: Path) -> Path | None:
-    """Camera paths seen from above and from the side."""
-    files = sorted((run_dir / "steps").glob("*.csv"))
+    """Camera paths seen from above and from the side (see :func:`_plotted_step_files`)."""
+    files, suffix = _plotted_step_files(run_dir)
     if not files:
         return None
     plt = _plt()
@@ -187,12 +206,13 @@ def plot_trajectories(run_dir: Path, out: Path) -> Path | None:
             continue
         a.plot(d["cam_x"], d["cam_y"], lw=0.8, label=f.stem)
         b.plot(d["cam_x"], d["cam_z"], lw=0.8)
-    a.set(xlabel="x [m]", ylabel="y [m]", title="camera path, top view", aspect="equal")
-    b.set(xlabel="x [m]", ylabel="z [m]", title="side view", aspect="equal")
+    a.set(xlabel="x [m]", ylabel="y [m]", title=f"camera path, top view{suffix}", aspect="equal")
+    b.set(xlabel="x [m]", ylabel="z [m]", title=f"side view{suffix}", aspect="equal")
     for ax in (a, b):
         ax.grid(alpha=0.3)
-    if len(files) <= 8:
-        a.legend(fontsize=6)
+    if len(files) <= MAX_LINES:
+        b.legend(*a.get_legend_handles_labels(), fontsize=6, loc="center left",
+                 bbox_to_anchor=(1.02, 0.5))  # fmt: skip
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)
