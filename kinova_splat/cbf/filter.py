@@ -74,7 +74,11 @@ class FilterConfig:
     # nonlinear barriers below γ·dt·buffer at dt = 0.02 s (see kinova_splat.cbf.barrier)
     velocity_scale: float = 0.3
     eps_abs: float = 1e-9  # proxsuite absolute tolerance
-    max_iter: int = 200
+    # proxsuite iterations.  Safety-only shelf steps: median 11, p90 17, max 91 (400 bench
+    # states).  A strong perception row (|∇h_p| ≈ 50) against a small fixed slack weight took
+    # ~150 from a cold start and more when warm-started: with 200, 12 steps of one ablation
+    # run fell back to the brake; with 1000, none did
+    max_iter: int = 1000
     feasibility_tol: float = 1e-6  # accepted row/bound violation of a returned command
     active_tol: float = 1e-6  # a row with A u − b below this is reported active
     raise_on_failure: bool = False  # True: let InfeasibleQPError propagate
