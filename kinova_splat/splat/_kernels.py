@@ -928,17 +928,8 @@ def reduce_instances(inst, inst_vals, out):
 def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy, S):
     """Map dL/d(u, v, a, b, c, z) of Gaussian i (gi [6]) to dL/d(means [3], quats [4],
     log_scales [3]) and to the camera twist (v, ω) [6]; returns (g_theta [10], g_twist [6])."""
-    p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
-    return _chain_back(i, gi, p, R, s, Sc, J, A, B, C, quats, Wcw, fx, fy, S, True)
-
-
-@njit(cache=True, inline="always")
-def _chain_back(i, gi, p, R, s, Sc, J, A, B, C, quats, Wcw, fx, fy, S, twist):
-    """The reverse part of :func:`_gauss_chain`, given :func:`_project`'s outputs (so a
-    Jacobian needs one projection for its six rows).  Skips the covariance chain when
-    dL/d(a, b, c) is zero (then only the mean and the twist's translation part move);
-    ``twist=False`` skips the camera-twist gradient (left stale in the scratch)."""
     gu, gv, ga, gb, gc, gz = gi[0], gi[1], gi[2], gi[3], gi[4], gi[5]
+    p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
     G2 = S[45:49].reshape((2, 2))
     GJ_ = S[49:55].reshape((2, 3))  # G2 J
     GSc = S[55:64].reshape((3, 3))
@@ -950,34 +941,28 @@ def _chain_back(i, gi, p, R, s, Sc, J, A, B, C, quats, Wcw, fx, fy, S, twist):
     GS3 = S[98:107].reshape((3, 3))
     GR = S[107:116].reshape((3, 3))
     x, y, z = p[0], p[1], p[2]
-    cov = ga != 0.0 or gb != 0.0 or gc != 0.0
-    if not cov:
-        GJ[:, :] = 0.0
-    else:
-        det = A * C - B * B
-        a, b, c = C / det, -B / det, A / det
-        # dL/dSigma2 = -Q G_Q Q with Q = [[a, b], [b, c]], G_Q = [[ga, gb/2], [gb/2, gc]]
-        h = 0.5 * gb
-        q00 = a * ga + b * h
-        q01 = a * h + b * gc
-        q10 = b * ga + c * h
-        q11 = b * h + c * gc
-        G2[0, 0] = -(q00 * a + q01 * b)
-        G2[0, 1] = -(q00 * b + q01 * c)
-        G2[1, 0] = -(q10 * a + q11 * b)
-        G2[1, 1] = -(q10 * b + q11 * c)
-        # Sigma2 = J Sc J^T:  G_Sc = J^T G2 J,  G_J = 2 G2 J Sc
-        for r in range(2):
-            for k in range(3):
-                GJ_[r, k] = G2[r, 0] * J[0, k] + G2[r, 1] * J[1, k]
-        for r in range(3):
-            for k in range(3):
-                GSc[r, k] = J[0, r] * GJ_[0, k] + J[1, r] * GJ_[1, k]
-        for r in range(2):
-            for k in range(3):
-                GJ[r, k] = 2.0 * (
-                    GJ_[r, 0] * Sc[0, k] + GJ_[r, 1] * Sc[1, k] + GJ_[r, 2] * Sc[2, k]
-                )
+    det = A * C - B * B
+    a, b, c = C / det, -B / det, A / det
+    # dL/dSigma2 = -Q G_Q Q with Q = [[a, b], [b, c]], G_Q = [[ga, gb/2], [gb/2, gc]]
+    h = 0.5 * gb
+    q00 = a * ga + b * h
+    q01 = a * h + b * gc
+    q10 = b * ga + c * h
+    q11 = b * h + c * gc
+    G2[0, 0] = -(q00 * a + q01 * b)
+    G2[0, 1] = -(q00 * b + q01 * c)
+    G2[1, 0] = -(q10 * a + q11 * b)
+    G2[1, 1] = -(q10 * b + q11 * c)
+    # Sigma2 = J Sc J^T:  G_Sc = J^T G2 J,  G_J = 2 G2 J Sc
+    for r in range(2):
+        for k in range(3):
+            GJ_[r, k] = G2[r, 0] * J[0, k] + G2[r, 1] * J[1, k]
+    for r in range(3):
+        for k in range(3):
+            GSc[r, k] = J[0, r] * GJ_[0, k] + J[1, r] * GJ_[1, k]
+    for r in range(2):
+        for k in range(3):
+            GJ[r, k] = 2.0 * (GJ_[r, 0] * Sc[0, k] + GJ_[r, 1] * Sc[1, k] + GJ_[r, 2] * Sc[2, k])
     # camera-frame mean: through u, v, z and J(p)
     iz = 1.0 / z
     iz2 = iz * iz
@@ -995,86 +980,80 @@ def _chain_back(i, gi, p, R, s, Sc, J, A, B, C, quats, Wcw, fx, fy, S, twist):
     g_theta[:] = 0.0
     for k in range(3):  # means: p = W mu + t
         g_theta[k] = Wcw[0, k] * gp[0] + Wcw[1, k] * gp[1] + Wcw[2, k] * gp[2]
-    if twist:  # of T_world_cam·exp(ξ^):  dp = -v - ω×p,  dSc = Sc[ω]× - [ω]×Sc
-        g_tw[0] = -gp[0]
-        g_tw[1] = -gp[1]
-        g_tw[2] = -gp[2]
-        if not cov:
-            K[:, :] = 0.0
-        else:
-            for r in range(3):
-                for k in range(3):
-                    K[r, k] = 0.0
-                    for m in range(3):
-                        K[r, k] += GSc[r, m] * Sc[m, k] - Sc[r, m] * GSc[m, k]
-        g_tw[3] = gp[1] * z - gp[2] * y + 2.0 * K[1, 2]
-        g_tw[4] = gp[2] * x - gp[0] * z + 2.0 * K[2, 0]
-        g_tw[5] = gp[0] * y - gp[1] * x + 2.0 * K[0, 1]
-    if not cov:
-        g_theta[3:10] = 0.0
-    else:
-        # world covariance Sigma3 = R S² R^T, Sc = W Sigma3 W^T:  G_S3 = W^T G_Sc W
-        GW = K  # free after the twist: G_Sc W
-        for r in range(3):
-            for k in range(3):
-                GW[r, k] = GSc[r, 0] * Wcw[0, k] + GSc[r, 1] * Wcw[1, k] + GSc[r, 2] * Wcw[2, k]
-        for r in range(3):
-            for k in range(3):
-                GS3[r, k] = Wcw[0, r] * GW[0, k] + Wcw[1, r] * GW[1, k] + Wcw[2, r] * GW[2, k]
-        # Sigma3 = Mw Mw^T, Mw = R diag(s):  G_Mw = 2 G_S3 Mw;  G_R = G_Mw diag(s)
-        for r in range(3):
-            for k in range(3):
-                gm = 2.0 * (GS3[r, 0] * R[0, k] + GS3[r, 1] * R[1, k] + GS3[r, 2] * R[2, k]) * s[k]
-                GR[r, k] = gm * s[k]
-                if r == 0:
-                    g_theta[7 + k] = 0.0
-                g_theta[7 + k] += R[r, k] * gm * s[k]  # d/dlog s = s · d/ds
-        qn = math.sqrt(quats[i, 0] ** 2 + quats[i, 1] ** 2 + quats[i, 2] ** 2 + quats[i, 3] ** 2)
-        w, qx, qy, qz = quats[i, 0] / qn, quats[i, 1] / qn, quats[i, 2] / qn, quats[i, 3] / qn
-        gw = 2.0 * (
-            -qz * GR[0, 1]
-            + qy * GR[0, 2]
-            + qz * GR[1, 0]
-            - qx * GR[1, 2]
-            - qy * GR[2, 0]
-            + qx * GR[2, 1]
-        )
-        gx = 2.0 * (
-            qy * GR[0, 1]
-            + qz * GR[0, 2]
-            + qy * GR[1, 0]
-            - 2.0 * qx * GR[1, 1]
-            - w * GR[1, 2]
-            + qz * GR[2, 0]
-            + w * GR[2, 1]
-            - 2.0 * qx * GR[2, 2]
-        )
-        gy = 2.0 * (
-            -2.0 * qy * GR[0, 0]
-            + qx * GR[0, 1]
-            + w * GR[0, 2]
-            + qx * GR[1, 0]
-            + qz * GR[1, 2]
-            - w * GR[2, 0]
-            + qz * GR[2, 1]
-            - 2.0 * qy * GR[2, 2]
-        )
-        gzq = 2.0 * (
-            -2.0 * qz * GR[0, 0]
-            - w * GR[0, 1]
-            + qx * GR[0, 2]
-            + w * GR[1, 0]
-            - 2.0 * qz * GR[1, 1]
-            + qy * GR[1, 2]
-            + qx * GR[2, 0]
-            + qy * GR[2, 1]
-        )
-        # through the normalisation q / |q|
-        dot = w * gw + qx * gx + qy * gy + qz * gzq
-        g_theta[3] = (gw - w * dot) / qn
-        g_theta[4] = (gx - qx * dot) / qn
-        g_theta[5] = (gy - qy * dot) / qn
-        g_theta[6] = (gzq - qz * dot) / qn
+    # twist of T_world_cam·exp(ξ^):  dp = -v - ω×p,  dSc = Sc[ω]× - [ω]×Sc
+    g_tw[0] = -gp[0]
+    g_tw[1] = -gp[1]
+    g_tw[2] = -gp[2]
+    for r in range(3):
+        for k in range(3):
+            K[r, k] = 0.0
+            for m in range(3):
+                K[r, k] += GSc[r, m] * Sc[m, k] - Sc[r, m] * GSc[m, k]
+    g_tw[3] = gp[1] * z - gp[2] * y + 2.0 * K[1, 2]
+    g_tw[4] = gp[2] * x - gp[0] * z + 2.0 * K[2, 0]
+    g_tw[5] = gp[0] * y - gp[1] * x + 2.0 * K[0, 1]
+    # world covariance Sigma3 = R S² R^T, Sc = W Sigma3 W^T:  G_S3 = W^T G_Sc W
+    for r in range(3):
+        for k in range(3):
+            acc = 0.0
+            for m in range(3):
+                for n in range(3):
+                    acc += Wcw[m, r] * GSc[m, n] * Wcw[n, k]
+            GS3[r, k] = acc
+    # Sigma3 = Mw Mw^T, Mw = R diag(s):  G_Mw = 2 G_S3 Mw;  G_R = G_Mw diag(s)
+    for r in range(3):
+        for k in range(3):
+            gm = 2.0 * (GS3[r, 0] * R[0, k] + GS3[r, 1] * R[1, k] + GS3[r, 2] * R[2, k]) * s[k]
+            GR[r, k] = gm * s[k]
+            if r == 0:
+                g_theta[7 + k] = 0.0
+            g_theta[7 + k] += R[r, k] * gm * s[k]  # d/dlog s = s · d/ds
+    qn = math.sqrt(quats[i, 0] ** 2 + quats[i, 1] ** 2 + quats[i, 2] ** 2 + quats[i, 3] ** 2)
+    w, qx, qy, qz = quats[i, 0] / qn, quats[i, 1] / qn, quats[i, 2] / qn, quats[i, 3] / qn
+    gw = 2.0 * (
+        -qz * GR[0, 1]
+        + qy * GR[0, 2]
+        + qz * GR[1, 0]
+        - qx * GR[1, 2]
+        - qy * GR[2, 0]
+        + qx * GR[2, 1]
+    )
+    gx = 2.0 * (
+        qy * GR[0, 1]
+        + qz * GR[0, 2]
+        + qy * GR[1, 0]
+        - 2.0 * qx * GR[1, 1]
+        - w * GR[1, 2]
+        + qz * GR[2, 0]
+        + w * GR[2, 1]
+        - 2.0 * qx * GR[2, 2]
+    )
+    gy = 2.0 * (
+        -2.0 * qy * GR[0, 0]
+        + qx * GR[0, 1]
+        + w * GR[0, 2]
+        + qx * GR[1, 0]
+        + qz * GR[1, 2]
+        - w * GR[2, 0]
+        + qz * GR[2, 1]
+        - 2.0 * qy * GR[2, 2]
+    )
+    gzq = 2.0 * (
+        -2.0 * qz * GR[0, 0]
+        - w * GR[0, 1]
+        + qx * GR[0, 2]
+        + w * GR[1, 0]
+        - 2.0 * qz * GR[1, 1]
+        + qy * GR[1, 2]
+        + qx * GR[2, 0]
+        + qy * GR[2, 1]
+    )
+    # through the normalisation q / |q|
+    dot = w * gw + qx * gx + qy * gy + qz * gzq
+    g_theta[3] = (gw - w * dot) / qn
+    g_theta[4] = (gx - qx * dot) / qn
+    g_theta[5] = (gy - qy * dot) / qn
+    g_theta[6] = (gzq - qz * dot) / qn
     return g_theta, g_tw
 
 
