@@ -87,4 +87,8 @@ def test_forward_invariance_shelf(env, shelf_map):
     # the same episodes without the filter collide: the test can fail
     raw = [run_episode(env, ctrl, None, s) for s in range(N_EPISODES)]
     n_coll = sum(x["contacts"] > 0 for x in raw)
+    h_min = min(x["h_min"] for x in results)
+    n_fb = sum(x["fallbacks"] for x in results)
+    print(f"\nfiltered: {len(bad)}/{N_EPISODES} unsafe, min h {h_min:.4f}, fallbacks {n_fb}")
+    print(f"unfiltered: {n_coll}/{N_EPISODES} collide")
     assert n_coll >= 0.8 * N_EPISODES, f"only {n_coll}/{N_EPISODES} unfiltered episodes collide"
