@@ -121,13 +121,16 @@ def _plt():
 MAX_LINES = 8  # runs drawn per time-series plot; above it, one seed per group
 
 
-def _plotted_step_files(run_dir: Path) -> tuple[list[Path], str]:
+def _plotted_step_files(run_dir: Path, rows: list[dict] | None) -> tuple[list[Path], str]:
     """Step CSVs to draw, and a title suffix: all runs, or with more than ``MAX_LINES``
-    runs only those of the lowest seed (one line per selector × controller × tag)."""
+    runs only those of the lowest seed in ``rows`` (one line per selector × controller ×
+    tag); ``rows=None`` reads ``results.jsonl``."""
     files = sorted((run_dir / "steps").glob("*.csv"))
     if len(files) <= MAX_LINES:
         return files, ""
-    rows = load_results(run_dir / "results.jsonl") if (run_dir / "results.jsonl").exists() else []
+    if rows is None:
+        path = run_dir / "results.jsonl"
+        rows = load_results(path) if path.exists() else []
     if not rows:
         return files, ""
     seed = min(r["seed"] for r in rows)
@@ -136,11 +139,14 @@ def _plotted_step_files(run_dir: Path) -> tuple[list[Path], str]:
 
 
 def plot_step_signals(
-    run_dir: Path, out: Path, signals=("h_environment", "h_p", "delta_p", "xi")
+    run_dir: Path,
+    out: Path,
+    signals=("h_environment", "h_p", "delta_p", "xi"),
+    rows: list[dict] | None = None,
 ) -> Path | None:
     """``h_s``, ``h_p``, ``δ_p``, ``ξ`` over time, one line per run (see
     :func:`_plotted_step_files` for many runs)."""
-    files, suffix = _plotted_step_files(run_dir)
+    files, suffix = _plotted_step_files(run_dir, rows)
     if not files:
         return None
     plt = _plt()
@@ -193,9 +199,9 @@ def plot_quality_vs_frames(run_dir: Path, out: Path) -> Path | None:
     return out
 
 
-def plot_trajectories(run_dir: Path, out: Path) -> Path | None:
+def plot_trajectories(run_dir: Path, out: Path, rows: list[dict] | None = None) -> Path | None:
     """Camera paths seen from above and from the side (see :func:`_plotted_step_files`)."""
-    files, suffix = _plotted_step_files(run_dir)
+    files, suffix = _plotted_step_files(run_dir, rows)
     if not files:
         return None
     plt = _plt()
@@ -228,11 +234,11 @@ def write_report(run_dir: str | Path, title: str = "kinova_splat comparison") ->
     cfg_path = run_dir / "config.json"
     config = json.loads(cfg_path.read_text()) if cfg_path.exists() else {}
     plots = {
-        "Barrier signals over time": plot_step_signals(run_dir, run_dir / "signals.png"),
+        "Barrier signals over time": plot_step_signals(run_dir, run_dir / "signals.png", rows=rows),
         "Reconstruction quality vs frames": plot_quality_vs_frames(
             run_dir, run_dir / "psnr_vs_frames.png"
         ),
-        "Camera trajectories": plot_trajectories(run_dir, run_dir / "trajectories.png"),
+        "Camera trajectories": plot_trajectories(run_dir, run_dir / "trajectories.png", rows=rows),
     }
     lines = [f"# {title}", "", f"{len(rows)} runs; mean ± 95% CI over seeds (Student t).", ""]
     lines += [markdown_table(rows), ""]

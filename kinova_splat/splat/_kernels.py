@@ -1223,7 +1223,7 @@ def gauss_jacobians(order, means, quats, log_scales, Wcw, tcw, fx, fy, JAC):
     nch = min(n, NCHUNK)
     for ch in prange(nch):
         S = np.empty(SCRATCH)
-        JS = S[39:45].reshape((2, 3))  # J Sc, left there by _project
+        JS = np.empty((2, 3))  # J Sc
         JW = np.empty((2, 3))
         TM = np.empty((2, 3))
         dR = np.empty((4, 3, 3))
@@ -1235,6 +1235,9 @@ def gauss_jacobians(order, means, quats, log_scales, Wcw, tcw, fx, fy, JAC):
             iz = 1.0 / z
             iz2 = iz * iz
             idet = 1.0 / (A * C - B * B)
+            for r in range(2):
+                for k in range(3):
+                    JS[r, k] = J[r, 0] * Sc[0, k] + J[r, 1] * Sc[1, k] + J[r, 2] * Sc[2, k]
             for k in range(3):  # means
                 dx, dy, dz = Wcw[0, k], Wcw[1, k], Wcw[2, k]
                 JAC[j, 0, k] = fx * (dx * iz - x * dz * iz2)
