@@ -142,7 +142,7 @@ def cmd_viz(args) -> int:
     import time
 
     from kinova_splat.runlog import RunLog
-    from kinova_splat.splat.sampler import sample_scene_gaussians
+    from kinova_splat.sim.ground_truth import sample_scene_gaussians
     from kinova_splat.viz.meshcat import MeshcatViewer
 
     env = _env(args)

@@ -21,8 +21,8 @@ import numpy as np
 
 from kinova_splat.bench import Suite, time_call
 from kinova_splat.bench.render import bench_camera, synthetic_scene
-from kinova_splat.sim.camera import Camera
-from kinova_splat.splat.eig_grad import appearance_eig
+from kinova_splat.camera import Camera
+from kinova_splat.splat.info.eig_grad import appearance_eig
 
 
 def _twisted(cam: Camera, xi: np.ndarray) -> Camera:

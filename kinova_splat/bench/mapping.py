@@ -27,9 +27,9 @@ import time
 import numpy as np
 
 from kinova_splat.bench import Result, Suite
+from kinova_splat.camera import RGBDFrame
 from kinova_splat.metrics import depth_rmse, psnr, ssim
 from kinova_splat.nbv.candidates import sample_view_poses, solve_camera_ik
-from kinova_splat.sim.camera import RGBDFrame
 
 REGION = ((0.62, -0.3, 0.2), (0.85, 0.3, 0.8))  # [m] look-at box inside the shelf
 MIN_EYE_Z = 0.15  # [m] keep the camera above the floor

@@ -2,12 +2,12 @@
 
 Cases (one function per case, listed in :data:`CASES`; add a case by appending one):
 
-* ``eig_view``: :func:`~kinova_splat.splat.fisher.eig` of one view (render + diagonal
+* ``eig_view``: :func:`~kinova_splat.splat.info.fisher.eig` of one view (render + diagonal
   Fisher over RGB and depth + the trace against a prior), target ≤ 40 ms at 160x120
   with 2e4 Gaussians; also at 80x60 (the perception barrier's resolution);
-* ``eig_batch_64``: :func:`~kinova_splat.splat.fisher.eig_batch` over 64 candidate views;
+* ``eig_batch_64``: :func:`~kinova_splat.splat.info.fisher.eig_batch` over 64 candidate views;
 * ``appearance_eig_view``: the perception barrier's EIG (appearance parameters, value
-  only, :func:`~kinova_splat.splat.eig_grad.appearance_eig`) of the bench view at the
+  only, :func:`~kinova_splat.splat.info.eig_grad.appearance_eig`) of the bench view at the
   barrier resolution 40x30 with every Gaussian weighted (single-threaded, as the barrier).
 
 Maps: the synthetic splat scene of the ``render`` suite (2e4 and 1e5 Gaussians, all in
@@ -16,8 +16,8 @@ turned by up to ±0.1 rad; the prior holds the information of 4 other such views
 ``params`` state the resolution (W, H) and the map size N.
 
 Shelf cases (the Gen3 in the shelf; ground-truth map of
-:func:`~kinova_splat.splat.sampler.sample_scene_gaussians` at the density giving ~2e4 and
-~1e5 Gaussians; a :class:`~kinova_splat.splat.fisher.FisherPrior` with log-normal
+:func:`~kinova_splat.sim.ground_truth.sample_scene_gaussians` at the density giving ~2e4 and
+~1e5 Gaussians; a :class:`~kinova_splat.splat.info.fisher.FisherPrior` with log-normal
 information, 10 % never observed; 16 seeded states ``home + U(±0.15 rad)`` with nominal
 commands toward the shelf; barrier resolution 40x30, float32):
 
@@ -43,8 +43,8 @@ from scipy.spatial.transform import Rotation
 
 from kinova_splat.bench import Suite, time_call
 from kinova_splat.bench.render import bench_camera, synthetic_scene
-from kinova_splat.sim.camera import Camera
-from kinova_splat.splat.fisher import (
+from kinova_splat.camera import Camera
+from kinova_splat.splat.info.fisher import (
     FisherPrior,
     eig,
     eig_batch,
@@ -92,7 +92,7 @@ def _case_eig_batch_64(suite, g, prior, cams, params, reps):
 
 def _case_appearance_eig_view(suite, g, prior, cams, params, reps):
     from kinova_splat.cbf.perception import _numba_threads
-    from kinova_splat.splat.eig_grad import appearance_eig
+    from kinova_splat.splat.info.eig_grad import appearance_eig
 
     cam = cams[0].scaled(40, 30)
     cols = param_columns(prior.params)
@@ -119,8 +119,8 @@ U_TOWARD = np.array([0.0, 0.4, 0.0, 0.3, 0.0, 0.2, 0.0])
 
 def shelf_setup(n: int, seed: int = 0):
     """(env, map, prior, states) of the shelf cases (see the module docstring)."""
+    from kinova_splat.sim.ground_truth import sample_scene_gaussians
     from kinova_splat.sim.shelf_env import ShelfEnv
-    from kinova_splat.splat.sampler import sample_scene_gaussians
 
     env = ShelfEnv()
     g = sample_scene_gaussians(env.model, env.scene_geoms, density=SHELF_DENSITY[n])
@@ -139,7 +139,7 @@ def shelf_setup(n: int, seed: int = 0):
 def _shelf_cases(suite, n, reps):
     from kinova_splat.cbf.perception import PerceptionConfig
     from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
-    from kinova_splat.splat.occupancy import OccupancyGrid
+    from kinova_splat.splat.mapping.occupancy import OccupancyGrid
 
     env, g, prior, states = shelf_setup(n)
     robot = env.robot

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from kinova_splat.bench import Suite, time_call
-from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
+from kinova_splat.camera import Camera, intrinsics_from_fovy
 from kinova_splat.splat.gaussian_map import GaussianMap, logit
 from kinova_splat.splat.render import render, render_backward
 

@@ -34,8 +34,8 @@ from kinova_splat.cbf import (
 )
 from kinova_splat.cbf.nominal import NominalController
 from kinova_splat.robot.model import RobotModel
+from kinova_splat.sim.ground_truth import sample_scene_gaussians
 from kinova_splat.sim.shelf_env import ShelfEnv
-from kinova_splat.splat.sampler import sample_scene_gaussians
 
 SIZES = (10_000, 100_000, 500_000)
 TARGETS = [  # inside boards, behind the back board, through objects

@@ -31,7 +31,7 @@ Barrier
 The information of the current wrist view about the masked Gaussians is FisherRF's
 ``EIG = Σ_j H_obs[j] / (H_prior[j] + λ)`` restricted to the **appearance parameters**
 (colour and opacity) of the masked set, over RGB and depth (see
-:mod:`kinova_splat.splat.eig_grad`): their observed Fisher information is a function of
+:mod:`kinova_splat.splat.info.eig_grad`): their observed Fisher information is a function of
 the compositing weights alone, which makes an exact first-order (reverse-mode)
 camera-pose gradient possible.  The FisherRF *selector* scores views with all parameters.
 
@@ -362,7 +362,7 @@ class PerceptionBarrier(Barrier):
 
     # ------------------------------------------------------------------ support and EIG
     def base_camera_K(self) -> np.ndarray:
-        from kinova_splat.sim.camera import intrinsics_from_fovy
+        from kinova_splat.camera import intrinsics_from_fovy
 
         w, h = self.config.resolution
         return intrinsics_from_fovy(self.config.fovy, w, h) if self.K is None else self.K
@@ -401,8 +401,8 @@ class PerceptionBarrier(Barrier):
         )
 
     def _eig_on(self, sup: ViewSupport, T_world_cam, with_grad: bool):
-        from kinova_splat.sim.camera import Camera
-        from kinova_splat.splat.eig_grad import appearance_eig
+        from kinova_splat.camera import Camera
+        from kinova_splat.splat.info.eig_grad import appearance_eig
 
         c = self.config
         with _numba_threads(c.threads):

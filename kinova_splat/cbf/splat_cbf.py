@@ -10,7 +10,7 @@
   the nominal command, with the slack weight of :class:`~kinova_splat.cbf.slack.SlackWeight`
   (``adaptive`` as in §III-C, ``fixed`` or ``hard`` for the ablations), whose frontier cue
   ``d_k`` is the distance from the predicted camera path to the frontier of an
-  :class:`~kinova_splat.splat.occupancy.OccupancyGrid`;
+  :class:`~kinova_splat.splat.mapping.occupancy.OccupancyGrid`;
 * with ``perception=False`` the same filter without it (the Safety-Only baseline).
 
 :meth:`step` returns the filter result and a flat per-step log: the minimum ``h`` of every
@@ -23,7 +23,7 @@ The map frontier
 ``d_k`` (the frontier cue of the adaptive slack weight) is
 ``min_τ dist(p̄_τ, frontier)`` over the predicted camera path ``p̄_0..p̄_H`` of the
 trajectory mask, where the frontier is that of the
-:class:`~kinova_splat.splat.occupancy.OccupancyGrid` built from the same depth frames as
+:class:`~kinova_splat.splat.mapping.occupancy.OccupancyGrid` built from the same depth frames as
 the map: free voxels (observed free by ray casting) with an unknown face neighbour.
 Without a grid (or with no frontier yet) ``d_k = inf``.
 
@@ -98,7 +98,7 @@ class SplatCBFController:
         if self.perception is not None:
             if fisher_prior is None:
                 raise ValueError("Splat-CBF needs the mapper's Fisher prior")
-            from kinova_splat.splat.fisher import param_columns
+            from kinova_splat.splat.info.fisher import param_columns
 
             cols = param_columns(fisher_prior.params)
             scale = fisher_prior.scale_for(int(np.prod(self.config.perception_config.resolution)))

@@ -20,16 +20,16 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 import time
 from dataclasses import replace
 from pathlib import Path
 
 from tqdm import tqdm
 
-from kinova_splat.experiments.report import load_results, write_report
+from kinova_splat.experiments.report import write_report
 from kinova_splat.experiments.shelf import CONTROLLERS, ShelfConfig, ShelfRun
 from kinova_splat.nbv import available_selectors
+from kinova_splat.results import append_result, load_results
 from kinova_splat.splat.ply import write_ply
 
 
@@ -46,19 +46,6 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         w.writerows(rows)
-
-
-def _clean(v):
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    return v
-
-
-def append_result(path: Path, row: dict) -> None:
-    """Append one JSON row and flush it to disk."""
-    with open(path, "a") as f:
-        f.write(json.dumps({k: _clean(v) for k, v in row.items()}) + "\n")
-        f.flush()
 
 
 def run_grid(

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from kinova_splat.sim.ground_truth import sample_scene_gaussians
 from kinova_splat.sim.shelf_env import DEFAULT_SCENE, ShelfEnv
 from kinova_splat.splat.ply import write_ply
-from kinova_splat.splat.sampler import sample_scene_gaussians
 from kinova_splat.viz.images import colorize_depth, save_rgbd
 
 # Offsets from "home" (rad) that point the wrist camera at other parts of the shelf.

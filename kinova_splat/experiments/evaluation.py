@@ -16,9 +16,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from kinova_splat.camera import Camera, intrinsics_from_fovy
 from kinova_splat.metrics import depth_rmse, psnr, ssim
 from kinova_splat.nbv.candidates import look_at_pose
-from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
 from kinova_splat.sim.shelf_env import ShelfEnv
 from kinova_splat.splat.gaussian_map import GaussianMap
 from kinova_splat.splat.render import render

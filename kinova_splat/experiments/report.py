@@ -28,6 +28,7 @@ import numpy as np
 from scipy import stats as sstats
 
 from kinova_splat.errors import KinovaSplatError
+from kinova_splat.results import load_results
 
 TABLE_METRICS = [
     ("psnr", "PSNR [dB] ↑", 2),
@@ -38,23 +39,6 @@ TABLE_METRICS = [
     ("contacts", "contacts ↓", 0),
     ("qp_solve_ms_median", "QP solve [ms] ↓", 3),
 ]
-
-
-def load_results(path: str | Path) -> list[dict]:
-    """Rows of a ``results.jsonl`` (a truncated last line is ignored)."""
-    rows = []
-    p = Path(path)
-    if not p.exists():
-        return rows
-    for line in p.read_text().splitlines():
-        line = line.strip()
-        if not line:
-            continue
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError:
-            continue  # an interrupted write; the run is redone on --resume
-    return rows
 
 
 def mean_ci(values) -> tuple[float, float]:

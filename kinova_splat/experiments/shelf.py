@@ -5,7 +5,7 @@ One run = (scene, selector, controller, seed):
 1. **Initial map**: the arm captures wrist frames from three survey views of the scene
    front (``SURVEY_VIEWS``, solved by camera IK) and three close views offset from
    ``home`` (``START_OFFSETS``), integrated by the :class:`~kinova_splat.splat.mapping.OnlineMapper`
-   and the :class:`~kinova_splat.splat.occupancy.OccupancyGrid`.
+   and the :class:`~kinova_splat.splat.mapping.occupancy.OccupancyGrid`.
 2. **Planning iterations** (``iterations``): candidate views are sampled around the
    target region, solved to joint configurations (camera IK), and kept if within the
    joint limits, free of self-collision and with a margin in the current map
@@ -58,7 +58,7 @@ from kinova_splat.nbv import (
 from kinova_splat.nbv.candidates import solve_camera_ik
 from kinova_splat.sim.shelf_env import DEFAULT_SCENE, ShelfEnv
 from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
-from kinova_splat.splat.occupancy import OccupancyGrid
+from kinova_splat.splat.mapping.occupancy import OccupancyGrid
 
 CONTROLLERS = ("safety_only", "splat_cbf")
 
@@ -265,7 +265,7 @@ class ShelfRun:
     # ------------------------------------------------------------------ pieces
     def capture(self, tag: str) -> None:
         """Render the wrist frame, record its information gain, integrate it everywhere."""
-        from kinova_splat.splat.fisher import eig
+        from kinova_splat.splat.info.fisher import eig
 
         frame = self.env.render_rgbd()
         if len(self.mapper.gmap):

@@ -18,8 +18,8 @@ import numpy as np
 import pinocchio as pin
 
 from kinova_splat._validate import as_array
+from kinova_splat.camera import Camera
 from kinova_splat.robot.model import RobotModel
-from kinova_splat.sim.camera import Camera
 
 
 @dataclass

@@ -1,7 +1,7 @@
 """COVER selector: the view whose rendered direction coverage is lowest.
 
 Every Gaussian keeps counts over 128 Fibonacci-sphere direction bins (the mapper's
-:class:`~kinova_splat.splat.observations.ObservationStats`).  For a candidate view a
+:class:`~kinova_splat.splat.mapping.observations.ObservationStats`).  For a candidate view a
 Gaussian's coverage is the maximum of ``(cos + 1)/2`` between the direction from the
 candidate's centre to the Gaussian and its non-empty bins (0 if never seen).  The
 coverage is rendered as a colour channel; the view's score is its mean over pixels
@@ -21,7 +21,7 @@ import numpy as np
 from kinova_splat.errors import KinovaSplatError
 from kinova_splat.nbv.selector import SelectionContext, ViewSelector, register
 from kinova_splat.splat.gaussian_map import GaussianMap
-from kinova_splat.splat.observations import ObservationStats, visible_gaussians
+from kinova_splat.splat.mapping.observations import ObservationStats, visible_gaussians
 from kinova_splat.splat.render import render
 
 

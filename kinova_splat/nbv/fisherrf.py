@@ -2,7 +2,7 @@
 
 Scores each candidate view by ``Σ_j H_obs[j] / (H_prior[j] + λ)`` over every map
 parameter (means, log-scales, opacity, colour; RGB and depth) against the mapper's
-Fisher prior (:mod:`kinova_splat.splat.fisher`); a batch is greedy: after each pick the
+Fisher prior (:mod:`kinova_splat.splat.info.fisher`); a batch is greedy: after each pick the
 picked view's ``H_obs`` is added to a copy of the prior and the rest are re-scored.
 Views are scored at ``resolution`` (default 80×60).
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from kinova_splat.errors import KinovaSplatError
 from kinova_splat.nbv.selector import SelectionContext, ViewSelector, register
-from kinova_splat.splat.fisher import greedy_select
+from kinova_splat.splat.info.fisher import greedy_select
 
 
 @register

@@ -1,5 +1,3 @@
-"""Simulation: cameras (OpenCV convention), RGB-D frames and the MuJoCo shelf environment."""
-
-from kinova_splat.sim.camera import Camera, RGBDFrame, intrinsics_from_fovy
-
-__all__ = ["Camera", "RGBDFrame", "intrinsics_from_fovy"]
+"""Simulation: the MuJoCo scene environment (:mod:`.shelf_env`) and the ground-truth
+Gaussian sampler of its geometry (:mod:`.ground_truth`).  Cameras and RGB-D frames are
+:mod:`kinova_splat.camera`."""

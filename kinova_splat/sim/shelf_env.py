@@ -13,7 +13,7 @@ is reported by :meth:`ShelfEnv.contacts`.
 
 Rendering
 ---------
-:meth:`render_rgbd` renders any :class:`~kinova_splat.sim.camera.Camera` (OpenCV
+:meth:`render_rgbd` renders any :class:`~kinova_splat.camera.Camera` (OpenCV
 pose); :meth:`wrist_camera` is the simulated wrist camera at the robot's camera frame.
 Wrist renders hide the robot's own geometry (geom group 1) so the map never contains
 the arm.  Depth is z-depth in metres; pixels that see nothing (beyond 0.99·zfar) are 0.
@@ -34,9 +34,9 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from kinova_splat._validate import as_array  # noqa: E402
+from kinova_splat.camera import Camera, RGBDFrame, intrinsics_from_fovy  # noqa: E402
 from kinova_splat.errors import SceneFormatError, ShapeError, UnknownNameError  # noqa: E402
 from kinova_splat.robot.model import RobotModel  # noqa: E402
-from kinova_splat.sim.camera import Camera, RGBDFrame, intrinsics_from_fovy  # noqa: E402
 
 SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
 DEFAULT_SCENE = SCENES_DIR / "shelf.xml"

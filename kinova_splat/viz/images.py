@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from kinova_splat.sim.camera import RGBDFrame
+from kinova_splat.camera import RGBDFrame
 
 
 def colorize_depth(

@@ -307,10 +307,10 @@ def save_run_page(
     """
     import json
 
+    from kinova_splat.camera import Camera
     from kinova_splat.errors import KinovaSplatError
-    from kinova_splat.experiments.report import load_results
+    from kinova_splat.results import load_results
     from kinova_splat.runlog import RunLog
-    from kinova_splat.sim.camera import Camera
     from kinova_splat.sim.shelf_env import DEFAULT_SCENE, ShelfEnv
     from kinova_splat.viz.meshcat import NOMINAL_COLOR
 

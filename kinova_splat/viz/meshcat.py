@@ -47,9 +47,9 @@ import zmq
 from meshcat.animation import Animation
 
 from kinova_splat._validate import as_array
+from kinova_splat.camera import Camera
 from kinova_splat.errors import KinovaSplatError, ShapeError, UnknownNameError
 from kinova_splat.runlog import RunLog
-from kinova_splat.sim.camera import Camera
 from kinova_splat.splat.gaussian_map import GaussianMap
 
 MESHCAT_FOVY_DEG = 75.0  # vertical field of view of meshcat's default camera
@@ -378,7 +378,7 @@ class MeshcatViewer:
         """
         import mujoco
 
-        from kinova_splat.splat.sampler import _geom_color
+        from kinova_splat.sim.ground_truth import _geom_color
 
         G = mujoco.mjtGeom
         if data is None:

@@ -4,10 +4,10 @@
 import numpy as np
 import pytest
 
+from kinova_splat.camera import Camera, intrinsics_from_fovy
 from kinova_splat.cbf.perception import PerceptionBarrier, PerceptionConfig, TrajectoryMask
 from kinova_splat.errors import UnknownNameError
-from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
-from kinova_splat.splat.eig_grad import appearance_eig
+from kinova_splat.splat.info.eig_grad import appearance_eig
 
 
 def spread_prior(n, seed=0):

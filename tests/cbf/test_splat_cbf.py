@@ -12,7 +12,7 @@ from kinova_splat.cbf.splat_cbf import HARD_BARRIERS, ControllerConfig, SplatCBF
 from kinova_splat.nbv import look_at_pose
 from kinova_splat.sim.shelf_env import ShelfEnv
 from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
-from kinova_splat.splat.occupancy import OccupancyGrid
+from kinova_splat.splat.mapping.occupancy import OccupancyGrid
 
 START_OFFSETS = (  # the protocol's initial views (kinova_splat.experiments.shelf)
     (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),

@@ -6,9 +6,9 @@ from kinova_splat.experiments.evaluation import (
     heldout_cameras,
     true_clearance,
 )
+from kinova_splat.sim.ground_truth import sample_scene_gaussians
 from kinova_splat.splat import GaussianMap
 from kinova_splat.splat.render import render
-from kinova_splat.splat.sampler import sample_scene_gaussians
 
 
 def test_heldout_cameras_are_fixed_and_look_into_the_shelf(env):

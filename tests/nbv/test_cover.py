@@ -1,10 +1,10 @@
 import numpy as np
 
+from kinova_splat.camera import Camera, intrinsics_from_fovy
 from kinova_splat.nbv import SelectionContext, ViewCandidate, look_at_pose, make_selector
 from kinova_splat.nbv.cover import coverage_score
-from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
 from kinova_splat.splat import GaussianMap
-from kinova_splat.splat.observations import ObservationStats
+from kinova_splat.splat.mapping.observations import ObservationStats
 
 
 def _two_patches():

@@ -1,9 +1,9 @@
 import numpy as np
 
+from kinova_splat.camera import Camera, intrinsics_from_fovy
 from kinova_splat.nbv import SelectionContext, ViewCandidate, look_at_pose, make_selector
-from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
 from kinova_splat.splat import GaussianMap
-from kinova_splat.splat.fisher import FisherPrior, eig, observed_fisher
+from kinova_splat.splat.info.fisher import FisherPrior, eig, observed_fisher
 
 
 def _scene():

@@ -4,8 +4,8 @@ import mujoco
 import numpy as np
 import pytest
 
+from kinova_splat.camera import Camera, intrinsics_from_fovy
 from kinova_splat.errors import SceneFormatError, ShapeError, UnknownNameError
-from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
 from kinova_splat.sim.shelf_env import ShelfEnv
 
 BACK_FACE_X = 0.75 + 0.16 - 0.01  # front face of the shelf's back panel

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from kinova_splat.splat.sampler import sample_scene_gaussians
+from kinova_splat.sim.ground_truth import sample_scene_gaussians
 from kinova_splat.viz.meshcat import MESHCAT_FOVY_DEG, MeshcatViewer, capsule_mesh
 
 REPO = Path(__file__).resolve().parents[2]

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from kinova_splat.cbf import FilterResult
-from kinova_splat.splat.sampler import sample_scene_gaussians
+from kinova_splat.sim.ground_truth import sample_scene_gaussians
 from kinova_splat.viz.live import LIGHT_COLOR, LiveRunViewer
 
 ROOT = "/meshcat/kinova_splat"

@@ -11,7 +11,7 @@ import pytest
 
 from kinova_splat.errors import KinovaSplatError, UnknownNameError
 from kinova_splat.runlog import RunLog
-from kinova_splat.splat.sampler import sample_scene_gaussians
+from kinova_splat.sim.ground_truth import sample_scene_gaussians
 from kinova_splat.viz.meshcat import MeshcatViewer, capsule_mesh, frustum_segments
 
 

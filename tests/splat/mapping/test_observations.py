@@ -1,7 +1,7 @@
 import numpy as np
 
-from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
-from kinova_splat.splat.observations import (
+from kinova_splat.camera import Camera, intrinsics_from_fovy
+from kinova_splat.splat.mapping.observations import (
     ObservationStats,
     fibonacci_directions,
     visible_gaussians,

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinova_splat.sim.camera import Camera
+from kinova_splat.camera import Camera
 
 
 def fibonacci_directions(n: int = 128) -> np.ndarray:

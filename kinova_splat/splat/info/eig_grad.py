@@ -48,19 +48,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinova_splat.camera import Camera
 from kinova_splat.errors import ShapeError, UnknownNameError
-from kinova_splat.sim.camera import Camera
-from kinova_splat.splat import _kernels as K
 from kinova_splat.splat.gaussian_map import GaussianMap
-from kinova_splat.splat.render import (
-    _PRECISIONS,
-    NEAR,
-    FisherDiag,
-    RenderGrads,
-    RenderOutput,
-    _prepare_numba,
-    _workspace,
-)
+from kinova_splat.splat.render import _kernels as K
+from kinova_splat.splat.render.rasterizer import _PRECISIONS, _prepare_numba, _workspace
+from kinova_splat.splat.render.types import NEAR, FisherDiag, RenderGrads, RenderOutput
 
 
 @dataclass

@@ -30,8 +30,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from kinova_splat._validate import as_array
+from kinova_splat.camera import RGBDFrame
 from kinova_splat.errors import KinovaSplatError
-from kinova_splat.sim.camera import RGBDFrame
 
 UNKNOWN, FREE, OCCUPIED = 0, 1, 2
 

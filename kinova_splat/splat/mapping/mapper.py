@@ -1,6 +1,6 @@
 """Online RGB-D mapping: grow and refine a :class:`GaussianMap` one posed frame at a time.
 
-:meth:`OnlineMapper.integrate` does, for one :class:`~kinova_splat.sim.camera.RGBDFrame`
+:meth:`OnlineMapper.integrate` does, for one :class:`~kinova_splat.camera.RGBDFrame`
 (poses are given, no tracking):
 
 1. **Seeding** (SplaTAM-style densification).  Render the map at the frame's camera.  A
@@ -27,9 +27,9 @@
    ``max_scale`` (0.1 m).  The map never exceeds ``max_gaussians``: seeding only fills
    the remaining capacity.
 4. **Bookkeeping** for later stages, re-indexed with the map on every seeding/pruning:
-   :attr:`stats` (:class:`~kinova_splat.splat.observations.ObservationStats`, updated
+   :attr:`stats` (:class:`~kinova_splat.splat.mapping.observations.ObservationStats`, updated
    with :func:`visible_gaussians` against the map's own rendered depth at the frame) and
-   :attr:`fisher_prior` (:class:`~kinova_splat.splat.fisher.FisherPrior`: the frame's
+   :attr:`fisher_prior` (:class:`~kinova_splat.splat.info.fisher.FisherPrior`: the frame's
    ``H_obs`` at ``fisher_resolution``, weights ``fisher_weight_rgb``/``_depth``, added
    after optimisation).
 
@@ -53,11 +53,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kinova_splat.camera import RGBDFrame
 from kinova_splat.errors import ShapeError
-from kinova_splat.sim.camera import RGBDFrame
-from kinova_splat.splat.fisher import DEFAULT_PARAMS, LAMBDA, FisherPrior, observed_fisher
 from kinova_splat.splat.gaussian_map import GaussianMap, logit
-from kinova_splat.splat.observations import ObservationStats, visible_gaussians
+from kinova_splat.splat.info.fisher import DEFAULT_PARAMS, LAMBDA, FisherPrior, observed_fisher
+from kinova_splat.splat.mapping.observations import ObservationStats, visible_gaussians
 from kinova_splat.splat.render import NEAR, render, render_backward
 
 _FIELDS = ("means", "quats", "log_scales", "opacity_logits", "colors")

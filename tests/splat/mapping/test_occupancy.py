@@ -1,7 +1,7 @@
 import numpy as np
 
-from kinova_splat.sim.camera import Camera, RGBDFrame, intrinsics_from_fovy
-from kinova_splat.splat.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
+from kinova_splat.camera import Camera, RGBDFrame, intrinsics_from_fovy
+from kinova_splat.splat.mapping.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 
 def _wall_frame(dist=0.6, w=64, h=48):

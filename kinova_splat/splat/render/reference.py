@@ -13,9 +13,10 @@ from __future__ import annotations
 import numpy as np
 
 from kinova_splat._validate import as_array
+from kinova_splat.camera import Camera
 from kinova_splat.errors import BackendUnavailableError
-from kinova_splat.sim.camera import Camera
 from kinova_splat.splat.gaussian_map import GaussianMap
+from kinova_splat.splat.render.types import FisherDiag, RenderGrads, RenderOutput
 
 _BLOCK = 16  # pixel block per dense evaluation (speed only; the footprint is exact)
 ALPHA_MAX, ALPHA_MIN, T_MIN, LOWPASS, SIGMA_CUT = 0.999, 1.0 / 255.0, 1e-4, 0.3, 3.0
@@ -180,7 +181,6 @@ def render(
     depth_min_alpha: float = 0.5,
 ):
     """The reference forward as a :class:`~kinova_splat.splat.render.RenderOutput`."""
-    from kinova_splat.splat.render import RenderOutput
 
     torch = _torch()
     with torch.no_grad():
@@ -210,7 +210,6 @@ def render_backward(
     depth_min_alpha: float = 0.5,
 ):
     """Autograd gradients of ``L = Σ grad_X · X`` (X = rgb, depth, alpha, depth_raw)."""
-    from kinova_splat.splat.render import RenderGrads
 
     torch = _torch()
     H, W = camera.height, camera.width
@@ -255,7 +254,6 @@ def fisher_diag_bruteforce(
     near: float = 0.01,
 ):
     """Diagonal Fisher by one autograd pass per pixel and channel (tiny images only)."""
-    from kinova_splat.splat.render import FisherDiag
 
     torch = _torch()
     params = _params(gmap, True)

@@ -1,9 +1,10 @@
 import numpy as np
 import pytest
 
+from kinova_splat.camera import Camera, intrinsics_from_fovy
 from kinova_splat.errors import ShapeError, UnknownNameError
-from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
-from kinova_splat.splat.fisher import (
+from kinova_splat.splat.gaussian_map import GaussianMap, logit
+from kinova_splat.splat.info.fisher import (
     ALL_PARAMS,
     DEFAULT_PARAMS,
     FisherPrior,
@@ -13,10 +14,9 @@ from kinova_splat.splat.fisher import (
     observed_fisher,
     param_columns,
 )
-from kinova_splat.splat.gaussian_map import GaussianMap, logit
 
 torch = pytest.importorskip("torch")
-from kinova_splat.splat import reference  # noqa: E402
+from kinova_splat.splat.render import reference  # noqa: E402
 
 
 def look_at(eye, target, up=(0.0, 0.0, 1.0)) -> np.ndarray:

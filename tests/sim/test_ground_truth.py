@@ -1,7 +1,7 @@
 import mujoco
 import numpy as np
 
-from kinova_splat.splat.sampler import sample_scene_gaussians
+from kinova_splat.sim.ground_truth import sample_scene_gaussians
 
 
 def test_samples_lie_on_the_surfaces_and_face_outwards(env):

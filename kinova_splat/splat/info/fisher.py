@@ -37,7 +37,7 @@ with diagonal matrices), over every parameter column of the Gaussians in ``subse
 Gaussians win.
 
 >>> import numpy as np
->>> from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
+>>> from kinova_splat.camera import Camera, intrinsics_from_fovy
 >>> cam = Camera(intrinsics_from_fovy(60, 32, 24), 32, 24, np.eye(4))
 >>> g = GaussianMap.from_arrays(means=[[0.0, 0.0, 2.0]], scales=[[0.05, 0.05, 0.05]],
 ...                             colors=[[1.0, 0.0, 0.0]], opacities=[0.9])
@@ -54,8 +54,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from kinova_splat.camera import Camera
 from kinova_splat.errors import ShapeError, UnknownNameError
-from kinova_splat.sim.camera import Camera
 from kinova_splat.splat.gaussian_map import GaussianMap
 from kinova_splat.splat.render import RenderOutput, render_fisher_diag
 

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
+from kinova_splat.camera import Camera, intrinsics_from_fovy
 from kinova_splat.errors import BackendUnavailableError, ShapeError, UnknownNameError
-from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
 from kinova_splat.splat.gaussian_map import GaussianMap
 from kinova_splat.splat.render import (
     RenderGrads,
@@ -19,7 +19,7 @@ from kinova_splat.splat.render import (
 )
 
 torch = pytest.importorskip("torch")
-from kinova_splat.splat import reference  # noqa: E402
+from kinova_splat.splat.render import reference  # noqa: E402
 
 FIELDS = ("means", "quats", "log_scales", "opacity_logits", "colors")
 GRAD_FIELDS = FIELDS + ("cam_twist",)
@@ -367,7 +367,7 @@ def test_closed_form_jacobians_match_reverse_chain():
     """gauss_jacobians (closed form, used by the Fisher pass) against the reverse chain of
     gauss_backward fed one unit intermediate gradient at a time, on random Gaussians
     (unnormalised quaternions included)."""
-    from kinova_splat.splat import _kernels as K
+    from kinova_splat.splat.render import _kernels as K
 
     g, cam = random_scene(3, 40, scale=(0.02, 0.4))
     quats = g.quats * np.random.default_rng(0).uniform(0.5, 2.0, (len(g), 1))
@@ -426,7 +426,7 @@ def test_gsplat_close_to_numba():  # pragma: no cover - no GPU on the dev machin
 def test_runtime_does_not_import_torch():
     code = (
         "import sys; import numpy as np; from kinova_splat.splat.render import render;"
-        "from kinova_splat.sim.camera import Camera, intrinsics_from_fovy;"
+        "from kinova_splat.camera import Camera, intrinsics_from_fovy;"
         "from kinova_splat.splat.gaussian_map import GaussianMap;"
         "render(GaussianMap.empty(), Camera(intrinsics_from_fovy(60, 8, 8), 8, 8, np.eye(4)));"
         "assert 'torch' not in sys.modules"

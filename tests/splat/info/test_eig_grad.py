@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
+from kinova_splat.camera import Camera, intrinsics_from_fovy
 from kinova_splat.errors import ShapeError, UnknownNameError
-from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
-from kinova_splat.splat.eig_grad import appearance_eig, appearance_eig_full, eig_weights
 from kinova_splat.splat.gaussian_map import GaussianMap
+from kinova_splat.splat.info.eig_grad import appearance_eig, appearance_eig_full, eig_weights
 from kinova_splat.splat.render import render, render_fisher_diag
 
 FIELDS = ("means", "quats", "log_scales", "opacity_logits", "colors")

@@ -1,7 +1,7 @@
 """Differentiable RGB-D rendering of a :class:`GaussianMap` (3D Gaussian splatting).
 
 >>> import numpy as np
->>> from kinova_splat.sim.camera import Camera, intrinsics_from_fovy
+>>> from kinova_splat.camera import Camera, intrinsics_from_fovy
 >>> cam = Camera(intrinsics_from_fovy(60, 32, 24), 32, 24, np.eye(4))
 >>> g = GaussianMap.from_arrays(means=[[0.0, 0.0, 2.0]], scales=[[0.05, 0.05, 0.05]],
 ...                             colors=[[1.0, 0.0, 0.0]], opacities=[0.9])
@@ -43,7 +43,7 @@ Outputs (:class:`RenderOutput`):
 * ``depth_raw = Σ w_i z_i`` (composited camera z of the means, m);
 * ``depth = depth_raw / alpha`` where ``alpha > depth_min_alpha`` (default 0.5) and 0
   elsewhere: the expected z-depth of the visible surface, 0 = invalid, as in
-  :mod:`kinova_splat.sim.camera`.
+  :mod:`kinova_splat.camera`.
 
 :func:`render_backward` takes dL/d of these outputs (``grad_depth`` is w.r.t. the returned,
 normalised ``depth``; ``grad_depth_raw`` w.r.t. ``depth_raw``) and returns the exact
@@ -65,45 +65,26 @@ this model (gsplat's footprint is tile based and its Jacobian clamps x/z).
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numba
 import numpy as np
 
 from kinova_splat._validate import as_array
+from kinova_splat.camera import Camera
 from kinova_splat.errors import BackendUnavailableError, ShapeError, UnknownNameError
-from kinova_splat.sim.camera import Camera
-from kinova_splat.splat import _kernels as K
 from kinova_splat.splat.gaussian_map import GaussianMap
+from kinova_splat.splat.render import _kernels as K
+from kinova_splat.splat.render.types import (
+    DEPTH_MIN_ALPHA,
+    NEAR,
+    FisherDiag,
+    RenderGrads,
+    RenderOutput,
+)
 
 BACKENDS = ("numba", "reference", "gsplat")
-NEAR = 0.01  # [m] default near plane
-DEPTH_MIN_ALPHA = 0.5  # depth is valid where alpha > this
 _PRECISIONS = {"float32": np.float32, "float64": np.float64}
-
-
-@dataclass
-class RenderOutput:
-    """Rendered images; see the module docstring for their definitions."""
-
-    rgb: np.ndarray  # [H, W, 3] composited colour (+ background if given)
-    depth: np.ndarray  # [H, W] m, depth_raw / alpha where alpha > depth_min_alpha, else 0
-    alpha: np.ndarray  # [H, W] accumulated opacity in [0, 1)
-    depth_raw: np.ndarray  # [H, W] m·(opacity), Σ w_i z_i
-    n_contrib: np.ndarray | None = None  # [H, W] int, Gaussians composited per pixel (numba)
-    _ctx: object = field(default=None, repr=False)  # forward state reused by the backward
-
-
-@dataclass
-class RenderGrads:
-    """dL/d(parameters) of a scalar loss L, same shapes as the :class:`GaussianMap` fields."""
-
-    means: np.ndarray  # [N, 3]
-    quats: np.ndarray  # [N, 4] (orthogonal to the unit quaternion)
-    log_scales: np.ndarray  # [N, 3]
-    opacity_logits: np.ndarray  # [N]
-    colors: np.ndarray  # [N, 3]
-    cam_twist: np.ndarray  # [6] (v, ω) of T_world_cam · exp(ξ^)
 
 
 class _Workspace(threading.local):
@@ -299,7 +280,7 @@ def render(
     _check_backend(backend)
     bg = _background(background)
     if backend == "reference":
-        from kinova_splat.splat import reference
+        from kinova_splat.splat.render import reference
 
         return reference.render(
             gmap, camera, background=bg, near=near, depth_min_alpha=depth_min_alpha
@@ -378,7 +359,7 @@ def render_backward(
     _check_backend(backend)
     bg = _background(background)
     if backend == "reference":
-        from kinova_splat.splat import reference
+        from kinova_splat.splat.render import reference
 
         return reference.render_backward(
             gmap,
@@ -459,17 +440,6 @@ def render_backward(
         d_tw,
     )
     return RenderGrads(d_means, d_quats, d_ls, d_ol, d_col, d_tw.sum(axis=0))
-
-
-@dataclass
-class FisherDiag:
-    """Diagonal Fisher information per parameter, same shapes as the map fields."""
-
-    means: np.ndarray  # [N, 3]
-    quats: np.ndarray  # [N, 4]
-    log_scales: np.ndarray  # [N, 3]
-    opacity_logits: np.ndarray  # [N]
-    colors: np.ndarray  # [N, 3]
 
 
 def render_fisher_diag(
