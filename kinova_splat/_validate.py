@@ -6,7 +6,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from kinova_splat.errors import ShapeError
+import math
+
+from kinova_splat.errors import ParameterError, ShapeError
 
 
 def as_array(name: str, x, shape: Sequence[int | None], dtype=np.float64, finite: bool = True):
@@ -28,3 +30,35 @@ def as_array(name: str, x, shape: Sequence[int | None], dtype=np.float64, finite
     if finite and arr.dtype.kind == "f" and not np.all(np.isfinite(arr)):
         raise ShapeError(f"{name}: contains NaN or inf")
     return arr
+
+
+def check_scalar(
+    name: str,
+    value,
+    lo: float = -math.inf,
+    hi: float = math.inf,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    integer: bool = False,
+) -> float | int:
+    """``value`` as a float (or int with ``integer``) inside ``[lo, hi]`` (``(`` / ``)`` where
+    open); :class:`ParameterError` naming the parameter otherwise (NaN is always rejected).
+
+    >>> check_scalar("near", 0.01, lo=0.0, lo_open=True)
+    0.01
+    """
+    if integer:
+        if isinstance(value, bool) or not float(value).is_integer():
+            raise ParameterError(f"{name}: expected an integer, got {value!r}")
+        v: float | int = int(value)
+    else:
+        try:
+            v = float(value)
+        except (TypeError, ValueError) as exc:
+            raise ParameterError(f"{name}: expected a number, got {value!r}") from exc
+    below = v <= lo if lo_open else v < lo
+    above = v >= hi if hi_open else v > hi
+    if math.isnan(v) or below or above:
+        rng = f"{'(' if lo_open else '['}{lo}, {hi}{')' if hi_open else ']'}"
+        raise ParameterError(f"{name}: {value!r} is outside {rng}")
+    return v

@@ -16,6 +16,17 @@ class ShapeError(KinovaSplatError, ValueError):
     """An array has the wrong shape or contains non-finite values."""
 
 
+class ParameterError(KinovaSplatError, ValueError):
+    """A scalar argument or configuration value is out of its valid range (or NaN, or of
+    the wrong kind, e.g. a non-integer image width).  The message names the parameter,
+    the value and the valid range."""
+
+
+class ConfigError(KinovaSplatError, ValueError):
+    """A configuration (file or ``--set key=value``) names an unknown key or holds a value
+    of the wrong type; the message lists the valid keys."""
+
+
 class UnknownNameError(KinovaSplatError, KeyError):
     """An unknown frame, joint, body, configuration or scene element was requested.
 
