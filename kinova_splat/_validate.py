@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
-
-import math
 
 from kinova_splat.errors import ParameterError, ShapeError
 
