@@ -91,7 +91,7 @@ def _case_eig_batch_64(suite, g, prior, cams, params, reps):
 
 
 def _case_appearance_eig_view(suite, g, prior, cams, params, reps):
-    from kinova_splat.cbf.perception import _numba_threads
+    from kinova_splat.cbf.barriers.perception import _numba_threads
     from kinova_splat.splat.info.eig_grad import appearance_eig
 
     cam = cams[0].scaled(40, 30)
@@ -137,7 +137,7 @@ def shelf_setup(n: int, seed: int = 0):
 
 
 def _shelf_cases(suite, n, reps):
-    from kinova_splat.cbf.perception import PerceptionConfig
+    from kinova_splat.cbf.interface import StepContext
     from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
     from kinova_splat.splat.mapping.occupancy import OccupancyGrid
 
@@ -152,18 +152,17 @@ def _shelf_cases(suite, n, reps):
     params = {"W": 40, "H": 30, "N": len(g), "states": len(states)}
     ctrls = {}
     for mode in ("analytic", "fd"):
-        cc = ControllerConfig(perception_config=PerceptionConfig(gradient=mode))
+        cc = ControllerConfig(barriers=_specs(gradient=mode))
         ctrls[mode] = SplatCBFController(robot, cc, occupancy=grid)
         ctrls[mode].update_map(g, prior)
 
     def grad_fn(mode):
-        b = ctrls[mode].perception
+        ctrl = ctrls[mode]
+        b = ctrl.barrier("perception")
 
         def fn(i):
             q, u = states[i % len(states)]
-            b.prepare(q, u)
-            robot.update(q)
-            return b.compute(robot)
+            return b.compute(StepContext.at(robot, q, u, ctrl.world))
 
         return fn
 
@@ -176,16 +175,16 @@ def _shelf_cases(suite, n, reps):
         bars = {}
         for mode in ("analytic", "fd"):
             eps = 1e-8 if kw else 1e-4
-            pc = PerceptionConfig(gradient=mode, fd_eps=eps, info_threshold_mode="absolute", **kw)
-            c = SplatCBFController(robot, ControllerConfig(perception_config=pc))
+            pc = dict(gradient=mode, fd_eps=eps, info_threshold_mode="absolute", **kw)
+            c = SplatCBFController(robot, ControllerConfig(barriers=_specs(**pc)))
             c.update_map(g, prior)
-            bars[mode] = c.perception
+            bars[mode] = c
         for q, u in states:
             vals = []
             for mode in ("analytic", "fd"):
-                bars[mode].prepare(q, u)
-                robot.update(q)
-                vals.append(bars[mode].compute(robot).grad[0])
+                c = bars[mode]
+                ctx = StepContext.at(robot, q, u, c.world)
+                vals.append(c.barrier("perception").compute(ctx).grad[0])
             if np.linalg.norm(vals[1]) > 0:
                 errs.append(np.linalg.norm(vals[0] - vals[1]) / np.linalg.norm(vals[1]))
         agree[f"rel_err_{tag}"] = float(np.median(errs)) if errs else float("nan")
@@ -214,6 +213,15 @@ def _shelf_cases(suite, n, reps):
     }
     suite.results.append(r)
     env.close()
+
+
+def _specs(**perception):
+    """Splat-CBF's default barriers with these perception parameters."""
+    from kinova_splat.cbf.registry import default_specs
+
+    specs = default_specs("splat_cbf")
+    next(s for s in specs if s.name == "perception").params.update(perception)
+    return specs
 
 
 def run(quick: bool = False) -> Suite:

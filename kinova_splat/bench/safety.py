@@ -23,21 +23,23 @@ from __future__ import annotations
 import numpy as np
 
 from kinova_splat.bench import Suite, time_call
-from kinova_splat.cbf import (
-    FilterConfig,
-    JointLimitBarrier,
-    PerGaussianBarrier,
-    SafetyFilter,
-    SelfCollisionBarrier,
-    SingularityBarrier,
-    default_barriers,
-)
+from kinova_splat.cbf import BarrierSpec, FilterConfig, MapView, SafetyFilter, build_barriers
 from kinova_splat.cbf.nominal import NominalController
 from kinova_splat.robot.model import RobotModel
 from kinova_splat.sim.ground_truth import sample_scene_gaussians
 from kinova_splat.sim.shelf_env import ShelfEnv
 
 SIZES = (10_000, 100_000, 500_000)
+ARM_ROWS = ("joint_limits", "self_collision", "singularity")  # the fixed-cost hard rows
+
+
+def safety_filter(robot, gmap=None, scene_barrier: str | None = "environment") -> SafetyFilter:
+    """The hard rows of the arm and (with a map) one scene barrier, over ``gmap``."""
+    names = ARM_ROWS + ((scene_barrier,) if gmap is not None and scene_barrier else ())
+    bars = build_barriers([BarrierSpec(n) for n in names], robot)
+    return SafetyFilter(robot, bars, world=MapView(gmap))
+
+
 TARGETS = [  # inside boards, behind the back board, through objects
     (0.75, 0.0, 0.39),
     (0.70, -0.25, 0.69),
@@ -64,7 +66,7 @@ def _gen3_states(env, n: int, seed: int = 0):
     """``n`` (q, u_ref) pairs along filtered episodes in the shelf."""
     r = env.robot
     gmap = sample_scene_gaussians(env.model, env.scene_geoms, density=2000.0)
-    filt = SafetyFilter(r, default_barriers(r, gmap))
+    filt = safety_filter(r, gmap)
     ctrl = NominalController(env.model, r, velocity_scale=FilterConfig().velocity_scale)
     rng = np.random.default_rng(seed)
     out = []
@@ -83,7 +85,7 @@ def _gen3_states(env, n: int, seed: int = 0):
 
 def _panda_states(panda, gmap, n: int, seed: int = 1):
     """Kinematic rollouts of the Panda (q ← q + u·dt) through the filter toward the shelf."""
-    filt = SafetyFilter(panda, default_barriers(panda, gmap))
+    filt = safety_filter(panda, gmap)
     rng = np.random.default_rng(seed)
     out, k, dt = [], 0, 0.02
     while len(out) < n:
@@ -105,9 +107,10 @@ def _time_filter(filt, states, n, name, params):
     res = time_call(
         lambda i: filt.solve(*states[i % len(states)]), n, warmup=20, name=name, params=params
     )
-    env_bar = [b for b in filt.barriers if hasattr(b, "info")]
-    if env_bar and env_bar[0].info is not None:
-        res.extra["pairs_summed_last"] = env_bar[0].info.n_terms
+    last = filt.solve(*states[0])
+    info = last.values["environment"].info if "environment" in last.values else None
+    if info is not None:
+        res.extra["pairs_summed_last"] = info.n_terms
     return res
 
 
@@ -121,7 +124,7 @@ def run(quick: bool = False) -> Suite:
     step = {}
     problems = []
     for size, gmap in maps.items():
-        filt = SafetyFilter(r, default_barriers(r, gmap))
+        filt = safety_filter(r, gmap)
         res = _time_filter(
             filt, states, n, "safety_step", {"gaussians": len(gmap), "robot": r.name}
         )
@@ -150,13 +153,7 @@ def run(quick: bool = False) -> Suite:
     pg = {}
     for size in pg_sizes:
         gmap = maps[size]
-        bars = [
-            JointLimitBarrier(r),
-            SelfCollisionBarrier(r),
-            SingularityBarrier(r),
-            PerGaussianBarrier(r, gmap),
-        ]
-        filt = SafetyFilter(r, bars)
+        filt = safety_filter(r, gmap, "per_gaussian")
         rows = []
 
         def fn(i, filt=filt, rows=rows):
@@ -172,7 +169,7 @@ def run(quick: bool = False) -> Suite:
         res.extra["median_rows"] = float(np.median(rows))
         suite.results.append(res)
         pg[size] = res
-    filt = SafetyFilter(r, default_barriers(r))
+    filt = safety_filter(r)
     base = _time_filter(filt, states, n, "no_env_step", {"gaussians": 0, "robot": r.name})
     suite.results.append(base)
     suite.ratios["per_gaussian_over_composite"] = pg[SIZES[1]].median_ms / step[SIZES[1]].median_ms
@@ -184,7 +181,7 @@ def run(quick: bool = False) -> Suite:
     panda = RobotModel.load("franka_panda", T_world_base=r.T_world_base)
     gmap = maps[SIZES[-1]]
     pstates = _panda_states(panda, maps[SIZES[0]], n)
-    filt = SafetyFilter(panda, default_barriers(panda, gmap))
+    filt = safety_filter(panda, gmap)
     suite.results.append(
         _time_filter(
             filt,

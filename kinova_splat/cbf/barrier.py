@@ -26,14 +26,27 @@ settles ``h`` at ``buffer − e/(γ dt)``, so ``h`` stays ≥ 0 when ``e ≤ γ�
 the defaults; the soft-min of several surfaces has curvature up to ~β/4, which makes ``e`` of a
 few mm at joint speeds of ~0.7 rad/s and dt = 0.02 s).
 
+Interface
+---------
+A barrier's :meth:`Barrier.compute` receives one :class:`~kinova_splat.cbf.interface.StepContext`
+(the robot at its current state through the :class:`~kinova_splat.cbf.interface.RobotState`
+protocol, the reference command, the :class:`~kinova_splat.cbf.interface.MapView`, the
+control period) and returns a :class:`BarrierValue`: values, gradients with respect to the
+control input, which rows are live, an optional drift term ``L_f h`` (zero for
+velocity-controlled robots) and typed diagnostics (:class:`Diagnostics`).
+
 Adding a barrier is one new file: subclass :class:`Barrier`, implement :meth:`Barrier.n_rows`
-and :meth:`Barrier.compute` (value and gradient at the robot's current state).
+and :meth:`Barrier.compute`, and register it with
+:func:`~kinova_splat.cbf.registry.register_barrier`; it can then be listed by name (with its
+parameters) in a controller's configuration, from any module, with no edit to ``cbf/``.
 
 >>> from kinova_splat.robot.model import RobotModel
->>> from kinova_splat.cbf.joint_limits import JointLimitBarrier
->>> robot = RobotModel.gen3(); robot.update(robot.configuration("home"))
->>> rows = JointLimitBarrier(robot).rows(robot)
->>> rows.A.shape == (rows.b.size, robot.nv)
+>>> from kinova_splat.cbf.barriers.joint_limits import JointLimitBarrier
+>>> from kinova_splat.cbf.interface import StepContext
+>>> robot = RobotModel.gen3()
+>>> ctx = StepContext.at(robot, robot.configuration("home"))
+>>> rows, value = JointLimitBarrier(robot).rows(ctx)
+>>> rows.A.shape == (rows.b.size, robot.nu)
 True
 """
 
@@ -45,15 +58,38 @@ from dataclasses import dataclass
 import numpy as np
 
 from kinova_splat._validate import as_array
-from kinova_splat.errors import ShapeError
+from kinova_splat.cbf.interface import MapView, StepContext
+from kinova_splat.errors import ConfigError, ShapeError
+
+
+class Diagnostics:
+    """Typed diagnostics of one barrier evaluation (subclasses are dataclasses).
+
+    :meth:`log` gives the scalar fields a controller writes to its per-step log."""
+
+    def log(self) -> dict[str, float]:
+        return {}
 
 
 @dataclass(frozen=True)
 class BarrierValue:
-    """Values ``h`` [m] and gradients ``grad = ∂h/∂q`` [m, nv] of one barrier's rows."""
+    """One evaluation of a barrier's rows.
+
+    ``h`` [m] values; ``grad`` [m, nu] = ``∂h/∂x · g(x)`` (the gradient along the inputs;
+    ``∂h/∂q`` for a velocity-controlled arm); ``valid`` [m] bool (False: a padding row that
+    carries no barrier this step; None: all live); ``drift`` [m] ``∂h/∂x · f(x)`` of a
+    control-affine plant ``ẋ = f(x) + g(x) u`` (None: zero); ``info``: typed diagnostics.
+    """
 
     h: np.ndarray  # [m]
-    grad: np.ndarray  # [m, nv]
+    grad: np.ndarray  # [m, nu]
+    valid: np.ndarray | None = None  # [m] bool
+    drift: np.ndarray | None = None  # [m]
+    info: Diagnostics | None = None
+
+    def live_h(self) -> np.ndarray:
+        """Values of the live rows only."""
+        return self.h if self.valid is None else self.h[self.valid]
 
 
 @dataclass(frozen=True)
@@ -150,52 +186,84 @@ class TanhClassK(ClassK):
         return self.gamma * self.scale * np.tanh(np.asarray(h) / self.scale)
 
 
-class Barrier(ABC):
-    """A (multi-row) control barrier function ``h(q) ≥ 0`` of the arm.
+CLASS_K = {"linear": LinearClassK, "power": PowerClassK, "tanh": TanhClassK}
 
-    Subclasses implement :meth:`n_rows` and :meth:`compute`; the robot's kinematics have
-    been updated at the current ``q`` (``robot.update(q)``) before :meth:`compute` is called.
+
+def make_class_k(spec) -> ClassK | None:
+    """A class-K function from a configuration value: None, a :class:`ClassK`, or a dict
+    ``{"kind": "linear" | "power" | "tanh", **parameters}``."""
+    if spec is None or isinstance(spec, ClassK):
+        return spec
+    if not isinstance(spec, dict) or spec.get("kind") not in CLASS_K:
+        raise ConfigError(
+            f"alpha: expected {{'kind': one of {sorted(CLASS_K)}, ...}}, got {spec!r}"
+        )
+    kw = {k: v for k, v in spec.items() if k != "kind"}
+    try:
+        return CLASS_K[spec["kind"]](**kw)
+    except TypeError as exc:
+        raise ConfigError(f"alpha {spec!r}: {exc}") from exc
+
+
+class Barrier(ABC):
+    """A (multi-row) control barrier function ``h(x) ≥ 0`` of a robot.
+
+    Subclasses implement :meth:`n_rows` and :meth:`compute`; the robot has been updated at
+    the current state before :meth:`compute` is called.  ``name`` is the registry name (set
+    by :func:`~kinova_splat.cbf.registry.register_barrier`); ``label`` names this instance in
+    logs (``h_<label>``, default: the name).  ``candidate_check``: the barrier is a static
+    check of a configuration (candidate views must satisfy it with a margin).
     """
 
     name: str = "barrier"
+    candidate_check: bool = False
 
-    def __init__(self, alpha: ClassK | None = None, soft: bool = False, buffer: float = 0.0):
+    def __init__(
+        self,
+        alpha: ClassK | dict | None = None,
+        soft: bool = False,
+        buffer: float = 0.0,
+        label: str | None = None,
+    ):
+        alpha = make_class_k(alpha)
         self.alpha = alpha if alpha is not None else LinearClassK()
         self.soft = soft
         self.buffer = float(buffer)  # sampled-data buffer: the rows enforce h ≥ buffer
+        self.label = label or self.name
+
+    @classmethod
+    def from_spec(cls, robot, scene, **params) -> Barrier:
+        """Build from configuration: the robot, what the scene declares as known
+        (:class:`~kinova_splat.cbf.registry.SceneInfo`) and the spec's parameters."""
+        return cls(robot, **params)
 
     @abstractmethod
     def n_rows(self) -> int:
         """Number of rows (fixed for the lifetime of the barrier, padding included)."""
 
     @abstractmethod
-    def compute(self, robot) -> BarrierValue:
-        """Values [m] and gradients [m, nv] at the robot's current state."""
+    def compute(self, ctx: StepContext) -> BarrierValue:
+        """Values [m] and gradients [m, nu] at the robot's current state."""
 
     def row_names(self) -> tuple[str, ...]:
         return tuple(f"{self.name}[{i}]" for i in range(self.n_rows()))
 
-    def valid_rows(self) -> np.ndarray | None:
-        """Mask [m] of rows that carry a barrier in the last :meth:`compute` (None = all)."""
-        return None
+    def evaluate(self, robot, q, world: MapView | None = None, u_ref=None) -> BarrierValue:
+        """Convenience: ``robot.update(q)`` and :meth:`compute` in a fresh context."""
+        return self.compute(StepContext.at(robot, q, u_ref, world))
 
-    def value(self, robot, q) -> BarrierValue:
-        """Convenience: ``robot.update(q)`` then :meth:`compute`."""
-        robot.update(q)
-        return self.compute(robot)
-
-    def rows(self, robot) -> Constraint:
-        """The CBF rows ``∇hᵀ u ≥ −α(h − buffer)`` at the robot's current state."""
-        v = self.compute(robot)
-        valid = self.valid_rows()
+    def rows(self, ctx: StepContext) -> tuple[Constraint, BarrierValue]:
+        """The CBF rows ``∇hᵀ u ≥ −α(h − buffer) − L_f h`` at the current state, and the value."""
+        v = self.compute(ctx)
+        valid = v.valid
         if valid is None:
+            b = -self.alpha(v.h - self.buffer)
+            if v.drift is not None:
+                b = b - v.drift
             return Constraint(
-                v.grad,
-                -self.alpha(v.h - self.buffer),
-                v.h,
-                self.row_names(),
-                self.soft,
-                np.ones(v.h.size, dtype=bool),
-            )
+                v.grad, b, v.h, self.row_names(), self.soft, np.ones(v.h.size, dtype=bool)
+            ), v
         b = np.where(valid, -self.alpha(np.where(valid, v.h, 0.0) - self.buffer), -1e20)
-        return Constraint(v.grad, b, v.h, self.row_names(), self.soft, valid.copy())
+        if v.drift is not None:
+            b = np.where(valid, b - v.drift, b)
+        return Constraint(v.grad, b, v.h, self.row_names(), self.soft, valid.copy()), v

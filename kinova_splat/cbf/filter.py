@@ -7,6 +7,15 @@
                 A_s u + δ ≥ b_s             soft rows (e.g. perception), one slack each
                 −v_max ≤ u ≤ v_max,  δ ≥ 0  box bounds
 
+The filter works on any robot of the :class:`~kinova_splat.cbf.interface.RobotState`
+protocol (``u`` has ``robot.nu`` entries, the box is ``velocity_scale · control_bounds()``).
+Each step it builds one :class:`~kinova_splat.cbf.interface.StepContext` (the robot at
+``q``, ``u_ref``, the filter's :class:`~kinova_splat.cbf.interface.MapView`, ``dt``) and
+asks every barrier for its rows; :attr:`FilterResult.values` holds each barrier's
+:class:`~kinova_splat.cbf.barrier.BarrierValue` (values, live rows, typed diagnostics) by
+its label.  The slack weight's frontier cue ``d_k`` is the smallest ``frontier_distance``
+any soft barrier's diagnostics report (inf: none).
+
 ``P`` is the identity or the operational-space weighting of OSCBF,
 ``P = Nᵀ W_jᵀ W_j N + Jᵀ W_oᵀ W_o J`` with ``J`` the task-frame Jacobian and
 ``N = I − J⁺J`` its null-space projector (damped pseudo-inverse); ``ξ`` comes from
@@ -36,7 +45,7 @@ The filter never returns a command it has not checked: a solved command satisfie
 row and bound to ``feasibility_tol``; a fallback command satisfies the velocity box.
 
 >>> from kinova_splat.robot.model import RobotModel
->>> from kinova_splat.cbf.joint_limits import JointLimitBarrier
+>>> from kinova_splat.cbf.barriers.joint_limits import JointLimitBarrier
 >>> robot = RobotModel.gen3()
 >>> f = SafetyFilter(robot, [JointLimitBarrier(robot)])
 >>> res = f.solve(robot.configuration("home"), np.zeros(7))
@@ -48,15 +57,16 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import proxsuite
 
 from kinova_splat._validate import as_array
-from kinova_splat.cbf.barrier import Barrier, Constraint
+from kinova_splat.cbf.barrier import Barrier, BarrierValue, Constraint
+from kinova_splat.cbf.interface import MapView, StepContext
 from kinova_splat.cbf.slack import SlackWeight
-from kinova_splat.errors import InfeasibleQPError, KinovaSplatError, UnknownNameError
+from kinova_splat.errors import ConfigError, InfeasibleQPError, KinovaSplatError, UnknownNameError
 
 log = logging.getLogger(__name__)
 _BIG = 1e20  # proxsuite's "no bound"
@@ -83,6 +93,7 @@ class FilterConfig:
     active_tol: float = 1e-6  # a row with A u − b below this is reported active
     raise_on_failure: bool = False  # True: let InfeasibleQPError propagate
     recovery_weight: float = 1e4  # row-violation weight of the recovery QP (see _fallback)
+    dt: float = 0.02  # [s] control period (StepContext.dt; ShelfEnv.control_dt)
 
 
 @dataclass(frozen=True)
@@ -118,6 +129,8 @@ class FilterResult:
     status: str
     iterations: int
     fallback: bool
+    values: dict[str, BarrierValue] = field(default_factory=dict)  # per barrier, by label
+    frontier_distance: float = float("inf")  # d_k the slack weight used [m]
 
 
 @dataclass
@@ -129,7 +142,11 @@ class FilterEvent:
 
 
 class SafetyFilter:
-    """CBF-QP safety filter of a :class:`~kinova_splat.robot.model.RobotModel`."""
+    """CBF-QP safety filter of a robot (see the module docstring).
+
+    ``world`` is the map view the barriers read (a fresh empty one by default; a controller
+    shares its own and updates it after every integrated frame).
+    """
 
     def __init__(
         self,
@@ -137,19 +154,27 @@ class SafetyFilter:
         barriers: list[Barrier],
         slack: SlackWeight | None = None,
         config: FilterConfig | None = None,
+        world: MapView | None = None,
     ):
         self.robot = robot
         self.barriers = list(barriers)
+        labels = [b.label for b in self.barriers]
+        dup = sorted({x for x in labels if labels.count(x) > 1})
+        if dup:
+            raise ConfigError(f"barrier labels must be unique; repeated: {dup} (set 'label')")
         self.slack = slack if slack is not None else SlackWeight()
         self.config = config or FilterConfig()
+        self.world = world if world is not None else MapView()
         c = self.config
         if c.weighting not in ("identity", "operational"):
             raise UnknownNameError(
                 f"unknown weighting {c.weighting!r}; use 'identity' or 'operational'"
             )
-        self.task_frame = c.task_frame or robot.camera_frame
-        robot._frame_id(self.task_frame)
-        self.v_box = c.velocity_scale * robot.v_max
+        self.task_frame = c.task_frame
+        if self.task_frame is not None:
+            robot.frame_id(self.task_frame)
+        lo, hi = robot.control_bounds()
+        self.u_lo, self.u_hi = c.velocity_scale * lo, c.velocity_scale * hi
         self.events: list[FilterEvent] = []
         self._qp = None
         self._dims = None
@@ -158,47 +183,75 @@ class SafetyFilter:
     # ------------------------------------------------------------------ cost
     def cost_matrix(self) -> np.ndarray:
         """``P`` [nv, nv] at the robot's current state."""
-        nv = self.robot.nv
+        nv = self.robot.nu
         if self.config.weighting == "identity":
             return np.eye(nv)
         c = self.config
-        J = self.robot.frame_jacobian(self.task_frame, reference="world")  # [6, nv]
+        if self.task_frame is None:
+            J = self.robot.camera_jacobian(reference="world")  # [6, nv]
+        else:
+            J = self.robot.frame_jacobian(self.task_frame, reference="world")
         Jp = J.T @ np.linalg.inv(J @ J.T + c.pinv_damping**2 * np.eye(6))
         N = np.eye(nv) - Jp @ J
         P = c.joint_weight**2 * N.T @ N + c.task_weight**2 * J.T @ J
         return 0.5 * (P + P.T) + 1e-9 * np.eye(nv)
 
     # ------------------------------------------------------------------ rows
-    def constraints(self, extra_soft: Constraint | None = None) -> tuple[Constraint, Constraint]:
-        """Hard and soft rows at the robot's current state."""
-        nv = self.robot.nv
-        hard, soft = [], []
+    def context(self, u_ref, motion: int = 0) -> StepContext:
+        """The step context at the robot's current state."""
+        return StepContext(self.robot, u_ref, self.world, self.config.dt, motion)
+
+    def constraints(
+        self, ctx: StepContext, extra_soft: Constraint | None = None
+    ) -> tuple[Constraint, Constraint, dict[str, BarrierValue]]:
+        """Hard and soft rows in the context, and every barrier's value by label."""
+        nv = self.robot.nu
+        hard, soft, values = [], [], {}
         for b in self.barriers:
-            (soft if b.soft else hard).append(b.rows(self.robot))
+            rows, v = b.rows(ctx)
+            (soft if b.soft else hard).append(rows)
+            values[b.label] = v
         if extra_soft is not None:
             soft.append(extra_soft)
         self._n_safety = sum(c.m for c in hard)  # rows of safety barriers (first in `hard`)
         if self.slack.hard:
             hard, soft = hard + soft, []
-        return Constraint.stack(hard, nv), Constraint.stack(soft, nv, soft=True)
+        return Constraint.stack(hard, nv), Constraint.stack(soft, nv, soft=True), values
 
     # ------------------------------------------------------------------ solve
     def solve(
-        self, q, u_ref, soft_rows: Constraint | None = None, frontier_distance: float = float("inf")
+        self,
+        q,
+        u_ref,
+        soft_rows: Constraint | None = None,
+        frontier_distance: float | None = None,
+        motion: int = 0,
     ) -> FilterResult:
-        """Filter ``u_ref`` [nv] at ``q`` [nq]; see the module docstring for the fallback."""
+        """Filter ``u_ref`` [nu] at state ``q``; see the module docstring for the fallback.
+
+        ``soft_rows``: extra soft rows for this step; ``frontier_distance``: override of the
+        slack weight's cue (default: from the soft barriers' diagnostics); ``motion``: the
+        controller's motion counter (:attr:`StepContext.motion`).
+        """
         t0 = time.perf_counter()
         robot = self.robot
         q = robot.check_q(q)
-        u_ref = as_array("u_ref", u_ref, (robot.nv,))
+        u_ref = as_array("u_ref", u_ref, (robot.nu,))
         if soft_rows is not None:
             if not isinstance(soft_rows, Constraint):
                 raise KinovaSplatError("soft_rows must be a Constraint (see Constraint.checked)")
             soft_rows = Constraint.checked(
-                soft_rows.A, soft_rows.b, soft_rows.h, soft_rows.names, True, robot.nv
+                soft_rows.A, soft_rows.b, soft_rows.h, soft_rows.names, True, robot.nu
             )
         robot.update(q)
-        hard, soft = self.constraints(soft_rows)
+        hard, soft, values = self.constraints(self.context(u_ref, motion), soft_rows)
+        if frontier_distance is None:
+            cues = [
+                getattr(v.info, "frontier_distance", np.inf)
+                for b, v in zip(self.barriers, values.values())
+                if b.soft
+            ]
+            frontier_distance = float(min(cues, default=np.inf))
         xi = self.slack.weight(frontier_distance) if soft.m else 0.0
         prob = self._build(u_ref, hard, soft, xi)
         self.last_problem = prob
@@ -211,8 +264,8 @@ class SafetyFilter:
         except InfeasibleQPError as exc:
             if self.config.raise_on_failure:
                 raise
-            return self._fallback(exc, hard, soft, xi, t0)
-        nv = robot.nv
+            return self._fallback(exc, hard, soft, xi, t0, values, frontier_distance)
+        nv = robot.nu
         u, delta = x[:nv].copy(), np.maximum(x[nv:], 0.0)
         if soft.m:
             self.slack.observe(delta)
@@ -237,10 +290,12 @@ class SafetyFilter:
             status,
             iters,
             False,
+            values,
+            frontier_distance,
         )
 
     def _build(self, u_ref, hard: Constraint, soft: Constraint, xi: float) -> QPProblem:
-        nv, ns = self.robot.nv, soft.m
+        nv, ns = self.robot.nu, soft.m
         n, m = nv + ns, hard.m + ns
         P = self.cost_matrix()
         H = np.zeros((n, n))
@@ -254,8 +309,8 @@ class SafetyFilter:
         C[hard.m :, nv:] = np.eye(ns)
         lo = np.concatenate([np.where(hard.valid, hard.b, -_BIG), soft.b])
         up = np.full(m, _BIG)
-        l_box = np.concatenate([-self.v_box, np.zeros(ns)])
-        u_box = np.concatenate([self.v_box, np.full(ns, _BIG)])
+        l_box = np.concatenate([self.u_lo, np.zeros(ns)])
+        u_box = np.concatenate([self.u_hi, np.full(ns, _BIG)])
         return QPProblem(H, g, C, lo, up, l_box, u_box, hard.names + soft.names, ns)
 
     def _solve(self, p: QPProblem, cold: bool = False):
@@ -303,9 +358,9 @@ class SafetyFilter:
     def _recovery(self, hard: Constraint) -> np.ndarray | None:
         """The command that violates the hard rows least (always-feasible QP), or None.
 
-        ``min_u,s ½ ε‖u‖² + ½ w‖s‖²  s.t.  A u + s ≥ b,  s ≥ 0,  |u| ≤ v_box``.
+        ``min_u,s ½ ε‖u‖² + ½ w‖s‖²  s.t.  A u + s ≥ b,  s ≥ 0,  u_lo ≤ u ≤ u_hi``.
         """
-        nv, m = self.robot.nv, hard.m
+        nv, m = self.robot.nu, hard.m
         if m == 0:
             return None
         n = nv + m
@@ -313,19 +368,26 @@ class SafetyFilter:
         H[:nv, :nv] = 1e-6 * np.eye(nv)
         H[nv:, nv:] = self.config.recovery_weight * np.eye(m)
         C = np.hstack([hard.A, np.eye(m)])
-        lb = np.concatenate([-self.v_box, np.zeros(m)])
-        ub = np.concatenate([self.v_box, np.full(m, _BIG)])
+        lb = np.concatenate([self.u_lo, np.zeros(m)])
+        ub = np.concatenate([self.u_hi, np.full(m, _BIG)])
         qp = _PX.dense.QP(n, 0, m, True)
         qp.settings.eps_abs, qp.settings.max_iter, qp.settings.verbose = 1e-9, 2000, False
         qp.init(H, np.zeros(n), None, None, C, hard.b, np.full(m, _BIG), lb, ub)
         qp.solve()
         if qp.results.info.status != _PX.QPSolverOutput.PROXQP_SOLVED:
             return None
-        u = np.clip(np.array(qp.results.x[:nv]), -self.v_box, self.v_box)
+        u = np.clip(np.array(qp.results.x[:nv]), self.u_lo, self.u_hi)
         return u if np.all(np.isfinite(u)) else None
 
     def _fallback(
-        self, exc: InfeasibleQPError, hard: Constraint, soft: Constraint, xi: float, t0: float
+        self,
+        exc: InfeasibleQPError,
+        hard: Constraint,
+        soft: Constraint,
+        xi: float,
+        t0: float,
+        values: dict[str, BarrierValue],
+        frontier_distance: float,
     ) -> FilterResult:
         """Brake (u = 0) inside the safe set; outside it, the least-violating command.
 
@@ -338,7 +400,7 @@ class SafetyFilter:
         h_min = float(hv.min()) if hv.size else np.inf
         n_s = getattr(self, "_n_safety", hard.m)
         hs = hard.h[:n_s][hard.valid[:n_s]]  # safety rows only (not a hardened perception row)
-        u = np.zeros(self.robot.nv)
+        u = np.zeros(self.robot.nu)
         action = "braking (u = 0)"
         if hs.size and hs.min() < 0:
             rec = self._recovery(hard)
@@ -347,7 +409,7 @@ class SafetyFilter:
         msg = f"{exc}; {action}. min hard h = {h_min:.4g}"
         log.warning(msg)
         self.events.append(FilterEvent(time.time(), exc.status, msg, h_min))
-        nv = self.robot.nv
+        nv = self.robot.nu
         m = hard.m + soft.m
         return FilterResult(
             u,
@@ -364,4 +426,6 @@ class SafetyFilter:
             exc.status,
             0,
             True,
+            values,
+            frontier_distance,
         )

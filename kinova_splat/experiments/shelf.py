@@ -38,8 +38,9 @@ from pathlib import Path
 import numpy as np
 
 from kinova_splat.cbf.filter import FilterConfig
+from kinova_splat.cbf.interface import StepContext
 from kinova_splat.cbf.nominal import NominalController
-from kinova_splat.cbf.perception import PerceptionConfig
+from kinova_splat.cbf.registry import DEFAULT_BARRIERS, BarrierSpec, SceneInfo, default_specs
 from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
 from kinova_splat.errors import UnknownNameError
 from kinova_splat.experiments.evaluation import (
@@ -60,7 +61,7 @@ from kinova_splat.sim.shelf_env import DEFAULT_SCENE, ShelfEnv
 from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
 from kinova_splat.splat.mapping.occupancy import OccupancyGrid
 
-CONTROLLERS = ("safety_only", "splat_cbf")
+CONTROLLERS = tuple(DEFAULT_BARRIERS)  # ("safety_only", "splat_cbf")
 
 # Initial views: survey views of the whole scene front from a distance (camera eye, look-at
 # point; solved by camera IK) so that the map knows the geometry the arm's links sweep
@@ -99,8 +100,11 @@ class ShelfConfig:
     slack_mode: str = "adaptive"
     xi_fixed: float = 10.0
     mapper: MapperConfig = field(default_factory=MapperConfig)
-    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
     filter: FilterConfig = field(default_factory=FilterConfig)
+    # the barriers of each controller (name -> list of barrier specs; the QP's row order)
+    barriers: dict[str, list[BarrierSpec]] = field(
+        default_factory=lambda: {name: default_specs(name) for name in DEFAULT_BARRIERS}
+    )
 
     def to_dict(self) -> dict:
         """Plain dict for ``config.json`` and the report; the scene path is written
@@ -162,11 +166,7 @@ def generate_candidates(
         d_max=cfg.view_distance[1],
     )
     seeds = [q_now, robot.configuration("home")]
-    barriers = [
-        b
-        for b in controller.filter.barriers
-        if b.name in ("self_collision", "environment", "joint_limits")
-    ]
+    barriers = [b for b in controller.filter.barriers if b.candidate_check]
     out: list[ViewCandidate] = []
     for T, target in poses:
         if len(out) >= cfg.n_candidates:
@@ -174,14 +174,12 @@ def generate_candidates(
         q = solve_camera_ik(robot, T, seeds)
         if q is None:
             continue
-        robot.update(q)
+        ctx = StepContext.at(robot, q, world=controller.world)
         ok, hmin = True, {}
         for b in barriers:
-            v = b.compute(robot)
-            valid = b.valid_rows()
-            h = v.h if valid is None else v.h[valid]
-            hmin[b.name] = float(h.min()) if h.size else float("inf")
-            ok &= hmin[b.name] > cfg.candidate_margin
+            h = b.compute(ctx).live_h()
+            hmin[b.label] = float(h.min()) if h.size else float("inf")
+            ok &= hmin[b.label] > cfg.candidate_margin
         if not ok:
             continue
         cam = env.wrist_camera()
@@ -197,11 +195,11 @@ class ShelfRun:
     def __init__(
         self, selector: str, controller: str, seed: int, config: ShelfConfig | None = None
     ):
-        if controller not in CONTROLLERS:
-            raise UnknownNameError(
-                f"unknown controller {controller!r}; available: {list(CONTROLLERS)}"
-            )
         self.cfg = config or ShelfConfig()
+        if controller not in self.cfg.barriers:
+            raise UnknownNameError(
+                f"unknown controller {controller!r}; available: {list(self.cfg.barriers)}"
+            )
         self.selector_name, self.controller_name, self.seed = selector, controller, int(seed)
         self.rng = np.random.default_rng(seed)
         cfg = self.cfg
@@ -211,14 +209,13 @@ class ShelfRun:
         self.grid = OccupancyGrid()
         self.selector = make_selector(selector, seed=seed)
         ccfg = ControllerConfig(
-            perception=(controller == "splat_cbf"),
+            barriers=cfg.barriers[controller],
             slack_mode=cfg.slack_mode,
             xi_fixed=cfg.xi_fixed,
-            perception_config=cfg.perception,
             filter_config=cfg.filter,
-            planes=scene_planes(self.env),
         )
-        self.ctrl = SplatCBFController(self.robot, ccfg, occupancy=self.grid)
+        scene = SceneInfo(planes=scene_planes(self.env))
+        self.ctrl = SplatCBFController(self.robot, ccfg, occupancy=self.grid, scene=scene)
         self.nominal = NominalController(self.env.model, self.robot, dt=self.env.control_dt)
         self.steps: list[dict] = []
         self.evals: list[dict] = []

@@ -29,7 +29,7 @@ right perturbation ``T · exp(ξ)`` of the pose uses).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -54,6 +54,12 @@ class CollisionSpheres:
     joint_id: np.ndarray  # [S] Pinocchio joint index
     offset: np.ndarray  # [S, 3] m, in the joint frame
     radius: np.ndarray  # [S] m
+    moving: np.ndarray | None = None  # [S] bool: some joint moves the sphere
+
+    @property
+    def body(self) -> np.ndarray:
+        """[S] the body (Pinocchio joint) each sphere is fixed to, as ``point_rows`` takes it."""
+        return self.joint_id
 
 
 def _resolve_data_path(ref: str, base: Path) -> Path:
@@ -180,11 +186,11 @@ class RobotModel:
 
         self.links: list[str] = list(spec["links"])
         for link in self.links:
-            self._frame_id(link)
+            self.frame_id(link)
         self.end_effector_frame: str = spec["end_effector_frame"]
         self.camera_frame: str = spec["camera_frame"]
         self.mujoco_camera: str = spec.get("mujoco_camera", "")
-        self._camera_fid = self._frame_id(self.camera_frame)
+        self._camera_fid = self.frame_id(self.camera_frame)
         self.configurations = {
             k: np.asarray(v, dtype=float) for k, v in spec["configurations"].items()
         }
@@ -197,7 +203,7 @@ class RobotModel:
             tuple(p) for p in spec["self_collision_pairs"]
         ]
         for a, b in self.self_collision_pairs:
-            self._frame_id(a), self._frame_id(b)
+            self.frame_id(a), self.frame_id(b)
         self.link_geoms = {link: self._geoms_of_link(link) for link in self.links}
         if "spheres" in spec:
             self.spheres = self._listed_spheres(spec["spheres"])
@@ -207,7 +213,19 @@ class RobotModel:
                 spec.get("sphere_margin", 0.0),
                 set(spec.get("fixed_links", [])),
             )
-        self._q = None
+        # support[j, c]: dof c moves joint j (rows of the chain rule of every point barrier)
+        self._support = np.zeros((self.model.njoints, self.nv), dtype=bool)
+        for j in range(1, self.model.njoints):
+            for k in list(self.model.supports[j])[1:]:
+                jm = self.model.joints[k]
+                self._support[j, jm.idx_v : jm.idx_v + jm.nv] = True
+        self.spheres = replace(
+            self.spheres, moving=self._support[self.spheres.joint_id].any(axis=1)
+        )
+        self.nu = self.nv  # velocity control: the inputs are the joint velocities
+        self._scratch = self.model.createData()  # for rollouts that leave the state untouched
+        self._q: np.ndarray | None = None
+        self._centers: np.ndarray | None = None
 
     # ------------------------------------------------------------------ loaders
     @classmethod
@@ -232,7 +250,7 @@ class RobotModel:
     def frame_names(self) -> list[str]:
         return [f.name for f in self.model.frames]
 
-    def _frame_id(self, name: str) -> int:
+    def frame_id(self, name: str) -> int:
         if not isinstance(name, str) or not self.model.existFrame(name):
             raise UnknownNameError(f"unknown frame {name!r}; available frames: {self.frame_names}")
         return self.model.getFrameId(name)
@@ -267,6 +285,57 @@ class RobotModel:
         pin.computeJointJacobians(self.model, self.data, q)  # also runs forward kinematics
         pin.updateFramePlacements(self.model, self.data)
         self._q = q.copy()
+        self._centers = None
+
+    @property
+    def q(self) -> np.ndarray:
+        """The configuration of the last :meth:`update` (a copy)."""
+        if self._q is None:
+            raise KinovaSplatError("call update(q) first")
+        return self._q.copy()
+
+    def control_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """The joint-velocity box ``(−v_max, v_max)`` [rad/s]."""
+        return -self.v_max, self.v_max.copy()
+
+    def support_mask(self, joint_ids) -> np.ndarray:
+        """Bool [k, nv]: dof ``c`` moves joint ``joint_ids[i]``."""
+        return self._support[np.asarray(joint_ids, dtype=int)]
+
+    def joint_transforms(self) -> np.ndarray:
+        """World poses [njoints, 4, 4] of every joint (``data.oMi``) at the current state."""
+        self._ensure(None)
+        return np.array([M.homogeneous for M in self.data.oMi.tolist()])
+
+    def point_rows(self, bodies, points: np.ndarray, directions: np.ndarray) -> np.ndarray:
+        """Rows [k, nv]: ``n_iᵀ J_{p_i}`` for world points ``points`` [k, 3] fixed on the joints
+        ``bodies`` [k] and world directions ``directions`` [k, 3].
+
+        After :meth:`update`, ``data.J`` [6, nv] holds every dof's spatial twist in the world
+        frame (linear part: the velocity of the point at the world origin), so a point ``p``
+        moves with ``J_v + J_ω × p`` over the dofs that support its joint and
+        ``nᵀ J_p = nᵀ J_v + (p × n)ᵀ J_ω`` (masked): no per-point Pinocchio call.
+        """
+        J = self.data.J
+        P, N = points, directions
+        pxn = np.empty(np.broadcast_shapes(P.shape, N.shape))
+        pxn[..., 0] = P[..., 1] * N[..., 2] - P[..., 2] * N[..., 1]
+        pxn[..., 1] = P[..., 2] * N[..., 0] - P[..., 0] * N[..., 2]
+        pxn[..., 2] = P[..., 0] * N[..., 1] - P[..., 1] * N[..., 0]
+        return (N @ J[:3] + pxn @ J[3:]) * self._support[bodies]
+
+    def camera_path(self, u: np.ndarray, horizon: int, dt: float) -> np.ndarray:
+        """Camera positions [H+1, 3] of ``q_τ = q + τ·dt·u`` (τ = 0..H, limited joints clipped
+        to their limits), on a scratch copy of the kinematics: the state is left as it is."""
+        self._ensure(None)
+        lim, d, fid = self.limited, self._scratch, self._camera_fid
+        out = np.empty((horizon + 1, 3))
+        for t in range(horizon + 1):
+            qt = self._q + t * dt * u
+            qt[lim] = np.clip(qt[lim], self.q_lower[lim], self.q_upper[lim])
+            pin.forwardKinematics(self.model, d, qt)
+            out[t] = pin.updateFramePlacement(self.model, d, fid).translation
+        return out
 
     def _ensure(self, q) -> None:
         if q is not None:
@@ -276,13 +345,13 @@ class RobotModel:
 
     def frame_pose(self, name: str, q=None) -> np.ndarray:
         """World-from-frame transform [4, 4]."""
-        fid = self._frame_id(name)
+        fid = self.frame_id(name)
         self._ensure(q)
         return self.data.oMf[fid].homogeneous.copy()
 
     def frame_jacobian(self, name: str, q=None, reference: str = "world") -> np.ndarray:
         """Frame Jacobian [6, nv], rows (linear; angular); see the module docstring."""
-        fid = self._frame_id(name)
+        fid = self.frame_id(name)
         ref = {"world": pin.LOCAL_WORLD_ALIGNED, "local": pin.LOCAL}.get(reference)
         if ref is None:
             raise UnknownNameError(f"unknown reference {reference!r}; use 'world' or 'local'")
@@ -299,7 +368,7 @@ class RobotModel:
 
     # ------------------------------------------------------------------ collision model
     def _geoms_of_link(self, link: str) -> list[int]:
-        fid = self._frame_id(link)
+        fid = self.frame_id(link)
         return [i for i, go in enumerate(self.geom_model.geometryObjects) if go.parentFrame == fid]
 
     def _derive_spheres(self, spacing: float, margin: float, fixed: set[str]) -> CollisionSpheres:
@@ -333,7 +402,7 @@ class RobotModel:
     def _listed_spheres(self, entries) -> CollisionSpheres:
         links, jids, offsets, radii = [], [], [], []
         for e in entries:
-            fid = self._frame_id(e["link"])
+            fid = self.frame_id(e["link"])
             f = self.model.frames[fid]
             c = f.placement.act(np.asarray(e["center"], dtype=float))  # link -> joint frame
             links.append(e["link"])
@@ -347,34 +416,25 @@ class RobotModel:
             np.array(radii),
         )
 
-    def _joint_frames(self) -> tuple[np.ndarray, np.ndarray]:
-        """Rotations [S, 3, 3] and origins [S, 3] of each sphere's parent joint."""
-        jids = self.spheres.joint_id
-        R = np.stack([self.data.oMi[int(j)].rotation for j in range(self.model.njoints)])
-        t = np.stack([self.data.oMi[int(j)].translation for j in range(self.model.njoints)])
-        return R[jids], t[jids]
-
     def sphere_centers(self, q=None) -> np.ndarray:
-        """World centres [S, 3] of the barrier spheres."""
-        self._ensure(q)
-        R, t = self._joint_frames()
-        return np.einsum("sij,sj->si", R, self.spheres.offset) + t
+        """World centres [S, 3] of the barrier spheres (computed once per :meth:`update`)."""
+        if q is not None:
+            self.update(q)
+        self._ensure(None)
+        if self._centers is None:
+            T = self.joint_transforms()[self.spheres.joint_id]  # [S, 4, 4]
+            self._centers = (T[:, :3, :3] @ self.spheres.offset[:, :, None])[:, :, 0] + T[:, :3, 3]
+        return self._centers
 
     def sphere_jacobians(self, q=None) -> tuple[np.ndarray, np.ndarray]:
-        """Centres [S, 3] and translational Jacobians [S, 3, nv] of the barrier spheres."""
-        self._ensure(q)
-        R, t = self._joint_frames()
-        centers = np.einsum("sij,sj->si", R, self.spheres.offset) + t
-        Jall = np.stack(
-            [
-                pin.getJointJacobian(self.model, self.data, j, pin.LOCAL_WORLD_ALIGNED)
-                for j in range(self.model.njoints)
-            ]
-        )  # [njoints, 6, nv]
-        Jj = Jall[self.spheres.joint_id]
-        r = centers - t
-        # v_p = v_o + ω × r  =>  J_p = J_v − [r]× J_ω
-        return centers, Jj[:, :3] - np.cross(r[:, :, None], Jj[:, 3:], axis=1)
+        """Centres [S, 3] and translational Jacobians [S, 3, nv] of the barrier spheres
+        (row ``a`` of sphere ``s``'s Jacobian is :meth:`point_rows` along axis ``e_a``)."""
+        P = self.sphere_centers(q)
+        S = P.shape[0]
+        bodies = np.repeat(self.spheres.joint_id, 3)
+        E = np.tile(np.eye(3), (S, 1))
+        rows = self.point_rows(bodies, np.repeat(P, 3, axis=0), E)
+        return P, rows.reshape(S, 3, self.nv)
 
     def update_geometry(self, q=None) -> None:
         """Place the collision geometries (coal shapes) at ``q``."""

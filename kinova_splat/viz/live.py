@@ -30,9 +30,10 @@ Row names map to links as follows (:meth:`LiveRunViewer.active_links`):
 * ``joint_upper[J]``, ``joint_lower[J]`` -> the link that joint ``J`` moves;
 * ``environment[sphere s]`` (per-sphere mode) -> the link of sphere ``s``;
 * ``environment`` (the composite row, one soft-min over every sphere): the link of the
-  sphere nearest the map, read from the barrier's last diagnostics
-  (:attr:`~kinova_splat.cbf.environment.EnvironmentInfo.per_sphere_min`, computed by the
-  filter at this very step, so free).  When the run has no environment barrier to read
+  sphere nearest the map, read from the barrier's diagnostics in the filter result
+  (``result.values[...].info``:
+  :attr:`~kinova_splat.cbf.barriers.environment.EnvironmentInfo.per_sphere_min`, computed by
+  the filter at this very step, so free).  When the run has no environment barrier to read
   (or no finite per-sphere clearance), every link is tinted lightly (:data:`LIGHT_COLOR`)
   instead;
 * ``gaussian[i]`` (per-Gaussian barrier) -> every link lightly, as above;
@@ -230,7 +231,7 @@ class LiveRunViewer:
             if row not in hard:
                 continue
             if row == "environment":
-                links, strong = self._nearest_sphere_link(run)
+                links, strong = self._nearest_sphere_link(run, result)
             else:
                 if row not in self._links_of:
                     self._links_of[row] = self._map_row(run.robot, row)
@@ -265,15 +266,13 @@ class LiveRunViewer:
         return (), True
 
     @staticmethod
-    def _nearest_sphere_link(run) -> tuple[tuple[str, ...], bool]:
+    def _nearest_sphere_link(run, result) -> tuple[tuple[str, ...], bool]:
         robot = run.robot
-        ctrl = getattr(run, "ctrl", None)
-        barriers = getattr(getattr(ctrl, "filter", None), "barriers", ())
-        for b in barriers:
-            info = getattr(b, "info", None)
-            if getattr(b, "name", "") != "environment" or info is None:
+        for value in getattr(result, "values", {}).values():
+            smin = getattr(value.info, "per_sphere_min", None)
+            if smin is None:
                 continue
-            smin = np.asarray(info.per_sphere_min, dtype=float)
+            smin = np.asarray(smin, dtype=float)
             if smin.size == len(robot.spheres.link) and np.isfinite(smin).any():
                 nearest = int(np.argmin(np.where(np.isfinite(smin), smin, np.inf)))
                 return (robot.spheres.link[nearest],), True

@@ -24,3 +24,22 @@ def fd_grad(fun, q, eps=1e-6):
         with np.errstate(invalid="ignore"):
             cols.append((fun(q + e) - fun(q - e)) / (2 * eps))
     return np.stack(cols, axis=1)
+
+
+HARD = ("joint_limits", "self_collision", "singularity", "environment")
+
+
+def hard_filter(robot, gmap=None, names=HARD, **kw):
+    """A SafetyFilter over the hard rows ``names`` (by registry name) and the map ``gmap``."""
+    from kinova_splat.cbf import BarrierSpec, MapView, SafetyFilter, build_barriers
+
+    names = names if gmap is not None else tuple(n for n in names if n != "environment")
+    bars = build_barriers([BarrierSpec(n) for n in names], robot)
+    return SafetyFilter(robot, bars, world=MapView(gmap), **kw)
+
+
+def ctx_at(robot, q, gmap=None, u_ref=None):
+    """A step context at ``q`` over the map ``gmap`` (an empty map by default)."""
+    from kinova_splat.cbf import MapView, StepContext
+
+    return StepContext.at(robot, q, u_ref, MapView(gmap))

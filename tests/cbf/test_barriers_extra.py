@@ -2,24 +2,26 @@
 
 import numpy as np
 
-from kinova_splat.cbf.halfspace import HalfSpaceBarrier
+from kinova_splat.cbf.barriers.halfspace import HalfSpaceBarrier
+from kinova_splat.cbf.registry import BarrierSpec, SceneInfo, build_barrier
 
 
 def test_halfspace_value_bounds_and_fd_gradient(robot):
     rng = np.random.default_rng(0)
-    b = HalfSpaceBarrier(robot, normal=(0.3, 0.1, 1.0), offset=0.05)
-    n = b.normal
-    moving = b._mask.any(axis=1)
+    b = HalfSpaceBarrier(robot, planes=[((0.3, 0.1, 1.0), 0.05)])
+    n = b.normals[0]
+    moving = robot.spheres.moving
     for _ in range(5):
         q = robot.random_configuration(rng)
-        v = b.value(robot, q)
+        v = b.evaluate(robot, q)
         P = robot.sphere_centers(q)
         rho = (P @ n - 0.05 - b.radii)[moving]
         assert rho.min() - np.log(rho.size) / b.beta <= v.h[0] <= rho.min() + 1e-12
         eps = 1e-6
         fd = np.array(
             [
-                (b.value(robot, q + eps * e).h[0] - b.value(robot, q - eps * e).h[0]) / (2 * eps)
+                (b.evaluate(robot, q + eps * e).h[0] - b.evaluate(robot, q - eps * e).h[0])
+                / (2 * eps)
                 for e in np.eye(robot.nv)
             ]
         )
@@ -28,5 +30,16 @@ def test_halfspace_value_bounds_and_fd_gradient(robot):
 
 def test_halfspace_sign(robot):
     q = robot.configuration("home")
-    assert HalfSpaceBarrier(robot, (0, 0, 1), 0.0).value(robot, q).h[0] > 0  # above the floor
-    assert HalfSpaceBarrier(robot, (0, 0, 1), 0.5).value(robot, q).h[0] < 0  # a plane at 0.5 m
+    floor = HalfSpaceBarrier(robot, planes=[((0, 0, 1), 0.0)])
+    assert floor.evaluate(robot, q).h[0] > 0  # above the floor
+    high = HalfSpaceBarrier(robot, planes=[((0, 0, 1), 0.5)])
+    assert high.evaluate(robot, q).h[0] < 0  # a plane at 0.5 m
+    # several planes: one row each, in order; from the scene by configuration
+    both = HalfSpaceBarrier(robot, planes=[((0, 0, 1), 0.0), ((0, 0, 1), 0.5)])
+    np.testing.assert_allclose(
+        both.evaluate(robot, q).h, [floor.evaluate(robot, q).h[0], high.evaluate(robot, q).h[0]]
+    )
+    assert both.row_names() == ("halfspace[plane0]", "halfspace[plane1]")
+    scene = SceneInfo(planes=[(np.array([0.0, 0.0, 1.0]), 0.5)])
+    spec = build_barrier(BarrierSpec("halfspace"), robot, scene)
+    assert spec.evaluate(robot, q).h[0] == high.evaluate(robot, q).h[0]

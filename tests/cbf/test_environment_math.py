@@ -3,13 +3,14 @@
 import numpy as np
 import pytest
 
-from kinova_splat.cbf.environment import (
+from kinova_splat.cbf.barriers.environment import (
     EnvironmentBarrier,
     avar_factor,
     composite_reference,
     prune_bound,
     prune_delta,
 )
+from kinova_splat.cbf.interface import MapView
 from kinova_splat.cbf.spatial_index import GaussianGridIndex
 from kinova_splat.errors import ShapeError
 from tests.cbf.helpers import random_map
@@ -66,18 +67,17 @@ def test_pruning_error_bound_on_random_maps(robot, seed):
     rng = np.random.default_rng(seed)
     gmap = random_map(rng, 3000)
     for tol in (1e-2, 1e-4):
-        bar = EnvironmentBarrier(robot, gmap, prune_tol=tol)
-        assert bar.prune_error <= tol * (1 + 1e-9)
+        bar = EnvironmentBarrier(robot, prune_tol=tol)
         q = robot.configuration("home") + rng.normal(size=7) * 0.3
-        robot.update(q)
-        v = bar.compute(robot)
-        P = bar.sphere_centers(robot)
+        v = bar.evaluate(robot, q, MapView(gmap))
+        assert bar.prune_error <= tol * (1 + 1e-9)
+        P = robot.sphere_centers()
         ref, gref, rho = composite_reference(
             P, bar.radii, gmap.means, gmap.max_sigma(), bar.c_eps, bar.beta
         )
         h_kept = v.h[0] + bar.prune_error
         # h ≤ h_kept ≤ h + (1/β) log(1 + M_far e^{−βΔ})
-        n_far = rho.size - bar.info.n_terms
+        n_far = rho.size - v.info.n_terms
         assert ref - 1e-12 <= h_kept <= ref + prune_bound(bar.beta, n_far, bar.delta) + 1e-12
         assert v.h[0] <= ref + 1e-12
 
@@ -99,17 +99,22 @@ def test_index_append_does_not_rebuild_every_time():
     assert idx.full_rebuilds == 2 and idx.n_buffer == 0 and idx.n_main == 26000
 
 
-def test_appended_gaussians_are_seen(robot):
+def test_map_updates_are_seen_and_the_index_is_shared(robot):
+    """A new map version rebuilds the index once; every barrier of the view shares it."""
     rng = np.random.default_rng(4)
     gmap = random_map(rng, 5000, lo=(1.5, 1.5, 1.5), hi=(2.0, 2.0, 2.0))  # far from the arm
-    bar = EnvironmentBarrier(robot, gmap)
-    robot.update(robot.configuration("home"))
-    h0 = bar.compute(robot).h[0]
-    P = bar.sphere_centers(robot)
+    world = MapView(gmap)
+    bar, other = EnvironmentBarrier(robot), EnvironmentBarrier(robot, mode="per_sphere")
+    q = robot.configuration("home")
+    h0 = bar.evaluate(robot, q, world).h[0]
+    other.evaluate(robot, q, world)
+    assert bar.index is other.index  # one spatial index per map update
+    P = robot.sphere_centers()
     near = random_map(rng, 50, lo=tuple(P[-1] + 0.1), hi=tuple(P[-1] + 0.15))
-    bar.add_gaussians(near)
-    assert bar.index.full_rebuilds == 1 and bar.index.n_buffer == 50
-    h1 = bar.compute(robot).h[0]
     both = type(gmap).concatenate([gmap, near])
+    first = bar.index
+    world.update(both)
+    h1 = bar.evaluate(robot, q, world).h[0]
+    assert bar.index is not first and len(bar.index) == len(both)
     ref = composite_reference(P, bar.radii, both.means, both.max_sigma(), bar.c_eps, bar.beta)[0]
     assert h1 < h0 and ref - bar.prune_error - 1e-12 <= h1 <= ref + 1e-12

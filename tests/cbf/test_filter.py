@@ -13,9 +13,10 @@ from kinova_splat.cbf import (
     JointLimitBarrier,
     SafetyFilter,
     SlackWeight,
-    default_barriers,
 )
-from kinova_splat.errors import InfeasibleQPError, ShapeError, UnknownNameError
+from kinova_splat.errors import ConfigError, InfeasibleQPError, ShapeError, UnknownNameError
+
+from .helpers import hard_filter
 
 
 class _Wall(Barrier):
@@ -30,17 +31,15 @@ class _Wall(Barrier):
     def n_rows(self):
         return 1
 
-    def compute(self, robot):
-        g = np.zeros((1, robot.nv))
+    def compute(self, ctx):
+        g = np.zeros((1, ctx.robot.nu))
         g[0, 0] = -1.0
-        return BarrierValue(np.array([self.c - robot._q[0]]), g)
+        return BarrierValue(np.array([self.c - ctx.robot.q[0]]), g)
 
 
 @pytest.mark.parametrize("weighting", ["identity", "operational"])
 def test_equals_nominal_when_no_row_active(robot, shelf_map, weighting):
-    f = SafetyFilter(
-        robot, default_barriers(robot, shelf_map), config=FilterConfig(weighting=weighting)
-    )
+    f = hard_filter(robot, shelf_map, config=FilterConfig(weighting=weighting))
     rng = np.random.default_rng(0)
     q = robot.configuration("home")
     for _ in range(5):
@@ -78,9 +77,9 @@ def test_infeasible_qp_outside_the_safe_set_recovers(robot, caplog):
         res = f.solve(q, np.ones(robot.nv))
     assert res.fallback and len(f.events) == 1 and "recovering" in caplog.text
     # the least-violating command: joint 0 at full speed toward h > 0, nothing else moves
-    np.testing.assert_allclose(res.u[0], -f.v_box[0], rtol=1e-6)
+    np.testing.assert_allclose(res.u[0], f.u_lo[0], rtol=1e-6)
     np.testing.assert_allclose(res.u[1:], 0.0, atol=1e-6)
-    assert np.all(np.abs(res.u) <= f.v_box + 1e-12)
+    assert np.all((res.u >= f.u_lo - 1e-12) & (res.u <= f.u_hi + 1e-12))
 
 
 def test_infeasible_qp_can_raise_with_the_problem(robot):
@@ -109,6 +108,8 @@ def test_bad_inputs_raise(robot):
         SafetyFilter(robot, [], config=FilterConfig(weighting="bogus"))
     with pytest.raises(UnknownNameError):
         SlackWeight(mode="bogus")
+    with pytest.raises(ConfigError):  # two barriers, one label: their logs would collide
+        SafetyFilter(robot, [_Wall(0.0), _Wall(1.0)])
 
 
 def _perception_row(robot, b):
@@ -122,8 +123,8 @@ def test_soft_row_slack_and_kkt(robot):
 
     # a hard wall forbids u₁ > 0 (h = 0 on joint 1 via a custom barrier), perception wants u₁ ≥ 0.2
     class Wall1(_Wall):
-        def compute(self, robot):
-            g = np.zeros((1, robot.nv))
+        def compute(self, ctx):
+            g = np.zeros((1, ctx.robot.nu))
             g[0, 1] = -1.0
             return BarrierValue(np.array([0.0]), g)
 

@@ -12,8 +12,9 @@ velocity command integrates exactly; the measured ``q`` lags it by the PD tracki
 import numpy as np
 import pytest
 
-from kinova_splat.cbf import FilterConfig, SafetyFilter, default_barriers
+from kinova_splat.cbf import FilterConfig
 from kinova_splat.cbf.nominal import NominalController
+from tests.cbf.helpers import hard_filter
 
 N_EPISODES = 100
 N_STEPS = 110  # 2.2 s at control_dt = 0.02 s
@@ -76,7 +77,7 @@ def test_forward_invariance_shelf(env, shelf_map):
     r = env.robot
     vs = FilterConfig().velocity_scale
     ctrl = NominalController(env.model, r, velocity_scale=vs, dt=env.control_dt)
-    filt = SafetyFilter(r, default_barriers(r, shelf_map))
+    filt = hard_filter(r, shelf_map)
     results = [run_episode(env, ctrl, filt, s) for s in range(N_EPISODES)]
     bad = [
         (s, x)

@@ -5,9 +5,11 @@ import numpy as np
 import pytest
 
 from kinova_splat.camera import Camera, intrinsics_from_fovy
-from kinova_splat.cbf.perception import PerceptionBarrier, PerceptionConfig, TrajectoryMask
+from kinova_splat.cbf.barriers.perception import PerceptionBarrier, PerceptionConfig, TrajectoryMask
+from kinova_splat.cbf.interface import MapView, StepContext
 from kinova_splat.errors import UnknownNameError
 from kinova_splat.splat.info.eig_grad import appearance_eig
+from kinova_splat.splat.info.fisher import FisherPrior, param_columns
 
 
 def spread_prior(n, seed=0):
@@ -19,28 +21,42 @@ def spread_prior(n, seed=0):
     return color, opacity
 
 
+def prior_of(color, opacity):
+    """A FisherPrior whose appearance columns are ``color`` [N, 3] and ``opacity`` [N]."""
+    prior = FisherPrior(len(opacity))
+    cols = param_columns(prior.params)
+    prior.H[:, cols["colors"]] = color
+    prior.H[:, cols["opacity_logits"]] = opacity[:, None]
+    return prior
+
+
 # configurations of the Gen3 looking into the shelf, with a nominal command toward it
 U_TOWARD = np.array([0.0, 0.4, 0.0, 0.3, 0.0, 0.2, 0.0])
 
 
 @pytest.fixture(scope="module")
-def barrier_factory(robot, shelf_map):
-    color, opacity = spread_prior(len(shelf_map))
+def world(shelf_map):
+    return MapView(shelf_map, prior_of(*spread_prior(len(shelf_map))))
 
+
+@pytest.fixture(scope="module")
+def barrier_factory(robot, world):
     def make(**kw):
-        b = PerceptionBarrier(robot, PerceptionConfig(**kw))
-        b.set_map(shelf_map, color, opacity)
-        return b
+        return PerceptionBarrier(robot, PerceptionConfig(**kw))
 
     return make
 
 
-def test_mask_is_the_union_of_balls(robot, shelf_map):
+def ctx(robot, q, world, u=U_TOWARD, motion=0):
+    return StepContext.at(robot, q, u, world, motion=motion)
+
+
+def test_mask_is_the_union_of_balls(robot, shelf_map, world):
     cfg = PerceptionConfig(view_lookahead=(), min_lookahead=0.0)
     mask = TrajectoryMask(cfg)
-    mask.set_map(shelf_map)
     q = robot.configuration("home")
-    m = mask.compute(robot, q, U_TOWARD)
+    robot.update(q)
+    m = mask.compute(robot, U_TOWARD, world)
     assert m.stretch == 1.0 and len(m.centers) == cfg.horizon + 1
     # radius rule r = r_min + β1 exp(−β2 max(min ρ, 0)), brute force over all Gaussians
     rho = (
@@ -58,30 +74,30 @@ def test_mask_is_the_union_of_balls(robot, shelf_map):
     np.testing.assert_array_equal(m.index, inside)
 
 
-def test_mask_at_rest_reaches_ahead(robot, shelf_map):
+def test_mask_at_rest_reaches_ahead(robot, world):
     q = robot.configuration("home")
+    robot.update(q)
     paper = TrajectoryMask(PerceptionConfig(view_lookahead=(), min_lookahead=0.0))
     ours = TrajectoryMask(PerceptionConfig())
-    for m in (paper, ours):
-        m.set_map(shelf_map)
     # u_ref = 0: the paper's mask is one ball of r_min around the camera
-    assert np.ptp(paper.compute(robot, q, np.zeros(7)).centers, axis=0).max() == 0.0
-    m = ours.compute(robot, q, np.zeros(7))
+    assert np.ptp(paper.compute(robot, np.zeros(7), world).centers, axis=0).max() == 0.0
+    m = ours.compute(robot, np.zeros(7), world)
     assert len(m.index) > 0 and len(m.centers) == 11 + 2
     # a tiny command is stretched to the minimum look-ahead, its direction kept
     small = 0.05 * U_TOWARD
-    ms = ours.compute(robot, q, small)
+    ms = ours.compute(robot, small, world)
     assert ms.stretch > 1.0
     travel = np.linalg.norm(ms.path[-1] - ms.path[0])
     assert 0.5 * ours.config.min_lookahead < travel < 2.0 * ours.config.min_lookahead
-    full = ours.compute(robot, q, ms.stretch * small)
+    full = ours.compute(robot, ms.stretch * small, world)
+    np.testing.assert_array_equal(robot.q, q)  # the rollout leaves the state as it was
     np.testing.assert_allclose(full.path, ms.path, atol=1e-12)
 
 
-def test_support_window_render_equals_full_render(robot, barrier_factory, shelf_map):
+def test_support_window_render_equals_full_render(robot, barrier_factory, shelf_map, world):
     b = barrier_factory(precision="float64")
     q = robot.configuration("home")
-    b.prepare(q, U_TOWARD)
+    b.select(ctx(robot, q, world))
     T = robot.camera_pose(q)
     sup = b.support(T)
     assert sup is not None and sup.n_masked_in_view > 0
@@ -99,31 +115,37 @@ def test_support_window_render_equals_full_render(robot, barrier_factory, shelf_
     np.testing.assert_allclose(g, g_ref, rtol=1e-7, atol=1e-9 * np.abs(g_ref).max())
 
 
-def test_relative_damping_and_threshold(robot, barrier_factory):
+def test_relative_damping_and_threshold(robot, barrier_factory, world):
     b = barrier_factory()
+    q = robot.configuration("home")
+    v1 = b.compute(ctx(robot, q, world))
     med = np.median(b.prior_color[b.prior_color > 0])
     np.testing.assert_allclose(b.lam_color, 0.1 * med, rtol=1e-12)
-    q = robot.configuration("home")
-    robot.update(q)
-    b.prepare(q, U_TOWARD)
-    v1 = b.compute(robot)
-    assert b.reference == pytest.approx(max(b.last["eig"], 1.0))
+    assert b.reference == pytest.approx(max(v1.info.eig, 1.0))
     assert v1.h[0] == pytest.approx(1.0 - b.config.info_ratio)
     assert b.threshold() == pytest.approx(b.config.info_ratio * b.reference)
-    b.start_motion()
-    assert b.reference is None and np.isnan(b.threshold())
+    # the reference holds within a motion, is reset by a new motion and by a map update
+    q2 = q + 0.05
+    v2 = b.compute(ctx(robot, q2, world))
+    assert v2.info.eig_ref == v1.info.eig_ref
+    v3 = b.compute(ctx(robot, q2, world, motion=1))
+    assert v3.info.eig_ref == pytest.approx(max(v2.info.eig, 1.0))
+    assert v3.h[0] == pytest.approx(1.0 - b.config.info_ratio)
+    updated = MapView(world.gmap, world.fisher_prior)
+    updated.update(world.gmap, world.fisher_prior)
+    v4 = b.compute(ctx(robot, q, updated, motion=1))
+    assert v4.info.eig_ref == pytest.approx(max(v1.info.eig, 1.0))
     # absolute mode: the paper's form in EIG units, FisherRF's λ
     a = barrier_factory(info_threshold_mode="absolute", info_threshold=5.0, damping_rel=0.0)
+    va = a.compute(ctx(robot, q, world))
     assert a.lam_color == 1e-6
-    a.prepare(q, U_TOWARD)
-    va = a.compute(robot)
-    assert va.h[0] == pytest.approx(a.last["eig"] - 5.0)
+    assert va.h[0] == pytest.approx(va.info.eig - 5.0)
     with pytest.raises(UnknownNameError):
         PerceptionBarrier(robot, PerceptionConfig(info_threshold_mode="max"))
 
 
 @pytest.mark.parametrize("mode", ["relative", "absolute"])
-def test_analytic_gradient_matches_joint_finite_differences(robot, barrier_factory, mode):
+def test_analytic_gradient_matches_joint_finite_differences(robot, barrier_factory, world, mode):
     # the rasteriser is piecewise smooth (alpha cut-offs, integer footprints): a tiny step
     # in float64 stays on one smooth piece
     kw = dict(precision="float64", info_threshold_mode=mode, fd_eps=1e-8)
@@ -136,16 +158,11 @@ def test_analytic_gradient_matches_joint_finite_differences(robot, barrier_facto
         # generic states: at "home" the camera faces the shelf's planes square-on, many
         # Gaussians share one depth and any translation reorders them (a discontinuity)
         q = home + rng.uniform(-0.1, 0.1, 7)
-        for b in (ana, fd):
-            robot.update(q)
-            b.prepare(q, U_TOWARD)
-            b.start_motion()
-        robot.update(q)
-        va = ana.compute(robot)
-        vf = fd.compute(robot)
-        robot.update(q)
+        va = ana.compute(ctx(robot, q, world, motion=k))
+        vf = fd.compute(ctx(robot, q, world, motion=k))
+        np.testing.assert_array_equal(robot.q, q)  # the FD mode restores the state
         assert va.h[0] == pytest.approx(vf.h[0], rel=1e-12)
-        if ana.last["eig"] <= 0:
+        if va.info.eig <= 0:
             continue
         err = np.linalg.norm(va.grad - vf.grad) / np.linalg.norm(vf.grad)
         assert err < 1e-3, (k, err, va.grad, vf.grad)

@@ -7,8 +7,8 @@ import pytest
 from kinova_splat.cbf.barrier import LinearClassK
 from kinova_splat.cbf.filter import FilterConfig
 from kinova_splat.cbf.nominal import NominalController
-from kinova_splat.cbf.perception import PerceptionConfig
-from kinova_splat.cbf.splat_cbf import HARD_BARRIERS, ControllerConfig, SplatCBFController
+from kinova_splat.cbf.registry import default_specs
+from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
 from kinova_splat.nbv import look_at_pose
 from kinova_splat.sim.shelf_env import ShelfEnv
 from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
@@ -38,24 +38,23 @@ def shelf():
     env.close()
 
 
-def make_controller(shelf, **kw):
+def make_controller(shelf, perception=None, **kw):
+    """Splat-CBF's default barriers with ``perception`` parameters (a dict)."""
     env, mapper, grid = shelf
-    pc = kw.pop("perception_config", PerceptionConfig())
+    specs = default_specs("splat_cbf")
+    specs[-1].params.update(perception or {})
     ctrl = SplatCBFController(
         env.robot,
-        ControllerConfig(perception_config=pc, filter_config=FilterConfig(), **kw),
+        ControllerConfig(barriers=specs, filter_config=FilterConfig(), **kw),
         occupancy=grid,
     )
     ctrl.update_map(mapper.gmap, mapper.fisher_prior)
     return ctrl
 
 
-def hard_rows(res):
-    n_hard = len(res.names) - res.slack.size
-    keep = [
-        i for i, n in enumerate(res.names[:n_hard]) if n.startswith(sum(HARD_BARRIERS.values(), ()))
-    ]
-    return res.h[keep]
+def hard_rows(res, ctrl):
+    """Values of the live rows of every hard safety barrier of the controller."""
+    return np.concatenate([res.values[b.label].live_h() for b in ctrl.hard])
 
 
 GOALS = {  # camera eye offsets from the target (a view into the shelf and a low side view)
@@ -82,7 +81,7 @@ def test_episode_keeps_hard_rows_and_has_no_contacts(shelf, slack_mode, goal):
         u_ref = nominal.compute(q, position=T_goal[:3, 3], rotation=T_goal[:3, :3])
         res, log = ctrl.step(q, u_ref)
         assert not res.fallback
-        h = hard_rows(res)
+        h = hard_rows(res, ctrl)
         h = h[np.isfinite(h)]
         h_min = min(h_min, float(h.min()))
         assert np.isfinite(log["h_p"]) and log["masked"] >= 0
@@ -103,9 +102,8 @@ def _state(shelf):
 
 def test_no_conflict_means_no_slack(shelf):
     # κ < 1: the view starts inside the perception safe set; u_ref = 0 satisfies every row
-    ctrl = make_controller(shelf, perception_config=PerceptionConfig(info_ratio=0.5))
-    q, u_dir = _state(shelf)
-    ctrl.perception.prepare(q, u_dir)  # the mask of the intended motion
+    ctrl = make_controller(shelf, perception={"info_ratio": 0.5})
+    q, _ = _state(shelf)
     res, log = ctrl.step(q, np.zeros(7))
     assert log["h_p"] == pytest.approx(0.5) and log["eig"] > 0
     assert log["delta_p"] == 0.0 and np.allclose(res.u, 0.0, atol=1e-9)
@@ -120,42 +118,40 @@ def test_no_conflict_means_no_slack(shelf):
 @pytest.mark.parametrize("slack_mode", ["adaptive", "fixed"])
 def test_relaxed_perception_obeys_kkt(shelf, slack_mode):
     # κ = 3: h_p = −2 at the first step, the row asks for more than the cost allows
-    ctrl = make_controller(
-        shelf, slack_mode=slack_mode, perception_config=PerceptionConfig(info_ratio=3.0)
-    )
+    ctrl = make_controller(shelf, slack_mode=slack_mode, perception={"info_ratio": 3.0})
     q, u_ref = _state(shelf)
     for _ in range(3):  # the adaptive weight changes with the integrated slack
         res, log = ctrl.step(q, u_ref)
         assert log["h_p"] < 0 and log["delta_p"] > 1e-6
         lam_p = log["lambda_p"]
         np.testing.assert_allclose(lam_p, res.xi * log["delta_p"], rtol=1e-5, atol=1e-8)
-        assert np.all(hard_rows(res)[np.isfinite(hard_rows(res))] >= 0)
+        h = hard_rows(res, ctrl)
+        assert np.all(h[np.isfinite(h)] >= 0)
 
 
 def test_hard_perception_conflict_brakes(shelf):
     # Constructed conflict: a threshold whose CBF row asks for twice the rate of EIG gain
     # that the velocity box (a hard constraint) can deliver at this state.
     q, u_ref = _state(shelf)
-    probe = make_controller(shelf, perception_config=PerceptionConfig(info_ratio=2.0))
+    probe = make_controller(shelf, perception={"info_ratio": 2.0})
     probe.step(q, u_ref)
     A = probe.filter.last_problem.C[-1, :7]
-    max_rate = float(np.abs(A) @ probe.filter.v_box)  # max of ∇h_p·u over the box
+    max_rate = float(np.abs(A) @ probe.filter.u_hi)  # max of ∇h_p·u over the (symmetric) box
     gamma = 10.0
     kappa = 1.0 + 2.0 * max_rate / gamma  # h_p = 1 − κ at the first step: b_p = 2·max_rate
-    pc = PerceptionConfig(info_ratio=kappa)
-    ctrl = make_controller(shelf, slack_mode="hard", perception_config=pc)
-    ctrl.perception.alpha = LinearClassK(gamma)
+    alpha = {"kind": "linear", "gamma": gamma}
+    ctrl = make_controller(shelf, {"info_ratio": kappa, "alpha": alpha}, slack_mode="hard")
+    assert ctrl.barrier("perception").alpha == LinearClassK(gamma)
     res, log = ctrl.step(q, u_ref)
     # the hard ablation: infeasible QP -> the documented brake (u = 0), logged
     assert res.fallback and log["fallback"] == 1
     np.testing.assert_array_equal(res.u, np.zeros(7))
     assert len(ctrl.filter.events) == 1 and "braking" in ctrl.filter.events[0].message
     # braking is safe: every hard safety row holds at the state (ḣ = 0 under u = 0)
-    h = hard_rows(res)
+    h = hard_rows(res, ctrl)
     assert np.all(h[np.isfinite(h)] >= 0)
     # the same conflict with the soft row: feasible, the perception row relaxed, u in the box
-    soft = make_controller(shelf, perception_config=PerceptionConfig(info_ratio=kappa))
-    soft.perception.alpha = LinearClassK(gamma)
+    soft = make_controller(shelf, {"info_ratio": kappa, "alpha": alpha})
     res2, log2 = soft.step(q, u_ref)
     assert not res2.fallback and log2["delta_p"] > 0
-    assert np.all(np.abs(res2.u) <= soft.filter.v_box + 1e-9)
+    assert np.all(np.abs(res2.u) <= soft.filter.u_hi + 1e-9)

@@ -24,7 +24,7 @@ def own_env():
     e.close()
 
 
-def _result(names, active, n_soft=1):
+def _result(names, active, n_soft=1, values=None):
     m = len(names)
     return FilterResult(
         u=np.zeros(7),
@@ -41,20 +41,20 @@ def _result(names, active, n_soft=1):
         status="solved",
         iterations=3,
         fallback=False,
+        values=values or {},
     )
 
 
 def _fake_run(env, nearest_sphere=None):
-    """What LiveRunViewer reads of a ShelfRun: env, robot, ctrl.filter.barriers[.info]."""
-    barriers = []
+    """What LiveRunViewer reads of a ShelfRun (env, robot), and the per-barrier values a
+    filter result carries (``values``: the environment barrier's diagnostics)."""
+    values = {}
     if nearest_sphere is not None:
         smin = np.full(len(env.robot.spheres.link), np.inf)
         smin[nearest_sphere] = 0.02
         smin[0] = 0.3  # finite but farther
-        info = SimpleNamespace(per_sphere_min=smin)
-        barriers.append(SimpleNamespace(name="environment", info=info))
-    ctrl = SimpleNamespace(filter=SimpleNamespace(barriers=barriers))
-    return SimpleNamespace(env=env, robot=env.robot, ctrl=ctrl)
+        values["environment"] = SimpleNamespace(info=SimpleNamespace(per_sphere_min=smin))
+    return SimpleNamespace(env=env, robot=env.robot, values=values)
 
 
 def _colours(cmds):
@@ -94,7 +94,7 @@ def test_live_viewer_draws_a_run(own_env, meshcat_commands):
             if k >= 4:  # the last drawn window (steps 4..6, drawn at step 6)
                 active += ["joint_upper[joint_2]", "self[base_link_c0|bracelet_link_c0]"]
                 active += ["environment"]
-            live.notify(run, "step", q=q, log=log, result=_result(NAMES, active))
+            live.notify(run, "step", q=q, log=log, result=_result(NAMES, active, values=run.values))
         live.notify(run, "end")
         assert live.counts == {"step": 7, "map": 1, "views": 1, "end": 1}
         assert live.draws["arm"] == 2 + 1  # steps 3 and 6, and the end
@@ -136,7 +136,7 @@ def test_row_mapping_and_the_light_fallback(own_env):
     live = LiveRunViewer.__new__(LiveRunViewer)  # no server: only the mapping
     live._links_of = {}
     run = _fake_run(env)  # no environment barrier diagnostics
-    res = _result(NAMES, NAMES)
+    res = _result(NAMES, NAMES, values=run.values)
     out = live.active_links(run, res)
     # 'environment' without diagnostics: every link, lightly; the others strongly
     assert out["half_arm_1_link"] and out["base_link"] and out["bracelet_link"]

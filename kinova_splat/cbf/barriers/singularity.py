@@ -16,24 +16,32 @@ from __future__ import annotations
 
 import numba as nb
 import numpy as np
-import pinocchio as pin
 
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK
+from kinova_splat.cbf.interface import StepContext
+from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.errors import KinovaSplatError
 
 
+@register_barrier("singularity")
 class SingularityBarrier(Barrier):
-    """``√det(J Jᵀ) − tol ≥ 0`` for a frame (default: the robot's camera frame)."""
+    """``√det(J Jᵀ) − tol ≥ 0`` for a frame (default: the robot's camera frame).
 
-    name = "singularity"
+    Needs an arm on Pinocchio: ``model`` (for the chain check) and ``frame_jacobian``.
+    """
 
     def __init__(
-        self, robot, tol: float = 1e-3, frame: str | None = None, alpha: ClassK | None = None
+        self,
+        robot,
+        tol: float = 1e-3,
+        frame: str | None = None,
+        alpha: ClassK | dict | None = None,
+        label: str | None = None,
     ):
-        super().__init__(alpha)
+        super().__init__(alpha, label=label)
         self.tol = float(tol)
         self.frame = frame or robot.camera_frame
-        self._fid = robot._frame_id(self.frame)
+        self._fid = robot.frame_id(self.frame)
         m = robot.model
         jid = m.frames[self._fid].parentJoint
         chain = list(m.supports[jid])[1:]  # joints from the base to the frame's joint
@@ -49,11 +57,11 @@ class SingularityBarrier(Barrier):
     def n_rows(self) -> int:
         return 1
 
-    def compute(self, robot) -> BarrierValue:
-        d = robot.data
-        J = pin.getFrameJacobian(robot.model, d, self._fid, pin.LOCAL_WORLD_ALIGNED)  # [6, nv]
+    def compute(self, ctx: StepContext) -> BarrierValue:
+        robot = ctx.robot
+        J = robot.frame_jacobian(self.frame, reference="world")  # [6, nv] LOCAL_WORLD_ALIGNED
         man, g = _manipulability_grad(np.ascontiguousarray(J[:, self._cols]))
-        grad = np.zeros((1, robot.nv))
+        grad = np.zeros((1, robot.nu))
         grad[0, self._cols] = g
         return BarrierValue(np.array([man - self.tol]), grad)
 

@@ -11,26 +11,31 @@ from __future__ import annotations
 import numpy as np
 
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK
+from kinova_splat.cbf.interface import StepContext
+from kinova_splat.cbf.registry import register_barrier
 
 
+@register_barrier("joint_limits")
 class JointLimitBarrier(Barrier):
     """Upper and lower position limits of the limited joints.
 
+    Needs a jointed robot: ``q``, ``q_lower``, ``q_upper``, ``limited``, ``joint_names``.
+
     >>> from kinova_splat.robot.model import RobotModel
-    >>> robot = RobotModel.gen3(); robot.update(robot.configuration("home"))
+    >>> robot = RobotModel.gen3()
     >>> JointLimitBarrier(robot).n_rows()   # joints 2, 4, 6 of the Gen3 are limited
     6
     """
 
-    name = "joint_limits"
+    candidate_check = True
 
-    def __init__(self, robot, margin: float = 0.01, alpha: ClassK | None = None):
-        super().__init__(alpha)
+    def __init__(self, robot, margin: float = 0.01, alpha: ClassK | dict | None = None, label=None):
+        super().__init__(alpha, label=label)
         self.margin = float(margin)  # [rad]
         self.index = np.flatnonzero(robot.limited)
         self.lower = robot.q_lower[self.index] + self.margin
         self.upper = robot.q_upper[self.index] - self.margin
-        k, nv = self.index.size, robot.nv
+        k, nv = self.index.size, robot.nu
         self._grad = np.zeros((2 * k, nv))
         self._grad[np.arange(k), self.index] = -1.0  # d(upper − q)/dq
         self._grad[k + np.arange(k), self.index] = 1.0  # d(q − lower)/dq
@@ -45,6 +50,6 @@ class JointLimitBarrier(Barrier):
     def row_names(self) -> tuple[str, ...]:
         return self._names
 
-    def compute(self, robot) -> BarrierValue:
-        q = robot._q[self.index]
+    def compute(self, ctx: StepContext) -> BarrierValue:
+        q = ctx.robot.q[self.index]
         return BarrierValue(np.concatenate([self.upper - q, q - self.lower]), self._grad.copy())

@@ -47,8 +47,9 @@ Two documented changes, neither altering the paper's semantics ``h_p = I − I_c
   "typical observations' worth of information".  ``damping_rel = 0`` gives FisherRF's λ.
 * ``info_threshold_mode = "relative"`` (default): ``I_c = κ · I_ref`` with ``κ =
   info_ratio`` and ``I_ref`` the EIG of the view at the first step after the latest
-  :meth:`PerceptionBarrier.set_map` or :meth:`PerceptionBarrier.start_motion` (floored
-  at ``ref_floor``), and the row is divided by the positive constant ``I_ref``::
+  map update (a new ``MapView.version``) or the start of a new motion (a new
+  ``StepContext.motion``), floored at ``ref_floor``, and the row is divided by the
+  positive constant ``I_ref``::
 
       h_p = EIG / I_ref − κ          (same zero set as EIG − κ I_ref)
 
@@ -88,15 +89,23 @@ from __future__ import annotations
 
 import time
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from numba import njit
-from scipy.spatial import cKDTree
 
-from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK, TanhClassK
-from kinova_splat.cbf.environment import avar_factor
-from kinova_splat.errors import KinovaSplatError, UnknownNameError
+from kinova_splat.cbf.barrier import (
+    Barrier,
+    BarrierValue,
+    ClassK,
+    Diagnostics,
+    TanhClassK,
+    make_class_k,
+)
+from kinova_splat.cbf.barriers.environment import avar_factor
+from kinova_splat.cbf.interface import MapView, StepContext
+from kinova_splat.cbf.registry import register_barrier
+from kinova_splat.errors import ConfigError, KinovaSplatError, UnknownNameError
 from kinova_splat.splat.gaussian_map import GaussianMap
 from kinova_splat.splat.render import NEAR
 
@@ -121,7 +130,7 @@ class PerceptionConfig:
     info_threshold: float = 0.0  # I_c of the absolute mode (EIG units)
     ref_floor: float = 1.0  # floor of I_ref (EIG units)
     resolution: tuple[int, int] = (40, 30)  # EIG render size (W, H)
-    fovy: float = GEN3_WRIST_FOVY  # [deg] used when no K is given to set_map
+    fovy: float = GEN3_WRIST_FOVY  # [deg] used when the map view has no K
     weight_rgb: float = 1.0
     weight_depth: float = 1.0
     damping: float = 1e-6  # absolute λ (FisherRF); the floor of the relative one
@@ -149,63 +158,50 @@ class MaskResult:
 
 
 class TrajectoryMask:
-    """Gaussians near the camera's predicted path (see the module docstring)."""
+    """Gaussians near the camera's predicted path (see the module docstring).
+
+    Reads the map (its shared k-d tree and σ) from the step's
+    :class:`~kinova_splat.cbf.interface.MapView`; the robot is at its current state.
+    """
 
     def __init__(self, config: PerceptionConfig | None = None):
         self.config = config or PerceptionConfig()
         self.c_eps = avar_factor(self.config.epsilon)
-        self._tree: cKDTree | None = None
-        self._means = np.zeros((0, 3))
-        self._sigma = np.zeros(0)
 
-    def set_map(self, gmap: GaussianMap) -> None:
-        self._means = gmap.means
-        self._sigma = gmap.max_sigma()
-        self._tree = cKDTree(self._means) if len(gmap) else None
-
-    def stretch(self, robot, q, u_ref) -> float:
+    def stretch(self, robot, u_ref) -> float:
         """The factor ``s`` of the minimum look-ahead (1 when the path is long enough)."""
         c = self.config
         if c.min_lookahead <= 0:
             return 1.0
-        v = robot.frame_jacobian(robot.camera_frame, q, reference="world")[:3] @ u_ref
+        v = robot.camera_jacobian(reference="world")[:3] @ u_ref
         travel = float(np.linalg.norm(v)) * c.horizon * c.dt
         if travel >= c.min_lookahead or travel < 1e-9:
             return 1.0
         return float(min(c.min_lookahead / travel, c.max_stretch))
 
-    def rollout(self, robot, q, u_ref) -> np.ndarray:
+    def compute(self, robot, u_ref, world: MapView) -> MaskResult:
         c = self.config
-        lim = robot.limited
-        out = np.empty((c.horizon + 1, 3))
-        for t in range(c.horizon + 1):
-            qt = q + t * c.dt * u_ref
-            qt[lim] = np.clip(qt[lim], robot.q_lower[lim], robot.q_upper[lim])
-            out[t] = robot.camera_pose(qt)[:3, 3]
-        robot.update(q)  # leave the model at the current state
-        return out
-
-    def compute(self, robot, q, u_ref) -> MaskResult:
-        c = self.config
-        q, u_ref = np.asarray(q, float), np.asarray(u_ref, float)
-        s = self.stretch(robot, q, u_ref)
-        path = self.rollout(robot, q, s * u_ref)
+        u_ref = np.asarray(u_ref, float)
+        s = self.stretch(robot, u_ref)
+        path = robot.camera_path(s * u_ref, c.horizon, c.dt)
         T = robot.camera_pose()
         ahead = [T[:3, 3] + d * T[:3, 2] for d in c.view_lookahead]
         P = np.vstack([path, *ahead]) if ahead else path
-        if self._tree is None:
+        tree = world.kdtree()
+        if tree is None:
             z = np.zeros(len(P))
             return MaskResult(np.zeros(0, dtype=np.int64), P, z + c.r_min, z + np.inf, path, s)
-        k = min(c.k_nearest, len(self._means))
-        d, idx = self._tree.query(P, k=k)
+        means, sigma = world.gmap.means, world.max_sigma()
+        k = min(c.k_nearest, len(means))
+        d, idx = tree.query(P, k=k)
         d, idx = d.reshape(len(P), k), idx.reshape(len(P), k)
-        rho = d - self.c_eps * self._sigma[idx] - c.r_rob
+        rho = d - self.c_eps * sigma[idx] - c.r_rob
         min_rho = rho.min(axis=1)
         radii = c.r_min + c.beta1 * np.exp(-c.beta2 * np.maximum(min_rho, 0.0))
-        hits = self._tree.query_ball_point(P, radii)
+        hits = tree.query_ball_point(P, radii)
         index = np.unique(np.concatenate([np.asarray(h, dtype=np.int64) for h in hits]))
         if len(index) > c.max_masked:  # keep those nearest to the path
-            dist = np.min(np.linalg.norm(self._means[index, None] - P[None], axis=2), axis=1)
+            dist = np.min(np.linalg.norm(means[index, None] - P[None], axis=2), axis=1)
             index = np.sort(index[np.argsort(dist)[: c.max_masked]])
         return MaskResult(index, P, radii, min_rho, path, s)
 
@@ -284,18 +280,67 @@ def _relative_damping(H: np.ndarray, rel: float, floor: float) -> float:
     return max(floor, rel * float(np.median(pos))) if pos.size else floor
 
 
-class PerceptionBarrier(Barrier):
-    """Soft barrier ``h_p`` of the wrist view over the trajectory mask (module docstring).
+@dataclass(frozen=True)
+class PerceptionInfo(Diagnostics):
+    """Diagnostics of one :meth:`PerceptionBarrier.compute`."""
 
-    Call :meth:`set_map` after every map update (with the prior's appearance
-    information), :meth:`start_motion` when a new motion begins, and :meth:`prepare` with
-    the nominal command before each filter solve.
+    h: float  # h_p
+    eig: float  # EIG of the current view over the masked set
+    eig_ref: float  # I_ref (relative mode; NaN before it is set)
+    masked: int  # Gaussians in the trajectory mask
+    in_view: int  # Gaussians rendered in the support window
+    masked_in_view: int
+    grad_norm: float
+    frontier_distance: float  # d_k: predicted camera path to the map frontier [m] (inf: none)
+    compute_ms: float
+    mask: MaskResult | None = field(default=None, repr=False)
+
+    def log(self) -> dict[str, float]:
+        return {
+            "masked": self.masked,
+            "h_p": self.h,
+            "eig": self.eig,
+            "eig_ref": self.eig_ref,
+            "in_view": self.in_view,
+            "perception_ms": self.compute_ms,
+        }
+
+
+@register_barrier("perception")
+class PerceptionBarrier(Barrier):
+    """Soft barrier ``h_p`` of the camera view over the trajectory mask (module docstring).
+
+    Everything comes from the step context: the map and the mapper's Fisher prior
+    (``ctx.world``; the prior's appearance columns are re-read and ``I_ref`` reset when the
+    map view's version changes), the nominal command (the trajectory mask) and the motion
+    counter (``I_ref`` is reset when a new motion begins).  The frontier distance ``d_k`` of
+    the adaptive slack weight is measured from the predicted camera path to the frontier of
+    ``ctx.world.occupancy`` and returned in :class:`PerceptionInfo`.  The ``"fd"`` gradient
+    needs a robot whose ``camera_pose(q)`` takes a configuration (an arm).
+
+    Parameters: the fields of :class:`PerceptionConfig` (as keyword arguments or ``config``).
     """
 
-    name = "perception"
+    spec_params = tuple(PerceptionConfig.__dataclass_fields__) + ("alpha", "label")
 
-    def __init__(self, robot, config: PerceptionConfig | None = None, alpha: ClassK | None = None):
-        super().__init__(alpha if alpha is not None else TanhClassK(10.0, 1.0), soft=True)
+    def __init__(
+        self,
+        robot,
+        config: PerceptionConfig | None = None,
+        alpha: ClassK | dict | None = None,
+        label: str | None = None,
+        **fields,
+    ):
+        alpha = make_class_k(alpha)
+        super().__init__(alpha if alpha is not None else TanhClassK(10.0, 1.0), True, 0.0, label)
+        if fields:
+            bad = sorted(set(fields) - set(PerceptionConfig.__dataclass_fields__))
+            if bad:
+                raise ConfigError(
+                    f"perception: unknown parameter(s) {bad}; "
+                    f"valid: {sorted(PerceptionConfig.__dataclass_fields__)}"
+                )
+            config = replace(config or PerceptionConfig(), **_tuples(fields))
         self.config = config or PerceptionConfig()
         c = self.config
         if c.gradient not in ("analytic", "fd"):
@@ -305,47 +350,66 @@ class PerceptionBarrier(Barrier):
                 f"unknown info_threshold_mode {c.info_threshold_mode!r}; "
                 "use 'relative' or 'absolute'"
             )
-        self.robot = robot
         self.mask = TrajectoryMask(self.config)
         self.gmap = GaussianMap.empty()
         self.prior_color = np.zeros((0, 3))
         self.prior_opacity = np.zeros(0)
         self.K = None
-        self.last: dict = {}
         self.lam_color = self.lam_opacity = c.damping
         self.reference: float | None = None  # I_ref of the relative mode
+        self._version: tuple[int, int] | None = None
+        self._motion: int | None = None
         self._index = np.zeros(0, dtype=np.int64)
         self._w_color = np.zeros(0)  # [M] weights of the masked set
         self._w_opacity = np.zeros(0)
         self._sigma = np.zeros(0)
 
     # ------------------------------------------------------------------ inputs
-    def set_map(
-        self, gmap: GaussianMap, prior_color: np.ndarray, prior_opacity: np.ndarray, K=None
-    ) -> None:
-        """The current map, its prior Fisher information of colour [N, 3] and opacity [N]
-        (at the barrier's resolution).  Resets the reference ``I_ref``."""
-        if prior_color.shape != (len(gmap), 3) or prior_opacity.shape != (len(gmap),):
-            raise KinovaSplatError("set_map: prior shapes must be [N, 3] and [N] for a map of N")
+    def _refresh(self, ctx: StepContext) -> None:
+        """Re-read the map and the prior after a map update; reset ``I_ref`` on a new map or
+        a new motion."""
+        world = ctx.world
+        key = (id(world), world.version)
+        if key != self._version:
+            self._set_map(world)
+            self._version = key
+            self.reference = None
+        if ctx.motion != self._motion:
+            self._motion = ctx.motion
+            self.reference = None
+
+    def _set_map(self, world: MapView) -> None:
+        from kinova_splat.splat.info.fisher import param_columns
+
         c = self.config
+        gmap, prior = world.gmap, world.fisher_prior
+        if prior is None:
+            if len(gmap):
+                raise KinovaSplatError("the perception barrier needs the map's Fisher prior")
+            color, opacity = np.zeros((0, 3)), np.zeros(0)
+        else:
+            cols = param_columns(prior.params)
+            scale = prior.scale_for(int(np.prod(c.resolution)))
+            # the barrier divides H_obs (at its resolution) by the prior; fold the pixel
+            # rescaling of the prior (reference image -> barrier image) into the prior
+            color = prior.H[:, cols["colors"]] / scale
+            opacity = prior.H[:, cols["opacity_logits"]][:, 0] / scale
+        if color.shape != (len(gmap), 3) or opacity.shape != (len(gmap),):
+            raise KinovaSplatError("perception: the Fisher prior does not match the map's size")
         self.gmap = gmap
-        self.prior_color, self.prior_opacity = prior_color, prior_opacity
-        self.mask.set_map(gmap)
-        self._sigma = gmap.max_sigma()
-        self.lam_color = _relative_damping(prior_color, c.damping_rel, c.damping)
-        self.lam_opacity = _relative_damping(prior_opacity, c.damping_rel, c.damping)
-        self.reference = None
-        if K is not None:
-            self.K = np.asarray(K, float)
+        self.prior_color, self.prior_opacity = color, opacity
+        self._sigma = world.max_sigma()
+        self.lam_color = _relative_damping(color, c.damping_rel, c.damping)
+        self.lam_opacity = _relative_damping(opacity, c.damping_rel, c.damping)
+        if world.K is not None:
+            self.K = world.K
 
-    def start_motion(self) -> None:
-        """Forget ``I_ref``: the next step's view sets it (relative mode)."""
-        self.reference = None
-
-    def prepare(self, q, u_ref) -> MaskResult:
-        """Compute the trajectory mask for this step and the EIG weights of the masked set."""
-        t0 = time.perf_counter()
-        m = self.mask.compute(self.robot, q, u_ref)
+    def select(self, ctx: StepContext) -> MaskResult:
+        """The trajectory mask of this step and the EIG weights of the masked set
+        (:meth:`compute` calls it; public for inspection: :meth:`support` and :meth:`eig`
+        then use this selection)."""
+        self._refresh(ctx)
+        m = self.mask.compute(ctx.robot, ctx.u_ref, ctx.world)
         idx = m.index
         self._index = idx
         if len(idx):
@@ -353,11 +417,6 @@ class PerceptionBarrier(Barrier):
             self._w_opacity = 1.0 / (self.prior_opacity[idx] + self.lam_opacity)
         else:
             self._w_color = self._w_opacity = np.zeros(0)
-        self.last = {
-            "mask": m,
-            "masked": int(len(idx)),
-            "prepare_ms": (time.perf_counter() - t0) * 1e3,
-        }
         return m
 
     # ------------------------------------------------------------------ support and EIG
@@ -435,22 +494,26 @@ class PerceptionBarrier(Barrier):
             return c.info_threshold
         return c.info_ratio * self.reference if self.reference is not None else np.nan
 
-    def compute(self, robot) -> BarrierValue:
+    def compute(self, ctx: StepContext) -> BarrierValue:
         t0 = time.perf_counter()
         c = self.config
-        T = robot.frame_pose(robot.camera_frame)
+        robot = ctx.robot
+        m = self.select(ctx)
+        occ = ctx.world.occupancy
+        d_k = float(np.min(occ.distance_to_frontier(m.path))) if occ is not None else np.inf
+        T = robot.camera_pose()
         sup = self.support(T)
         if sup is None:
-            eig, grad = 0.0, np.zeros(robot.nv)
+            eig, grad = 0.0, np.zeros(robot.nu)
         elif c.gradient == "analytic":
             eig, g_xi = self._eig_on(sup, T, with_grad=True)
             grad = g_xi @ robot.camera_jacobian(reference="local")
         else:
             eig, _ = self._eig_on(sup, T, with_grad=False)
-            q0 = robot._q.copy()
-            grad = np.zeros(robot.nv)
-            for i in range(robot.nv):
-                dq = np.zeros(robot.nv)
+            q0 = robot.q
+            grad = np.zeros(robot.nu)
+            for i in range(robot.nu):
+                dq = np.zeros(robot.nu)
                 dq[i] = c.fd_eps
                 ep, _ = self._eig_on(sup, robot.camera_pose(q0 + dq), False)
                 em, _ = self._eig_on(sup, robot.camera_pose(q0 - dq), False)
@@ -463,13 +526,21 @@ class PerceptionBarrier(Barrier):
                 self.reference = max(float(eig), c.ref_floor)
             h = eig / self.reference - c.info_ratio
             grad = grad / self.reference
-        self.last.update(
-            eig=float(eig),
+        info = PerceptionInfo(
             h=float(h),
+            eig=float(eig),
             eig_ref=float(self.reference) if self.reference is not None else np.nan,
+            masked=int(len(m.index)),
             in_view=0 if sup is None else len(sup.gmap),
             masked_in_view=0 if sup is None else sup.n_masked_in_view,
             grad_norm=float(np.linalg.norm(grad)),
+            frontier_distance=d_k,
             compute_ms=(time.perf_counter() - t0) * 1e3,
+            mask=m,
         )
-        return BarrierValue(np.array([h]), grad[None, :])
+        return BarrierValue(np.array([h]), grad[None, :], info=info)
+
+
+def _tuples(fields: dict) -> dict:
+    """JSON lists -> tuples for the tuple-typed fields of :class:`PerceptionConfig`."""
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in fields.items()}

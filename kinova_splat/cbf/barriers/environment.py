@@ -27,11 +27,12 @@ conservative.  ``Δ`` is chosen from ``prune_tol``: ``ε ≤ prune_tol``.
 >>> import numpy as np
 >>> from kinova_splat.robot.model import RobotModel
 >>> from kinova_splat.splat.gaussian_map import GaussianMap
->>> robot = RobotModel.gen3(); robot.update(robot.configuration("home"))
+>>> from kinova_splat.cbf.interface import MapView, StepContext
+>>> robot = RobotModel.gen3()
 >>> g = GaussianMap.from_arrays(np.array([[0.6, 0.0, 0.5]]), np.full((1, 3), 0.01),
 ...                             np.full((1, 3), 0.5), np.full(1, 0.9))
->>> bar = EnvironmentBarrier(robot, g)
->>> v = bar.compute(robot); v.h.shape, v.grad.shape
+>>> ctx = StepContext.at(robot, robot.configuration("home"), world=MapView(g))
+>>> v = EnvironmentBarrier(robot).compute(ctx); v.h.shape, v.grad.shape
 ((1,), (1, 7))
 """
 
@@ -43,13 +44,9 @@ import numpy as np
 from scipy.special import logsumexp
 from scipy.stats import norm
 
-from kinova_splat.cbf._kinematics import (
-    cross,
-    joint_transforms,
-    projected_point_jacobians,
-    support_mask,
-)
-from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK
+from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK, Diagnostics
+from kinova_splat.cbf.interface import MapView, StepContext
+from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.cbf.spatial_index import GaussianGridIndex
 from kinova_splat.errors import ShapeError, UnknownNameError
 
@@ -83,8 +80,8 @@ def composite_reference(centers, radii, means, sigmas, c_eps: float, beta: float
 
 
 @dataclass(frozen=True)
-class EnvironmentInfo:
-    """Diagnostics of the last :meth:`EnvironmentBarrier.compute`."""
+class EnvironmentInfo(Diagnostics):
+    """Diagnostics of one :meth:`EnvironmentBarrier.compute`."""
 
     min_rho: float  # exact min clearance ρ over all pairs [m] (margin included)
     per_sphere_min: np.ndarray  # [S] (inf where pruned)
@@ -92,22 +89,27 @@ class EnvironmentInfo:
     prune_error_bound: float  # ε subtracted from h [m]
     delta: float  # cut Δ [m]
 
+    def log(self) -> dict[str, float]:
+        return {"env_min_rho": self.min_rho, "env_terms": float(self.n_terms)}
 
+
+@register_barrier("environment")
 class EnvironmentBarrier(Barrier):
-    """AV@R soft-min clearance of the arm's spheres to a :class:`GaussianMap`.
+    """AV@R soft-min clearance of the robot's spheres to the map of the step context.
 
     Parameters: ``epsilon`` (AV@R level), ``beta`` [1/m], ``margin`` [m] added to every sphere
-    radius, ``buffer`` [m] sampled-data buffer of the row (see :mod:`.barrier`), ``mode``
+    radius, ``buffer`` [m] sampled-data buffer of the row (see :mod:`..barrier`), ``mode``
     ``"composite"`` (one row) or ``"per_sphere"``, ``prune_tol`` [m] (pruning error bound),
     ``activation`` [m] (per-sphere mode only), ``cell`` [m] (voxel size of the index).
+    The spatial index is the map view's, built once per map update (shared by every
+    environment barrier with the same ``epsilon`` and ``cell``).
     """
 
-    name = "environment"
+    candidate_check = True
 
     def __init__(
         self,
         robot,
-        gaussian_map,
         epsilon: float = 0.3,
         beta: float = 300.0,
         margin: float = 0.01,
@@ -115,10 +117,11 @@ class EnvironmentBarrier(Barrier):
         prune_tol: float = 1e-4,
         activation: float = 0.3,
         cell: float = 0.04,
-        alpha: ClassK | None = None,
+        alpha: ClassK | dict | None = None,
         buffer: float = 0.01,
+        label: str | None = None,
     ):
-        super().__init__(alpha, buffer=buffer)
+        super().__init__(alpha, buffer=buffer, label=label)
         if mode not in ("composite", "per_sphere"):
             raise UnknownNameError(f"unknown mode {mode!r}; use 'composite' or 'per_sphere'")
         self.mode = mode
@@ -127,38 +130,37 @@ class EnvironmentBarrier(Barrier):
         self.margin = float(margin)
         self.prune_tol = float(prune_tol)
         self.activation = float(activation)
+        self.cell = float(cell)
         sp = robot.spheres
         self.radii = sp.radius + self.margin  # [S]
         self.n_spheres = self.radii.size
-        self._joint_ids = sp.joint_id
-        self._offsets = sp.offset
-        self._mask = support_mask(robot, sp.joint_id)
+        self._bodies = sp.body
         self._order = np.arange(self.n_spheres, dtype=np.int64)
-        self._valid = np.ones(self.n_rows(), dtype=bool)
-        self.info: EnvironmentInfo | None = None
-        self.index = GaussianGridIndex(
-            gaussian_map.means, self.c_eps * gaussian_map.max_sigma(), cell=cell
-        )
-        self._set_delta()
+        self._version: tuple[int, int] | None = None  # (id of the map view, its version)
+        self.index: GaussianGridIndex | None = None
+        self.delta = 0.0
+        self.prune_error = 0.0
 
     # ------------------------------------------------------------------ map updates
-    def _set_delta(self) -> None:
-        n_terms = self.n_spheres * len(self.index) if self.mode == "composite" else len(self.index)
-        self._n_far = n_terms
-        self.delta = prune_delta(self.beta, n_terms, self.prune_tol)
-        self.prune_error = prune_bound(self.beta, n_terms, self.delta) if n_terms else 0.0
-
-    def add_gaussians(self, gaussian_map) -> None:
-        """Append Gaussians (no full index rebuild unless the append buffer is large)."""
-        self.index.append(gaussian_map.means, self.c_eps * gaussian_map.max_sigma())
-        self._set_delta()
-
-    def set_map(self, gaussian_map) -> None:
-        """Replace the map (full index rebuild: use after Gaussians moved or were pruned)."""
-        self.index = GaussianGridIndex(
-            gaussian_map.means, self.c_eps * gaussian_map.max_sigma(), cell=self.index.cell
+    def index_of(self, world: MapView) -> GaussianGridIndex:
+        """The map view's grid index for this barrier's ``c_ε`` and cell (shared, cached)."""
+        return world.shared(
+            ("gaussian_grid", self.c_eps, self.cell),
+            lambda: GaussianGridIndex(
+                world.gmap.means, self.c_eps * world.max_sigma(), cell=self.cell
+            ),
         )
-        self._set_delta()
+
+    def _refresh(self, world: MapView) -> GaussianGridIndex:
+        key = (id(world), world.version)
+        if key != self._version:
+            self.index = self.index_of(world)
+            n = len(self.index)
+            n_terms = self.n_spheres * n if self.mode == "composite" else n
+            self.delta = prune_delta(self.beta, n_terms, self.prune_tol)
+            self.prune_error = prune_bound(self.beta, n_terms, self.delta) if n_terms else 0.0
+            self._version = key
+        return self.index
 
     # ------------------------------------------------------------------ barrier
     def n_rows(self) -> int:
@@ -171,54 +173,48 @@ class EnvironmentBarrier(Barrier):
             else tuple(f"environment[sphere {s}]" for s in range(self.n_spheres))
         )
 
-    def valid_rows(self):
-        return self._valid
-
-    def sphere_centers(self, robot) -> np.ndarray:
-        """World centres [S, 3] of the spheres at the robot's current state."""
-        T = joint_transforms(robot)[self._joint_ids]  # [S, 4, 4]
-        return (T[:, :3, :3] @ self._offsets[:, :, None])[:, :, 0] + T[:, :3, 3]
-
-    def compute(self, robot) -> BarrierValue:
-        P = self.sphere_centers(robot)
-        return self.compute_at(P, robot.data.J)
-
-    def compute_at(self, P: np.ndarray, J_world: np.ndarray) -> BarrierValue:
-        """Barrier at sphere centres ``P`` [S, 3] with Pinocchio's ``data.J`` [6, nv]."""
-        nv = J_world.shape[1]
-        if len(self.index) == 0:
-            self._valid[:] = False
-            self.info = EnvironmentInfo(np.inf, np.full(self.n_spheres, np.inf), 0, 0.0, self.delta)
-            return BarrierValue(np.full(self.n_rows(), np.inf), np.zeros((self.n_rows(), nv)))
+    def compute(self, ctx: StepContext) -> BarrierValue:
+        robot = ctx.robot
+        index = self._refresh(ctx.world)
+        P = robot.sphere_centers()
+        nu = robot.nu
+        if len(index) == 0:
+            info = EnvironmentInfo(np.inf, np.full(self.n_spheres, np.inf), 0, 0.0, self.delta)
+            return BarrierValue(
+                np.full(self.n_rows(), np.inf),
+                np.zeros((self.n_rows(), nu)),
+                np.zeros(self.n_rows(), dtype=bool),
+                info=info,
+            )
         if self.mode == "composite":
-            U, S, G, cnt, smin = self.index.composite(P, self.radii, self.delta, self.beta)
+            U, S, G, cnt, smin = index.composite(P, self.radii, self.delta, self.beta)
             tot = S.sum()
             h = U - np.log(tot) / self.beta - self.prune_error
             g = G / tot  # [S, 3] = ∂h/∂p_s
-            grad = (g @ J_world[:3] + cross(P, g) @ J_world[3:]) * self._mask
-            self._valid[:] = True
-            self.info = EnvironmentInfo(
+            grad = robot.point_rows(self._bodies, P, g)
+            info = EnvironmentInfo(
                 float(smin.min()), smin, int(cnt.sum()), self.prune_error, self.delta
             )
-            return BarrierValue(np.array([h]), grad.sum(axis=0)[None, :])
-        best = self.index.nearest(P, self.radii, self.delta, self.activation, True, self._order)
+            return BarrierValue(
+                np.array([h]), grad.sum(axis=0)[None, :], np.ones(1, dtype=bool), info=info
+            )
+        best = index.nearest(P, self.radii, self.delta, self.activation, True, self._order)
         # visit the closest spheres first next time (tighter running minimum, earlier stops)
         self._order = np.argsort(best, kind="stable").astype(np.int64)
         finite = np.isfinite(best)
-        S, G, cnt = self.index.accumulate(P, self.radii, best, self.delta, self.beta)
+        S, G, cnt = index.accumulate(P, self.radii, best, self.delta, self.beta)
         h = np.full(self.n_spheres, np.inf)
         g = np.zeros((self.n_spheres, 3))
         h[finite] = best[finite] - np.log(S[finite]) / self.beta - self.prune_error
         g[finite] = G[finite] / S[finite, None]
-        grad = projected_point_jacobians(J_world, P, g, self._mask)
-        self._valid[:] = finite
+        grad = robot.point_rows(self._bodies, P, g)
         m = float(best[finite].min()) if finite.any() else np.inf
-        self.info = EnvironmentInfo(m, best, int(cnt.sum()), self.prune_error, self.delta)
-        return BarrierValue(h, grad)
+        info = EnvironmentInfo(m, best, int(cnt.sum()), self.prune_error, self.delta)
+        return BarrierValue(h, grad, finite, info=info)
 
     def reference(self, robot, gaussian_map) -> float:
         """Unpruned composite ``h`` by brute force over every pair (slow; for tests)."""
-        P = self.sphere_centers(robot)
+        P = robot.sphere_centers()
         h, _, _ = composite_reference(
             P, self.radii, gaussian_map.means, gaussian_map.max_sigma(), self.c_eps, self.beta
         )

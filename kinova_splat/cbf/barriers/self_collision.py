@@ -13,42 +13,33 @@ from __future__ import annotations
 
 import coal
 import numpy as np
-import pinocchio as pin
 
-from kinova_splat.cbf._kinematics import projected_point_jacobians, support_mask
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK
+from kinova_splat.cbf.interface import StepContext
+from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.errors import KinovaSplatError
 
 
-def skew(r) -> np.ndarray:
-    """The matrix [3, 3] of ``x ↦ r × x``."""
-    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
-
-
-def point_jacobian(robot, joint_id: int, p: np.ndarray) -> np.ndarray:
-    """Translational Jacobian [3, nv] of the world point ``p`` fixed to joint ``joint_id``.
-
-    ``v_p = v_o + ω × (p − o)``, so ``J_p = J_v − [p − o]× J_ω`` (LOCAL_WORLD_ALIGNED).
-    """
-    J = pin.getJointJacobian(robot.model, robot.data, int(joint_id), pin.LOCAL_WORLD_ALIGNED)
-    r = p - robot.data.oMi[int(joint_id)].translation
-    return J[:3] - skew(r) @ J[3:]
-
-
+@register_barrier("self_collision")
 class SelfCollisionBarrier(Barrier):
-    """One row per collision-geometry pair of the robot's ``self_collision_pairs``."""
+    """One row per collision-geometry pair of the robot's ``self_collision_pairs``.
 
-    name = "self_collision"
+    Needs a robot with a coal collision model: ``geom_model``/``geom_data``,
+    ``link_geoms``, ``self_collision_pairs``, ``update_geometry()`` and ``point_rows``.
+    """
+
+    candidate_check = True
 
     def __init__(
         self,
         robot,
         margin: float = 0.01,
         pairs=None,
-        alpha: ClassK | None = None,
+        alpha: ClassK | dict | None = None,
         buffer: float = 0.005,
+        label: str | None = None,
     ):
-        super().__init__(alpha, buffer=buffer)
+        super().__init__(alpha, buffer=buffer, label=label)
         self.margin = float(margin)  # [m]
         pairs = robot.self_collision_pairs if pairs is None else [tuple(p) for p in pairs]
         gm = robot.geom_model
@@ -92,8 +83,8 @@ class SelfCollisionBarrier(Barrier):
         self._res = coal.DistanceResult()
         m = len(self.geom_pairs)
         self.witness = np.zeros((m, 2, 3))  # last witness points (p1 on a, p2 on b) [m, 2, 3]
-        self._mask1 = support_mask(robot, [a for a, _ in self._joints])
-        self._mask2 = support_mask(robot, [b for _, b in self._joints])
+        self._body1 = np.array([a for a, _ in self._joints], dtype=int)
+        self._body2 = np.array([b for _, b in self._joints], dtype=int)
         self._h, self._P1, self._P2, self._N = (
             np.zeros(m),
             np.zeros((m, 3)),
@@ -108,10 +99,11 @@ class SelfCollisionBarrier(Barrier):
         return self._names
 
     def distances(self, robot) -> np.ndarray:
-        """Exact distances [m] (no margin) of every geometry pair at the current state."""
-        return self.compute(robot).h + self.margin
+        """Exact distances [m] (no margin) of every geometry pair at the robot's current state."""
+        return self.compute(StepContext(robot, np.zeros(robot.nu))).h + self.margin
 
-    def compute(self, robot) -> BarrierValue:
+    def compute(self, ctx: StepContext) -> BarrierValue:
+        robot = ctx.robot
         robot.update_geometry()
         od = robot.geom_data.oMg
         res, req = self._res, self._req
@@ -140,8 +132,5 @@ class SelfCollisionBarrier(Barrier):
             raise KinovaSplatError(f"coal returned no distance/normal for {self._names[k]}")
         N /= nn[:, None]
         self.witness[:, 0], self.witness[:, 1] = P1, P2
-        J = robot.data.J
-        grad = projected_point_jacobians(J, P2, N, self._mask2) - projected_point_jacobians(
-            J, P1, N, self._mask1
-        )
+        grad = robot.point_rows(self._body2, P2, N) - robot.point_rows(self._body1, P1, N)
         return BarrierValue(h - self.margin, grad)
