@@ -4,21 +4,27 @@
 uniform in the region's box, a viewing direction within ``max_angle`` of the region's
 approach axis, a distance in ``[d_min, d_max]``; the camera's image "up" is kept as
 close to the world +z as possible.  :func:`solve_camera_ik` turns a camera pose into a
-joint configuration by damped least squares on the camera frame (Pinocchio), clipped
-to the position limits, from several seeds.  :class:`ViewCandidate` holds both; the
+joint configuration by differential IK with mink (a frame task on the camera site under
+the joint position limits, on the robot's MuJoCo model) from several seeds, checked with
+Pinocchio's forward kinematics.  :class:`ViewCandidate` holds both; the
 NBV module keeps only candidates that also pass the safety checks of the current map
 (see :func:`kinova_splat.nbv.generate_candidates`).
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
+import mink
+import mujoco
 import numpy as np
 import pinocchio as pin
 
 from kinova_splat._validate import as_array
 from kinova_splat.camera import Camera
+from kinova_splat.cbf.nominal import _default_solver
+from kinova_splat.errors import BackendUnavailableError, KinovaSplatError
 from kinova_splat.robot.model import RobotModel
 
 
@@ -79,6 +85,34 @@ def sample_view_poses(
     return out
 
 
+@functools.cache
+def _mink_setup(
+    mjcf_path: str, joint_names: tuple[str, ...], site: str
+) -> tuple[mink.Configuration, mink.ConfigurationLimit]:
+    """mink state for one robot MJCF, built once per file: a :class:`mink.Configuration` of
+    the compiled model (base at the model's origin) and its position limits.
+
+    Keyed by the file only: nothing here depends on a robot's base pose (targets are moved
+    into the model's frame by the caller), so robots that share the MJCF but are mounted
+    differently share it safely.  The configuration's data is overwritten by every solve.
+    """
+    model = mujoco.MjModel.from_xml_path(mjcf_path)
+    names = tuple(model.joint(i).name for i in range(model.njnt))
+    if names != joint_names or model.nq != len(joint_names):
+        raise KinovaSplatError(
+            f"{mjcf_path}: MuJoCo joints {names} differ from the robot's {joint_names}"
+        )
+    if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site) < 0:
+        raise KinovaSplatError(f"{mjcf_path}: camera frame {site!r} is not an MJCF site")
+    return mink.Configuration(model), mink.ConfigurationLimit(model)
+
+
+def _view_error(T: np.ndarray, T_target: np.ndarray) -> tuple[float, float]:
+    """Position error [m] and angle between the optical (z) axes [rad] of two poses."""
+    cos = float(np.clip(T[:3, 2] @ T_target[:3, 2], -1.0, 1.0))
+    return float(np.linalg.norm(T[:3, 3] - T_target[:3, 3])), float(np.arccos(cos))
+
+
 def solve_camera_ik(
     robot: RobotModel,
     T_target: np.ndarray,
@@ -87,27 +121,89 @@ def solve_camera_ik(
     damping: float = 1e-3,
     tol_pos: float = 2e-3,
     tol_rot: float = 2e-2,
+    roll_cost: float = 0.1,
+    solver: str | None = None,
 ) -> np.ndarray | None:
     """A configuration [nq] whose camera frame reaches ``T_target`` (None if not found).
 
-    Orientation error about the optical axis is weighted down (x0.1): a view is mostly
-    its position and direction.
+    Differential IK with mink on the MuJoCo model of the robot's own MJCF (compiled once
+    per file and cached; ``T_target``, a world pose, is moved into that model's frame by
+    ``robot.T_world_base``).  From each seed in turn (limited joints clipped into their
+    limits), up to ``iters`` iterations of: one :func:`mink.solve_ik` QP (``solver``, by
+    default :func:`~kinova_splat.cbf.nominal._default_solver`) with a
+    :class:`mink.FrameTask` on the camera site (gain 1: a full Gauss-Newton step; the
+    Levenberg-Marquardt ``damping`` is added to the QP's Hessian diagonal) under a
+    :class:`mink.ConfigurationLimit` (joint position limits), integrated with
+    :meth:`mink.Configuration.integrate_inplace` (dt = 1, so the QP's velocity is the step).
+
+    Weighting: the task residual is mink's body twist ``log(T_cam⁻¹ T_target)`` (translation;
+    rotation), both parts in the camera's own axes; costs are 1 on the translation and
+    (1, 1, ``roll_cost``) on the rotation about the camera x, y and z axes, applied to the
+    residual and its Jacobian rows alike.  z is the optical axis (OpenCV camera frame; the
+    MuJoCo camera looks down the site's +z), so the last weight is roll about the viewing
+    direction.  With more joints than task components (the Gen3 has 7) the full pose is
+    usually reachable and the weight mostly shapes the steps; it decides what is given up
+    first when the six cannot all be met (active position limits, singular configurations).
+    Roll is not part of the acceptance test at all: a seed succeeds when the camera origin
+    is within ``tol_pos`` [m] of the target's and the optical axes are within ``tol_rot``
+    [rad] of each other.
+
+    The result is accepted on Pinocchio's forward kinematics of ``robot`` (computed in a
+    scratch ``pin.Data``: the robot's own kinematic state is left as it was), with limited
+    joints inside their limits and continuous joints wrapped to [-π, π].  The cached mink
+    configuration is shared by all calls for one MJCF (not thread-safe).  Raises
+    :class:`~kinova_splat.errors.BackendUnavailableError` for a robot without an MJCF (a
+    URDF description has no MuJoCo model for mink).
     """
-    M_target = pin.SE3(T_target[:3, :3], T_target[:3, 3])
-    W = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 0.1])  # local twist; last = roll about optical axis
+    if robot.mjcf_path is None:
+        raise BackendUnavailableError(
+            f"solve_camera_ik uses mink, which needs a MuJoCo model; robot {robot.name!r} is "
+            f"described by a URDF ({robot.urdf_path}) and has no MJCF"
+        )
+    T_target = as_array("T_target", T_target, (4, 4))
+    config, limit = _mink_setup(str(robot.mjcf_path), tuple(robot.joint_names), robot.camera_frame)
+    T_model = np.linalg.solve(robot.T_world_base, T_target)  # target in the MJCF's frame
+    task = mink.FrameTask(
+        robot.camera_frame,
+        "site",
+        position_cost=1.0,
+        orientation_cost=[1.0, 1.0, roll_cost],
+        gain=1.0,
+    )
+    task.set_target(mink.SE3.from_matrix(T_model))
+    solver = solver or _default_solver()
+    site = config.model.site(robot.camera_frame).id
     lim = robot.limited
+    T_cam = np.eye(4)
+
+    def reached() -> bool:
+        T_cam[:3, :3] = config.data.site_xmat[site].reshape(3, 3)
+        T_cam[:3, 3] = config.data.site_xpos[site]
+        e_pos, e_dir = _view_error(T_cam, T_model)
+        return e_pos < tol_pos and e_dir < tol_rot
+
     for seed in seeds:
         q = robot.check_q(seed).copy()
+        q[lim] = np.clip(q[lim], robot.q_lower[lim], robot.q_upper[lim])
+        config.update(q)
         for _ in range(iters):
-            robot.update(q)
-            M = robot.data.oMf[robot.model.getFrameId(robot.camera_frame)]
-            err = pin.log6(M.actInv(M_target)).vector  # local twist taking current to target
-            if np.linalg.norm(err[:3]) < tol_pos and np.linalg.norm(err[3:5]) < tol_rot:
-                return q
-            J = pin.Jlog6(M.actInv(M_target)) @ robot.camera_jacobian(reference="local")
-            Jw, ew = W[:, None] * J, W * err
-            dq = Jw.T @ np.linalg.solve(Jw @ Jw.T + damping * np.eye(6), ew)
-            q = q + np.clip(dq, -0.3, 0.3)
-            q[lim] = np.clip(q[lim], robot.q_lower[lim], robot.q_upper[lim])
-            q[~lim] = (q[~lim] + np.pi) % (2 * np.pi) - np.pi
+            if reached():
+                break
+            try:
+                v = mink.solve_ik(config, [task], 1.0, solver, damping=damping, limits=[limit])
+            except mink.NoSolutionFound:
+                break
+            config.integrate_inplace(v, 1.0)
+        if not reached():
+            continue  # iteration cap or QP failure: next seed
+        q = config.q
+        q[~lim] = (q[~lim] + np.pi) % (2 * np.pi) - np.pi
+        # ConfigurationLimit (gain < 1) keeps q inside; the clip only absorbs QP round-off.
+        q[lim] = np.clip(q[lim], robot.q_lower[lim], robot.q_upper[lim])
+        data = robot.model.createData()
+        pin.forwardKinematics(robot.model, data, q)
+        M = pin.updateFramePlacement(robot.model, data, robot.model.getFrameId(robot.camera_frame))
+        e_pos, e_dir = _view_error(M.homogeneous, T_target)
+        if e_pos < tol_pos and e_dir < tol_rot:
+            return q
     return None
