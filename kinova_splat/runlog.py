@@ -94,7 +94,7 @@ class RunLog:
         if (self.active is None) != (self.active_links is None):
             raise ShapeError("active and active_links must be given together")
         if self.active is not None:
-            self.active_links = [str(n) for n in self.active_links]
+            self.active_links = [str(n) for n in (self.active_links or [])]
             self.active = as_array("active", self.active, (T, len(self.active_links)), dtype=bool)
         for name, shape in _OPTIONAL_ARRAYS.items():
             v = getattr(self, name)
@@ -114,7 +114,7 @@ class RunLog:
         """``{link: active}`` at step ``k`` (empty when the log has no ``active``)."""
         if self.active is None:
             return {}
-        return {n: bool(a) for n, a in zip(self.active_links, self.active[k])}
+        return {n: bool(a) for n, a in zip(self.active_links or [], self.active[k])}
 
     # ------------------------------------------------------------------ I/O
     def _fields(self) -> dict:
@@ -140,7 +140,7 @@ class RunLog:
                 data["meta"] = json.dumps(data["meta"])
             arrays = {k: np.asarray(v) for k, v in data.items()}
             with open(path, "wb") as f:
-                np.savez_compressed(f, **arrays)
+                np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
         else:
             raise RunLogFormatError(f"{path}: run logs are .npz or .json")
         return path

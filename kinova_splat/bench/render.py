@@ -53,7 +53,8 @@ def synthetic_scene(n: int, seed: int = 0) -> GaussianMap:
                 area = 4 * np.prod(np.delete(h, ax))
                 faces.append((fc, ax, ext, area))
     areas = np.array([f[3] for f in faces])
-    pts, axes = [], []
+    pts: list[np.ndarray] = []
+    axes: list[np.ndarray] = []
     while sum(len(p) for p in pts) < n:
         m = 4 * n
         k = rng.choice(len(faces), size=m, p=areas / areas.sum())
@@ -65,11 +66,11 @@ def synthetic_scene(n: int, seed: int = 0) -> GaussianMap:
         pts.append(p_cam[ok])
         axes.append(np.array([faces[i][1] for i in k])[ok])
     p_cam = np.concatenate(pts)[:n]
-    ax = np.concatenate(axes)[:n]
+    normal_axis = np.concatenate(axes)[:n]
     # visible surface area ~ 9 m² at these depths; tangent std ≈ spacing
     t = 1.0 * np.sqrt(9.0 / n)
     scales = t * rng.uniform(0.6, 1.4, (n, 3))
-    scales[np.arange(n), ax] = 0.1 * t
+    scales[np.arange(n), normal_axis] = 0.1 * t
     # small random tilt of each surfel
     half = 0.15 * rng.normal(size=(n, 3))
     quats = np.concatenate([np.ones((n, 1)), half], axis=1)
@@ -93,6 +94,7 @@ def run(quick: bool = False) -> Suite:
         for W, H in sizes:
             cam = bench_camera(W, H)
             out = render(g, cam)
+            assert out.n_contrib is not None  # the numba backend counts them
             per_px = float(out.n_contrib.mean())
             params = {"W": W, "H": H, "N": n, "per_pixel": round(per_px, 1)}
             grad_rgb = rng.normal(size=(H, W, 3))

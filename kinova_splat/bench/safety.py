@@ -23,7 +23,14 @@ from __future__ import annotations
 import numpy as np
 
 from kinova_splat.bench import Suite, time_call
-from kinova_splat.cbf import BarrierSpec, FilterConfig, MapView, SafetyFilter, build_barriers
+from kinova_splat.cbf import (
+    BarrierSpec,
+    FilterConfig,
+    MapView,
+    QPProblem,
+    SafetyFilter,
+    build_barriers,
+)
 from kinova_splat.cbf.nominal import NominalController
 from kinova_splat.robot.model import RobotModel
 from kinova_splat.sim.ground_truth import sample_scene_gaussians
@@ -38,6 +45,11 @@ def safety_filter(robot, gmap=None, scene_barrier: str | None = "environment") -
     names = ARM_ROWS + ((scene_barrier,) if gmap is not None and scene_barrier else ())
     bars = build_barriers([BarrierSpec(n) for n in names], robot)
     return SafetyFilter(robot, bars, world=MapView(gmap))
+
+
+def _problem(filt: SafetyFilter) -> QPProblem:
+    assert filt.last_problem is not None
+    return filt.last_problem
 
 
 TARGETS = [  # inside boards, behind the back board, through objects
@@ -69,7 +81,7 @@ def _gen3_states(env, n: int, seed: int = 0):
     filt = safety_filter(r, gmap)
     ctrl = NominalController(env.model, r, velocity_scale=FilterConfig().velocity_scale)
     rng = np.random.default_rng(seed)
-    out = []
+    out: list[tuple[np.ndarray, np.ndarray]] = []
     k = 0
     while len(out) < n:
         env.reset(r.configuration("home") + rng.normal(size=r.nq) * 0.05)
@@ -87,7 +99,8 @@ def _panda_states(panda, gmap, n: int, seed: int = 1):
     """Kinematic rollouts of the Panda (q ← q + u·dt) through the filter toward the shelf."""
     filt = safety_filter(panda, gmap)
     rng = np.random.default_rng(seed)
-    out, k, dt = [], 0, 0.02
+    out: list[tuple[np.ndarray, np.ndarray]] = []
+    k, dt = 0, 0.02
     while len(out) < n:
         q = panda.configuration("home") + rng.normal(size=panda.nq) * 0.05
         target = np.asarray(TARGETS[k % len(TARGETS)])
@@ -133,7 +146,7 @@ def run(quick: bool = False) -> Suite:
         if size == SIZES[-1]:
             for q, u in states:
                 filt.solve(q, u)
-                problems.append(filt.last_problem)
+                problems.append(_problem(filt))
             qp_filter = filt
     # the QP alone: proxsuite update + solve of the recorded problems (warm-started in order)
     suite.results.append(
@@ -154,7 +167,7 @@ def run(quick: bool = False) -> Suite:
     for size in pg_sizes:
         gmap = maps[size]
         filt = safety_filter(r, gmap, "per_gaussian")
-        rows = []
+        rows: list[int] = []
 
         def fn(i, filt=filt, rows=rows):
             rows.append(filt.solve(*states[i % len(states)]).multipliers.size)

@@ -106,7 +106,11 @@ class Constraint:
     h: np.ndarray  # [m]
     names: tuple[str, ...]
     soft: bool = False
-    valid: np.ndarray | None = None  # [m] bool (padding rows False)
+    valid: np.ndarray = None  # type: ignore[assignment]  # [m] bool (None: all rows live)
+
+    def __post_init__(self) -> None:
+        if self.valid is None:
+            object.__setattr__(self, "valid", np.ones(self.A.shape[0], dtype=bool))
 
     @classmethod
     def checked(

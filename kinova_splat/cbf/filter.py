@@ -58,6 +58,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import proxsuite
@@ -176,8 +177,8 @@ class SafetyFilter:
         lo, hi = robot.control_bounds()
         self.u_lo, self.u_hi = c.velocity_scale * lo, c.velocity_scale * hi
         self.events: list[FilterEvent] = []
-        self._qp = None
-        self._dims = None
+        self._qp: Any = None
+        self._dims: tuple[int, int] | None = None
         self.last_problem: QPProblem | None = None
 
     # ------------------------------------------------------------------ cost
@@ -206,7 +207,9 @@ class SafetyFilter:
     ) -> tuple[Constraint, Constraint, dict[str, BarrierValue]]:
         """Hard and soft rows in the context, and every barrier's value by label."""
         nv = self.robot.nu
-        hard, soft, values = [], [], {}
+        hard: list[Constraint] = []
+        soft: list[Constraint] = []
+        values: dict[str, BarrierValue] = {}
         for b in self.barriers:
             rows, v = b.rows(ctx)
             (soft if b.soft else hard).append(rows)

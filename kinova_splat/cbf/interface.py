@@ -83,6 +83,28 @@ class RobotState(Protocol):
     def camera_path(self, u: np.ndarray, horizon: int, dt: float) -> np.ndarray: ...
 
 
+@runtime_checkable
+class ArmState(RobotState, Protocol):
+    """A jointed arm on Pinocchio with a coal collision model: what the arm-specific
+    barriers (joint limits, self-collision, singularity) read besides :class:`RobotState`."""
+
+    q_lower: np.ndarray
+    q_upper: np.ndarray
+    limited: np.ndarray
+    joint_names: list[str]
+    model: Any
+    geom_model: Any
+    geom_data: Any
+    link_geoms: dict[str, list[int]]
+    self_collision_pairs: list[tuple[str, str]]
+
+    def frame_id(self, name: str) -> int: ...
+
+    def frame_jacobian(self, name: str, q=None, reference: str = "world") -> np.ndarray: ...
+
+    def update_geometry(self, q=None) -> None: ...
+
+
 class MapView:
     """The current map and what is derived from it, shared by every barrier of a filter.
 

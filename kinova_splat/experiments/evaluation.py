@@ -68,11 +68,11 @@ def evaluate_map(gmap: GaussianMap, gt_frames) -> dict[str, float]:
         p.append(psnr(rgb, gt))
         s.append(ssim(rgb, gt))
         d.append(depth_rmse(out.depth, f.depth))
-    d = np.asarray(d, float)
+    depth = np.asarray(d, float)
     return {
         "psnr": float(np.mean(p)),
         "ssim": float(np.mean(s)),
-        "depth_rmse": float(np.nanmean(d)) if np.isfinite(d).any() else float("nan"),
+        "depth_rmse": float(np.nanmean(depth)) if np.isfinite(depth).any() else float("nan"),
     }
 
 

@@ -343,10 +343,10 @@ class ShelfRun:
             solve_camera_ik(self.robot, look_at_pose(np.array(e), np.array(t)), seeds)
             for e, t in (SURVEY_VIEWS if cfg.survey else ())
         ]
-        starts = [q for q in starts if q is not None] + [
+        starts_q: list[np.ndarray] = [q for q in starts if q is not None] + [
             home + np.asarray(o) for o in START_OFFSETS
         ]
-        for q0 in starts:  # initial map (teleported start views)
+        for q0 in starts_q:  # initial map (teleported start views)
             env.reset(q0)
             self.capture("start")
         env.reset(home)

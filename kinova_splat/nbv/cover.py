@@ -69,6 +69,8 @@ class CoverSelector(ViewSelector):
                 candidates[i].info["cover_score"] = s
                 if s < best_score:
                     best, best_score, best_depth = int(i), s, depth
+            if best is None:  # every candidate already chosen
+                break
             chosen.append(best)
             seen = visible_gaussians(gmap.means, cams[best], best_depth)
             stats.add(seen, gmap.means, cams[best].position)

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import pinocchio as pin
@@ -328,10 +329,11 @@ class RobotModel:
         """Camera positions [H+1, 3] of ``q_τ = q + τ·dt·u`` (τ = 0..H, limited joints clipped
         to their limits), on a scratch copy of the kinematics: the state is left as it is."""
         self._ensure(None)
+        q0 = cast(np.ndarray, self._q)
         lim, d, fid = self.limited, self._scratch, self._camera_fid
         out = np.empty((horizon + 1, 3))
         for t in range(horizon + 1):
-            qt = self._q + t * dt * u
+            qt = q0 + t * dt * u
             qt[lim] = np.clip(qt[lim], self.q_lower[lim], self.q_upper[lim])
             pin.forwardKinematics(self.model, d, qt)
             out[t] = pin.updateFramePlacement(self.model, d, fid).translation

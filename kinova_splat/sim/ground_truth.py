@@ -189,10 +189,14 @@ def sample_scene_gaussians(
         colors.append(np.tile(_geom_color(model, g), (len(p), 1)))
     if not means:
         return GaussianMap.empty()
-    means = np.concatenate(means)
+    M = np.concatenate(means)
     R = np.concatenate(rots)
-    N = len(means)
+    N = len(M)
     log_scales = np.log(np.tile([tangent_factor * s, tangent_factor * s, thickness], (N, 1)))
     return GaussianMap(
-        means, _rotmat_to_quat(R), log_scales, np.full(N, logit(opacity)), np.concatenate(colors)
+        M,
+        _rotmat_to_quat(R),
+        log_scales,
+        np.full(N, logit(opacity)),
+        np.concatenate(colors),
     )

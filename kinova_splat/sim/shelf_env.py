@@ -241,7 +241,7 @@ class ShelfEnv:
                     m.body(b1).name,
                     m.body(b2).name,
                     float(c.dist),
-                    tuple(map(float, c.pos)),
+                    (float(c.pos[0]), float(c.pos[1]), float(c.pos[2])),
                 )
             )
         return out
@@ -304,7 +304,7 @@ class ShelfEnv:
         the wrist camera and True otherwise.
         """
         wrist = camera is None
-        cam = self.wrist_camera() if wrist else camera
+        cam: Camera = self.wrist_camera() if camera is None else camera
         if show_robot is None:
             show_robot = not wrist
         w, h, K = cam.width, cam.height, cam.K

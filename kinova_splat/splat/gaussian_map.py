@@ -53,7 +53,7 @@ def quat_to_rotmat(quats: np.ndarray) -> np.ndarray:
     return R
 
 
-def logit(p: np.ndarray) -> np.ndarray:
+def logit(p) -> np.ndarray:
     p = np.asarray(p, dtype=np.float64)
     return np.log(p) - np.log1p(-p)
 

@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -91,8 +92,8 @@ class LiveRunViewer:
         self.point_size = float(point_size)
         self.view_depth = float(view_depth)
         self.eye = np.asarray(eye, dtype=float)
-        self._run = None
-        self._scene = None  # scene path drawn
+        self._run: Any = None
+        self._scene: str | None = None  # scene path drawn
         self._robot_drawn = False
         self._links_of: dict[str, tuple[tuple[str, ...], bool]] = {}  # row name -> (links, light)
         self._reset_run_state()
@@ -105,7 +106,7 @@ class LiveRunViewer:
         self._steps = 0
         self._maps = 0
         self._pending: dict[str, bool] = {}  # link -> strong (True) or light (False)
-        self._last_q = None
+        self._last_q: np.ndarray | None = None
         self._last_map = None
         self._map_drawn = True
 

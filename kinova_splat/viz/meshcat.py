@@ -38,6 +38,7 @@ import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import meshcat
 import meshcat.geometry as mg
@@ -141,11 +142,13 @@ class _LocalServer:
         )
         lines: list[str] = []
         sel = selectors.DefaultSelector()
-        sel.register(self.proc.stdout, selectors.EVENT_READ)
+        out = self.proc.stdout
+        assert out is not None  # started with stdout=PIPE
+        sel.register(out, selectors.EVENT_READ)
         deadline = time.monotonic() + timeout
         while len(lines) < 2 and time.monotonic() < deadline:
             if sel.select(timeout=0.2):
-                line = self.proc.stdout.readline().decode("utf-8", "replace").strip()
+                line = out.readline().decode("utf-8", "replace").strip()
                 if line:
                     lines.append(line)
                 elif self.proc.poll() is not None:
@@ -178,7 +181,7 @@ class _LocalServer:
 
 def _probe(zmq_url: str, timeout: float) -> str:
     """The web URL of the meshcat server at ``zmq_url``, or a clear error."""
-    sock = zmq.Context.instance().socket(zmq.REQ)
+    sock: zmq.Socket = zmq.Context.instance().socket(zmq.REQ)
     sock.setsockopt(zmq.LINGER, 0)
     sock.setsockopt(zmq.RCVTIMEO, int(timeout * 1000))
     try:
@@ -223,7 +226,7 @@ class MeshcatViewer:
         sock.setsockopt(zmq.LINGER, 0)
         self.zmq_url = zmq_url
         self.root = self.vis[root]
-        self.robot = None
+        self.robot: Any = None
         self._robot_paths: dict[int, str] = {}  # geometry index -> path
         self._link_color: dict[str, tuple] = {}  # link -> own colour
         self._link_paths: dict[str, list[str]] = {}  # link -> geometry paths
@@ -552,8 +555,8 @@ class MeshcatViewer:
             w, h = (int(v) for v in log.camera_size)
             cam = Camera(log.camera_K, w, h, np.eye(4))
         if cam is not None:
-            cands = [] if log.candidate_views is None else log.candidate_views
-            sel = [] if log.selected_views is None else log.selected_views
+            cands: Any = [] if log.candidate_views is None else log.candidate_views
+            sel: Any = [] if log.selected_views is None else log.selected_views
             self.add_views(
                 [Camera(cam.K, cam.width, cam.height, T) for T in cands],
                 [Camera(cam.K, cam.width, cam.height, T) for T in sel],

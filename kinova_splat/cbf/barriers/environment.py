@@ -160,6 +160,7 @@ class EnvironmentBarrier(Barrier):
             self.delta = prune_delta(self.beta, n_terms, self.prune_tol)
             self.prune_error = prune_bound(self.beta, n_terms, self.delta) if n_terms else 0.0
             self._version = key
+        assert self.index is not None
         return self.index
 
     # ------------------------------------------------------------------ barrier

@@ -263,7 +263,8 @@ def _numba_threads(n: int | None):
     import numba
 
     old = numba.get_num_threads()
-    numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
+    n_max = numba.config.NUMBA_NUM_THREADS
+    numba.set_num_threads(max(1, min(int(n), n_max)))
     try:
         yield
     finally:
@@ -354,7 +355,7 @@ class PerceptionBarrier(Barrier):
         self.gmap = GaussianMap.empty()
         self.prior_color = np.zeros((0, 3))
         self.prior_opacity = np.zeros(0)
-        self.K = None
+        self.K: np.ndarray | None = None
         self.lam_color = self.lam_opacity = c.damping
         self.reference: float | None = None  # I_ref of the relative mode
         self._version: tuple[int, int] | None = None

@@ -11,11 +11,13 @@ witness points are unique and ``d > 0``.
 
 from __future__ import annotations
 
+from typing import cast
+
 import coal
 import numpy as np
 
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK
-from kinova_splat.cbf.interface import StepContext
+from kinova_splat.cbf.interface import ArmState, StepContext
 from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.errors import KinovaSplatError
 
@@ -103,7 +105,7 @@ class SelfCollisionBarrier(Barrier):
         return self.compute(StepContext(robot, np.zeros(robot.nu))).h + self.margin
 
     def compute(self, ctx: StepContext) -> BarrierValue:
-        robot = ctx.robot
+        robot = cast(ArmState, ctx.robot)
         robot.update_geometry()
         od = robot.geom_data.oMg
         res, req = self._res, self._req
@@ -121,11 +123,11 @@ class SelfCollisionBarrier(Barrier):
             dv = c2 - c1
             dn = np.linalg.norm(dv, axis=1)
             n = dv / np.maximum(dn, 1e-12)[:, None]
-            k = self._sph_idx
-            h[k] = dn - self._sph_r[:, 0] - self._sph_r[:, 1]
-            P1[k] = c1 + n * self._sph_r[:, :1]
-            P2[k] = c2 - n * self._sph_r[:, 1:]
-            N[k] = n
+            ks = self._sph_idx
+            h[ks] = dn - self._sph_r[:, 0] - self._sph_r[:, 1]
+            P1[ks] = c1 + n * self._sph_r[:, :1]
+            P2[ks] = c2 - n * self._sph_r[:, 1:]
+            N[ks] = n
         nn = np.linalg.norm(N, axis=1)
         if not np.all(np.isfinite(h)) or np.any(nn < 1e-12):
             k = int(np.argmin(nn))

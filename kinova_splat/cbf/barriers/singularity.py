@@ -14,11 +14,13 @@ checks at construction.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numba as nb
 import numpy as np
 
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK
-from kinova_splat.cbf.interface import StepContext
+from kinova_splat.cbf.interface import ArmState, StepContext
 from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.errors import KinovaSplatError
 
@@ -58,7 +60,7 @@ class SingularityBarrier(Barrier):
         return 1
 
     def compute(self, ctx: StepContext) -> BarrierValue:
-        robot = ctx.robot
+        robot = cast(ArmState, ctx.robot)
         J = robot.frame_jacobian(self.frame, reference="world")  # [6, nv] LOCAL_WORLD_ALIGNED
         man, g = _manipulability_grad(np.ascontiguousarray(J[:, self._cols]))
         grad = np.zeros((1, robot.nu))

@@ -53,7 +53,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kinova_splat.camera import RGBDFrame
+from kinova_splat.camera import Camera, RGBDFrame
 from kinova_splat.errors import ShapeError
 from kinova_splat.splat.gaussian_map import GaussianMap, logit
 from kinova_splat.splat.info.fisher import DEFAULT_PARAMS, LAMBDA, FisherPrior, observed_fisher
@@ -115,7 +115,7 @@ class MapperConfig:
 class _View:
     rgb: np.ndarray  # [H, W, 3] float in [0, 1]
     depth: np.ndarray  # [H, W] m, 0 = invalid
-    camera: object
+    camera: Camera
 
 
 class _Adam:
