@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinova_splat.errors import ShapeError
+from kinova_splat.errors import ParameterError, ShapeError
 
 
 def _pair(name: str, a, b) -> tuple[np.ndarray, np.ndarray]:
@@ -32,7 +32,7 @@ def psnr(a, b, data_range: float = 1.0) -> float:
     """
     a, b = _pair("psnr", a, b)
     if not (np.isfinite(data_range) and data_range > 0):
-        raise ShapeError(f"psnr: data_range must be positive, got {data_range}")
+        raise ParameterError(f"psnr: data_range must be positive, got {data_range}")
     mse = float(np.mean((a - b) ** 2))
     if mse == 0.0:
         return float("inf")

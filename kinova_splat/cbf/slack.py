@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from kinova_splat.errors import ShapeError, UnknownNameError
+from kinova_splat.errors import ParameterError, ShapeError, UnknownNameError
 
 MODES = ("adaptive", "fixed", "hard")
 
@@ -45,11 +45,11 @@ class SlackWeight:
         if self.mode not in MODES:
             raise UnknownNameError(f"unknown slack mode {self.mode!r}; available: {list(MODES)}")
         if not 0.0 < self.xi_min < self.xi_max:
-            raise ShapeError("need 0 < xi_min < xi_max")
+            raise ParameterError(f"need 0 < xi_min < xi_max, got {self.xi_min}, {self.xi_max}")
         if not 0.0 < self.leak < 1.0:
-            raise ShapeError("leak λ must lie in (0, 1)")
+            raise ParameterError(f"leak λ must lie in (0, 1), got {self.leak}")
         if self.d0 <= 0:
-            raise ShapeError("d0 must be positive")
+            raise ParameterError(f"d0 must be positive, got {self.d0}")
 
     @property
     def hard(self) -> bool:

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from kinova_splat.errors import KinovaSplatError, UnknownNameError
+from kinova_splat.errors import ParameterError, UnknownNameError
 from kinova_splat.nbv.candidates import ViewCandidate
 
 _REGISTRY: dict[str, type[ViewSelector]] = {}
@@ -63,7 +63,7 @@ class ViewSelector(ABC):
 
     def _check(self, candidates, k) -> int:
         if k < 1:
-            raise KinovaSplatError(f"{self.name}: k must be >= 1, got {k}")
+            raise ParameterError(f"{self.name}: k must be >= 1, got {k}")
         return min(k, len(candidates))
 
 

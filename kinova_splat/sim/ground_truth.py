@@ -25,7 +25,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from kinova_splat.errors import KinovaSplatError
+from kinova_splat.errors import ParameterError
 from kinova_splat.splat.gaussian_map import GaussianMap, logit
 
 _G = mujoco.mjtGeom
@@ -151,7 +151,7 @@ def sample_scene_gaussians(
     the model's reference configuration).  Deterministic.
     """
     if density <= 0:
-        raise KinovaSplatError("density must be positive (Gaussians per m²)")
+        raise ParameterError(f"density must be positive (Gaussians per m²), got {density}")
     if data is None:
         data = mujoco.MjData(model)
         mujoco.mj_kinematics(model, data)

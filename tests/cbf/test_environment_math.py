@@ -10,9 +10,11 @@ from kinova_splat.cbf.barriers.environment import (
     prune_bound,
     prune_delta,
 )
+from kinova_splat.cbf.barriers.halfspace import HalfSpaceBarrier
 from kinova_splat.cbf.interface import MapView
+from kinova_splat.cbf.slack import SlackWeight
 from kinova_splat.cbf.spatial_index import GaussianGridIndex
-from kinova_splat.errors import ShapeError
+from kinova_splat.errors import ParameterError
 from tests.cbf.helpers import random_map
 
 
@@ -27,9 +29,16 @@ def test_avar_closed_form_vs_monte_carlo(eps):
     assert abs(avar_factor(0.3) - 1.159) < 1e-3 and abs(avar_factor(0.1) - 1.755) < 1e-3
 
 
-def test_avar_factor_rejects_bad_level():
-    with pytest.raises(ShapeError):
+def test_out_of_range_parameters_are_typed_errors(robot):
+    with pytest.raises(ParameterError, match="epsilon"):
         avar_factor(1.0)
+    for kw in ({"beta": 0.0}, {"beta": float("nan")}, {"prune_tol": -1.0}, {"cell": 0.0}):
+        with pytest.raises(ParameterError, match=next(iter(kw))):
+            EnvironmentBarrier(robot, **kw)
+    with pytest.raises(ParameterError, match="normal"):
+        HalfSpaceBarrier(robot, planes=[((0, 0, 0), 0.0)])
+    with pytest.raises(ParameterError, match="xi_min"):
+        SlackWeight(xi_min=5.0, xi_max=1.0)
 
 
 def test_log_sum_exp_bounds():

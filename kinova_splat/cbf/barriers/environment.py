@@ -44,17 +44,18 @@ import numpy as np
 from scipy.special import logsumexp
 from scipy.stats import norm
 
+from kinova_splat._validate import check_scalar
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK, Diagnostics
 from kinova_splat.cbf.interface import MapView, StepContext
 from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.cbf.spatial_index import GaussianGridIndex
-from kinova_splat.errors import ShapeError, UnknownNameError
+from kinova_splat.errors import ParameterError, UnknownNameError
 
 
 def avar_factor(epsilon: float) -> float:
     """``c_ε = φ(Φ⁻¹(ε)) / ε``: AV@R_ε of N(m, σ²) (lower tail) is ``m − c_ε σ``."""
     if not 0.0 < epsilon < 1.0:
-        raise ShapeError(f"epsilon must lie in (0, 1), got {epsilon}")
+        raise ParameterError(f"epsilon must lie in (0, 1), got {epsilon}")
     return float(norm.pdf(norm.ppf(epsilon)) / epsilon)
 
 
@@ -125,6 +126,11 @@ class EnvironmentBarrier(Barrier):
         if mode not in ("composite", "per_sphere"):
             raise UnknownNameError(f"unknown mode {mode!r}; use 'composite' or 'per_sphere'")
         self.mode = mode
+        check_scalar("beta", beta, lo=0.0, lo_open=True)
+        check_scalar("margin", margin, lo=0.0)
+        check_scalar("prune_tol", prune_tol, lo=0.0, lo_open=True)
+        check_scalar("cell", cell, lo=0.0, lo_open=True)
+        check_scalar("activation", activation, lo=0.0)
         self.epsilon, self.beta = float(epsilon), float(beta)
         self.c_eps = avar_factor(self.epsilon)
         self.margin = float(margin)

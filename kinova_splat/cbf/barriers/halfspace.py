@@ -23,11 +23,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinova_splat._validate import as_array
+from kinova_splat._validate import as_array, check_scalar
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK
 from kinova_splat.cbf.interface import StepContext
 from kinova_splat.cbf.registry import register_barrier
-from kinova_splat.errors import ShapeError
+from kinova_splat.errors import ParameterError, ShapeError
 
 
 @register_barrier("halfspace")
@@ -51,12 +51,13 @@ class HalfSpaceBarrier(Barrier):
                 raise ShapeError(f"planes[{k}]: expected (normal [3], offset), got {plane!r}")
             n = as_array(f"planes[{k}] normal", plane[0], (3,))
             if np.linalg.norm(n) < 1e-9:
-                raise ShapeError(f"planes[{k}] normal: must be non-zero")
+                raise ParameterError(f"planes[{k}] normal: must be non-zero")
             normals.append(n / np.linalg.norm(n))
             offsets.append(float(plane[1]))
         self.normals = np.array(normals).reshape(-1, 3)
         self.offsets = np.array(offsets)
-        self.beta = float(beta)
+        self.beta = check_scalar("beta", beta, lo=0.0, lo_open=True)
+        check_scalar("margin", margin, lo=0.0)
         self.radii = robot.spheres.radius + float(margin)
         self._moving = robot.spheres.moving
         self._bodies = robot.spheres.body[self._moving]
