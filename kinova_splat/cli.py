@@ -5,8 +5,13 @@ kinova-splat render [--config home]    RGB-D of a configuration to PNG
 kinova-splat demo                      the end-to-end job on the default scene
 kinova-splat bench SUITE [--quick] [--json PATH]
 kinova-splat viz [--config home | --playback RUN] [--html PATH]
-kinova-splat compare [--quick] [--viz]   NBV selectors x controllers (runs/compare/)
+kinova-splat compare [--quick] [--config PATH] [--set KEY=VALUE] [--jobs N | --cluster ADDR]
+                                       NBV selectors x controllers (runs/compare/)
 kinova-splat run --selector S --controller C --seed N [--quick] [--viz]   one run
+kinova-splat ablation [--quick] [--config PATH] [--set KEY=VALUE] [--jobs N]
+
+Run configuration: defaults -> --quick -> --config -> shorthand flags -> --set
+(docs/configuration.md).
 """
 
 from __future__ import annotations
@@ -75,49 +80,94 @@ def cmd_bench(args) -> int:
     return 0
 
 
-def _shelf_config(args):
-    from kinova_splat.experiments.shelf import ShelfConfig, quick_config
+def _seeds(text: str) -> list[int]:
+    from kinova_splat.errors import ConfigError
 
-    cfg = quick_config(args.scene) if args.quick else ShelfConfig(scene=args.scene)
-    if args.iterations is not None:
-        cfg.iterations = args.iterations
+    try:
+        if "-" in text and "," not in text:
+            a, b = text.split("-")
+            return list(range(int(a), int(b) + 1))
+        return [int(v) for v in text.split(",")]
+    except ValueError:
+        raise ConfigError(f"--seeds {text!r}: expected e.g. 0,1,2 or 0-4") from None
+
+
+def _grid_config(args, kind: str):
+    """The run configuration of ``compare`` / ``run`` / ``ablation``.
+
+    Precedence: defaults -> ``--quick`` -> ``--config FILE`` -> shorthand flags
+    (``--scene``, ``--iterations``, ``--seeds``, ...) -> ``--set KEY=VALUE`` in order.
+    Keys of the protocol (``ShelfConfig``) may omit the ``protocol.`` prefix.
+    """
+    from kinova_splat.config import apply_overrides, merge, read_config_file, set_value
+    from kinova_splat.errors import ConfigError
+    from kinova_splat.experiments import shelf
+    from kinova_splat.experiments.compare import AblationConfig, CompareConfig
+
+    if kind == "ablation":
+        cfg = AblationConfig()
+    elif kind == "run":
+        cfg = CompareConfig(selectors=["fisherrf"], controllers=["splat_cbf"], seeds=[0])
+    else:
+        cfg = CompareConfig()
+    if args.quick:
+        cfg = set_value(cfg, "protocol", shelf.quick_config())
+    if args.config:
+        cfg = merge(cfg, read_config_file(args.config), fallback="protocol")
+    shorthands = {
+        "protocol.scene": args.scene,
+        "protocol.iterations": args.iterations,
+        "seeds": _seeds(args.seeds) if getattr(args, "seeds", None) else None,
+    }
+    if kind == "compare":
+        shorthands["selectors"] = args.selectors.split(",") if args.selectors else None
+        shorthands["controllers"] = args.controllers.split(",") if args.controllers else None
+    elif kind == "run":
+        shorthands["selectors"] = [args.selector] if args.selector else None
+        shorthands["controllers"] = [args.controller] if args.controller else None
+        shorthands["seeds"] = [args.seed] if args.seed is not None else None
+    else:
+        shorthands["selector"] = args.selector
+    for key, value in shorthands.items():
+        if value is not None:
+            cfg = set_value(cfg, key, value)
+    cfg = apply_overrides(cfg, args.set or [], fallback="protocol")
+    if kind == "run":
+        n = (len(cfg.selectors or [None]), len(cfg.controllers), len(cfg.seeds))
+        if n != (1, 1, 1):
+            raise ConfigError(
+                f"run takes one selector, controller and seed, got {cfg.selectors}, "
+                f"{cfg.controllers}, {cfg.seeds}; use compare for a grid"
+            )
     return cfg
 
 
-def _seeds(text: str) -> list[int]:
-    if "-" in text and "," not in text:
-        a, b = text.split("-")
-        return list(range(int(a), int(b) + 1))
-    return [int(v) for v in text.split(",")]
+def _scale(args) -> dict:
+    from kinova_splat.errors import ConfigError
+
+    if args.jobs < 1:
+        raise ConfigError(f"--jobs {args.jobs}: expected at least 1")
+    if args.cluster and args.jobs > 1:
+        raise ConfigError("--jobs and --cluster exclude each other (the cluster has workers)")
+    return {"workers": args.jobs, "cluster": args.cluster or None}
 
 
 def cmd_compare(args) -> int:
     from kinova_splat.experiments.compare import run_compare
 
-    selectors = args.selectors.split(",") if args.selectors else None
-    controllers = args.controllers.split(",")
-    out = Path(args.out) / args.name
-    run_compare(
-        out,
-        _shelf_config(args),
-        selectors,
-        controllers,
-        _seeds(args.seeds),
-        resume=args.resume,
-        viz=args.viz,
-    )
+    cfg = _grid_config(args, "compare")
+    run_compare(Path(args.out) / args.name, cfg, resume=args.resume, viz=args.viz, **_scale(args))
     return 0
 
 
 def cmd_run(args) -> int:
     """One (selector, controller, seed) run: the compare's files for a one-job grid."""
     from kinova_splat.experiments.compare import run_compare
-    from kinova_splat.experiments.report import load_results
+    from kinova_splat.results import load_results
 
+    cfg = _grid_config(args, "run")
     out = Path(args.out) / args.name
-    run_compare(
-        out, _shelf_config(args), [args.selector], [args.controller], [args.seed], viz=args.viz
-    )
+    run_compare(out, cfg, viz=args.viz)
     row = load_results(out / "results.jsonl")[-1]
     keys = ("run_id", "psnr", "ssim", "depth_rmse", "min_clearance_true", "contacts", "wall_s")
     print(json.dumps({k: row.get(k) for k in keys}))
@@ -127,13 +177,8 @@ def cmd_run(args) -> int:
 def cmd_ablation(args) -> int:
     from kinova_splat.experiments.compare import run_ablation
 
-    run_ablation(
-        Path(args.out) / args.name,
-        _shelf_config(args),
-        args.selector,
-        _seeds(args.seeds),
-        resume=args.resume,
-    )
+    cfg = _grid_config(args, "ablation")
+    run_ablation(Path(args.out) / args.name, cfg, resume=args.resume, **_scale(args))
     return 0
 
 
@@ -219,43 +264,70 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--zmq-url", default=None, help="attach to a running meshcat server")
     sp.set_defaults(func=cmd_viz)
 
-    def protocol_args(sp, name, grid=True, default_seeds="0"):
-        sp.add_argument(
-            "--scene", default=str(DEFAULT_SCENE), help="scene MJCF (see docs/scenes.md)"
-        )
+    def protocol_args(sp, name, grid=True):
+        sp.add_argument("--scene", default=None, help="scene MJCF (see docs/scenes.md)")
         if grid:
-            sp.add_argument("--seeds", default=default_seeds, help="e.g. 0,1,2 or 0-4")
+            sp.add_argument("--seeds", default=None, help="e.g. 0,1,2 or 0-4")
         sp.add_argument("--out", default="runs")
         sp.add_argument("--name", default=name, help="results go to OUT/NAME/")
         sp.add_argument(
             "--quick", action="store_true", help="smoke size: 1 iteration, 80x60 images"
         )
         sp.add_argument("--iterations", type=int, default=None, help="planning iterations")
+        sp.add_argument(
+            "--config",
+            default=None,
+            metavar="PATH",
+            help="run configuration (.json/.toml, e.g. a run's config.json; docs/configuration.md)",
+        )
+        sp.add_argument(
+            "--set",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="set one field, e.g. filter.velocity_scale=0.5 (repeatable; applied last)",
+        )
         if grid:
             sp.add_argument(
                 "--resume", action="store_true", help="skip runs already in results.jsonl"
             )
+            sp.add_argument(
+                "--jobs", type=int, default=1, help="local worker processes (default 1)"
+            )
+            sp.add_argument(
+                "--cluster",
+                default=None,
+                metavar="ADDRESS",
+                help="submit the runs to a Dask scheduler, e.g. tcp://host:8786",
+            )
 
     sp = sub.add_parser("compare", help="NBV selectors x controllers on a scene (the main job)")
-    protocol_args(sp, "compare", default_seeds="0-2")
+    protocol_args(sp, "compare")
     sp.add_argument(
         "--selectors", default=None, help="comma list (default: every registered selector)"
     )
-    sp.add_argument("--controllers", default="safety_only,splat_cbf")
+    sp.add_argument(
+        "--controllers", default=None, help="comma list (default: safety_only,splat_cbf)"
+    )
     sp.add_argument("--viz", action="store_true", help="watch live in meshcat (localhost)")
     sp.set_defaults(func=cmd_compare)
 
     sp = sub.add_parser("run", help="one selector/controller/seed run (compare's files)")
     protocol_args(sp, "single", grid=False)
-    sp.add_argument("--selector", default="fisherrf")
-    sp.add_argument("--controller", default="splat_cbf", choices=["safety_only", "splat_cbf"])
-    sp.add_argument("--seed", type=int, default=0)
+    sp.add_argument("--selector", default=None, help="default: fisherrf")
+    sp.add_argument(
+        "--controller",
+        default=None,
+        choices=["safety_only", "splat_cbf"],
+        help="default: splat_cbf",
+    )
+    sp.add_argument("--seed", type=int, default=None, help="default: 0")
     sp.add_argument("--viz", action="store_true", help="watch live in meshcat (localhost)")
     sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("ablation", help="perception-slack ablation of Splat-CBF")
     protocol_args(sp, "ablation")
-    sp.add_argument("--selector", default="fisherrf")
+    sp.add_argument("--selector", default=None, help="default: fisherrf")
     sp.set_defaults(func=cmd_ablation)
 
     sp = sub.add_parser("bench", help="run a benchmark suite")
@@ -272,7 +344,7 @@ def main(argv=None) -> int:
         return int(args.func(args) or 0)
     except KinovaSplatError as exc:
         print(f"kinova-splat: error: {exc}", file=sys.stderr)
-        return 2
+        return 1 if getattr(exc, "failures", None) else 2
 
 
 if __name__ == "__main__":

@@ -1,15 +1,23 @@
 """``kinova-splat compare``: every selector × controller × seed, written as it goes.
 
 Layout of ``runs/NAME/`` (see :mod:`kinova_splat.experiments.report`):
-``config.json``, ``results.jsonl`` (one row per finished run, appended and flushed at
-once, so an interrupted compare loses nothing), ``steps/<run_id>.csv``,
-``evals/<run_id>.csv``, ``runlogs/<run_id>.npz`` (joint path, views), ``maps/<run_id>.ply``
-(the run's final Gaussian map, 3DGS PLY with degree-0 colours), then ``report.md`` and plots, and
-``scene.html`` (a static meshcat page of the last run's final state, linked from the
-report; ``scene_html=False`` skips it).  With ``resume=True`` runs whose ``run_id``
-already has a row are skipped.
+``config.json`` (the :class:`CompareConfig` / :class:`AblationConfig` of the invocation,
+exactly as :func:`kinova_splat.config.to_dict` writes it, so that ``kinova-splat compare
+--config runs/NAME/config.json`` reruns the same runs), ``results.jsonl`` (one row per
+finished run, appended and flushed at once, so an interrupted compare loses nothing),
+``steps/<run_id>.csv``, ``evals/<run_id>.csv``, ``runlogs/<run_id>.npz`` (joint path,
+views), ``maps/<run_id>.ply`` (the run's final Gaussian map, 3DGS PLY with degree-0
+colours), then ``report.md`` and plots, and ``scene.html`` (a static meshcat page of the
+last run's final state, linked from the report; ``scene_html=False`` skips it).  With
+``resume=True`` runs whose ``run_id`` already has a row are skipped.  Runs that raised
+are listed in ``failures.jsonl`` (with their tracebacks); the others are kept, and
+:class:`~kinova_splat.experiments.parallel.RunsFailedError` is raised at the end.
 
 ``run_id = <selector>_<controller>_<seed>``.
+
+The runs of a grid go one after another in this process, to ``workers`` local processes,
+or to a Dask cluster (:mod:`kinova_splat.experiments.parallel`); only this process writes
+the files, each run's as soon as it finishes.
 
 The ablation (:func:`run_ablation`) runs Splat-CBF with one selector over slack modes
 (adaptive, fixed weights, hard) and reports the time to reach the task pose and the
@@ -20,17 +28,75 @@ from __future__ import annotations
 
 import csv
 import json
+import logging
 import time
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from tqdm import tqdm
 
+from kinova_splat.config import to_dict
+from kinova_splat.errors import ConfigError, UnknownNameError
+from kinova_splat.experiments.parallel import (
+    Job,
+    RunFailure,
+    RunOutput,
+    RunsFailedError,
+    describe_target,
+    run_jobs,
+)
 from kinova_splat.experiments.report import write_report
-from kinova_splat.experiments.shelf import CONTROLLERS, ShelfConfig, ShelfRun
+from kinova_splat.experiments.shelf import CONTROLLERS, ShelfConfig
 from kinova_splat.nbv import available_selectors
 from kinova_splat.results import append_result, load_results
 from kinova_splat.splat.ply import write_ply
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class CompareConfig:
+    """What one ``kinova-splat compare`` (or ``run``) runs: written as ``config.json``.
+
+    ``selectors=None`` means every registered selector (``config.json`` lists them).
+    """
+
+    selectors: list[str] | None = None
+    controllers: list[str] = field(default_factory=lambda: list(CONTROLLERS))
+    seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    protocol: ShelfConfig = field(default_factory=ShelfConfig)
+
+
+@dataclass
+class SlackMode:
+    """One arm of the ablation: ``slack_mode`` and, for ``fixed``, its weight ξ."""
+
+    mode: str
+    xi: float | None = None
+
+    @property
+    def tag(self) -> str:
+        return self.mode if self.xi is None else f"{self.mode}{self.xi}"
+
+
+ABLATION_MODES = (
+    ("adaptive", None),
+    ("fixed", 0.05),
+    ("fixed", 0.25),
+    ("fixed", 0.5),
+    ("fixed", 2.0),
+    ("hard", None),
+)
+
+
+@dataclass
+class AblationConfig:
+    """What one ``kinova-splat ablation`` runs: written as ``config.json``."""
+
+    selector: str = "fisherrf"
+    seeds: list[int] = field(default_factory=lambda: [0])
+    modes: list[SlackMode] = field(default_factory=lambda: [SlackMode(*m) for m in ABLATION_MODES])
+    protocol: ShelfConfig = field(default_factory=ShelfConfig)
 
 
 def run_id(selector: str, controller: str, seed: int, tag: str = "") -> str:
@@ -48,16 +114,44 @@ def _write_csv(path: Path, rows: list[dict]) -> None:
         w.writerows(rows)
 
 
+def _as_job(j) -> Job:
+    return j if isinstance(j, Job) else Job(*j)
+
+
+def _write_run(out: Path, res: RunOutput) -> None:
+    rid = res.run_id
+    _write_csv(out / "steps" / f"{rid}.csv", res.steps)
+    _write_csv(out / "evals" / f"{rid}.csv", res.evals)
+    (out / "runlogs").mkdir(exist_ok=True)
+    res.runlog.save(out / "runlogs" / f"{rid}.npz")
+    (out / "maps").mkdir(exist_ok=True)  # degree-0 colours only (no zero f_rest bands)
+    write_ply(res.gmap, out / "maps" / f"{rid}.ply", sh_rest=False)
+
+
 def run_grid(
     out: Path,
-    jobs: list[tuple[str, str, int, str, ShelfConfig]],
+    jobs: list,
     resume: bool = False,
     viz=None,
+    workers: int = 1,
+    cluster=None,
+    start_method: str | None = None,
 ) -> list[dict]:
-    """Run ``jobs`` = [(selector, controller, seed, tag, config)], appending results."""
+    """Run ``jobs`` (:class:`~kinova_splat.experiments.parallel.Job` s or tuples
+    ``(selector, controller, seed, tag, config)``), appending each row as it finishes.
+
+    ``workers``: local worker processes (1: this process); ``cluster``: a Dask scheduler
+    address or ``distributed.Client`` (see :mod:`kinova_splat.experiments.parallel`).
+    ``viz``: an observer of the runs (in-process only).  Returns the rows of the runs
+    done now; raises :class:`RunsFailedError` after all runs if any failed (the failures
+    are in ``failures.jsonl`` with their tracebacks, the other runs are written).
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    if viz is not None and (workers > 1 or cluster is not None):
+        raise ConfigError("a live viewer (--viz) watches runs in this process: use --jobs 1")
     results = out / "results.jsonl"
+    failures_path = out / "failures.jsonl"
     done: set = set()
     if resume:
         kept = load_results(results)  # drops a line cut short by an interruption
@@ -65,78 +159,128 @@ def run_grid(
         done = {r.get("run_id") for r in kept}
     elif results.exists():
         results.unlink()
-    rows = []
-    todo = [j for j in jobs if run_id(j[0], j[1], j[2], j[3]) not in done]
-    bar = tqdm(todo, desc="runs", unit="run")
-    for selector, controller, seed, tag, cfg in bar:
-        rid = run_id(selector, controller, seed, tag)
-        bar.set_postfix_str(rid)
-        run = ShelfRun(selector, controller, seed, cfg)
-        if viz is not None:
-            run.observers.append(viz)
-        row = run.run(progress=lambda msg, rid=rid: bar.set_postfix_str(f"{rid}: {msg}"))
-        row["run_id"] = rid
-        row["tag"] = tag
-        _write_csv(out / "steps" / f"{rid}.csv", run.steps)
-        _write_csv(out / "evals" / f"{rid}.csv", run.evals)
-        (out / "runlogs").mkdir(exist_ok=True)
-        run.runlog().save(out / "runlogs" / f"{rid}.npz")
-        (out / "maps").mkdir(exist_ok=True)  # degree-0 colours only (no zero f_rest bands)
-        write_ply(run.mapper.gmap, out / "maps" / f"{rid}.ply", sh_rest=False)
-        append_result(results, row)
-        rows.append(row)
+    if failures_path.exists():  # failed runs are retried: the file lists this call's
+        failures_path.unlink()
+    todo = []
+    for j in map(_as_job, jobs):
+        if j.run_id in done:
+            continue
+        if workers > 1 or cluster is not None:  # other processes, maybe another cwd
+            j = replace(j, config=replace(j.config, scene=str(Path(j.config.scene).resolve())))
+        todo.append(j)
+    rows: list[dict] = []
+    failed: list[RunFailure] = []
+
+    def on_result(res: RunOutput) -> None:
+        _write_run(out, res)
+        append_result(results, res.row)
+        rows.append(res.row)
+
+    def on_failure(f: RunFailure) -> None:
+        log.error("run %s failed on %s: %s\n%s", f.run_id, f.worker, f.error, f.traceback)
+        append_result(failures_path, f.record())
+        failed.append(f)
+
+    if todo and (workers > 1 or cluster is not None):
+        print(f"{len(todo)} runs on {describe_target(workers, cluster)}", flush=True)
+    with tqdm(total=len(todo), desc="runs", unit="run") as bar:
+        run_jobs(
+            todo,
+            on_result,
+            on_failure,
+            workers=workers,
+            cluster=cluster,
+            observers=[viz] if viz is not None else [],
+            bar=bar,
+            start_method=start_method,
+        )
+    if failed:
+        ids = ", ".join(f.run_id for f in failed)
+        raise RunsFailedError(
+            f"{len(failed)} of {len(todo)} runs failed ({ids}); tracebacks in {failures_path}",
+            failed,
+        )
     return rows
+
+
+def _check_names(selectors, controllers) -> None:
+    known = available_selectors()
+    for s in selectors:
+        if s not in known:
+            raise UnknownNameError(f"unknown selector {s!r}; available: {known}")
+    for c in controllers:
+        if c not in CONTROLLERS:
+            raise UnknownNameError(f"unknown controller {c!r}; available: {list(CONTROLLERS)}")
+
+
+def _write_config(out: Path, cfg) -> None:
+    (out / "config.json").write_text(json.dumps(to_dict(cfg), indent=2, default=str) + "\n")
 
 
 def run_compare(
     out: str | Path,
-    config: ShelfConfig,
+    config: ShelfConfig | CompareConfig,
     selectors=None,
     controllers=CONTROLLERS,
     seeds=(0,),
     resume: bool = False,
     viz=None,
     scene_html: bool = True,
+    workers: int = 1,
+    cluster=None,
 ) -> Path:
     """The main job: every selector × controller × seed, then ``report.md``.
 
+    ``config``: a :class:`CompareConfig` (then ``selectors``, ``controllers`` and
+    ``seeds`` are taken from it) or the protocol's :class:`ShelfConfig`.
     ``viz``: True to watch live (a :class:`~kinova_splat.viz.live.LiveRunViewer` on
     localhost, closed at the end), or any observer with ``notify(run, event, **data)``.
     ``scene_html``: write ``scene.html`` beside the report (needs meshcat; a failure
-    there is reported and skipped, the results stay).
+    there is reported and skipped, the results stay).  ``workers`` / ``cluster``: see
+    :func:`run_grid`.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    selectors = list(selectors or available_selectors())
-    (out / "config.json").write_text(
-        json.dumps(
-            {
-                "selectors": selectors,
-                "controllers": list(controllers),
-                "seeds": list(seeds),
-                "protocol": config.to_dict(),
-            },
-            indent=2,
-            default=str,
+    if isinstance(config, CompareConfig):
+        cc = config
+    else:
+        cc = CompareConfig(
+            None if selectors is None else list(selectors), list(controllers), list(seeds), config
         )
-    )
+    cc = replace(cc, selectors=list(cc.selectors or available_selectors()))
+    _check_names(cc.selectors, cc.controllers)
+    _write_config(out, cc)
     t0 = time.perf_counter()
-    jobs = [(s, c, seed, "", config) for seed in seeds for s in selectors for c in controllers]
+    jobs = [
+        Job(s, c, seed, "", cc.protocol)
+        for seed in cc.seeds
+        for s in cc.selectors
+        for c in cc.controllers
+    ]
     viewer, own = (viz, False) if hasattr(viz, "notify") else (None, False)
     if viz is True:
+        if workers > 1 or cluster is not None:
+            raise ConfigError("a live viewer (--viz) watches runs in this process: use --jobs 1")
         from kinova_splat.viz.live import LiveRunViewer
 
         viewer, own = LiveRunViewer(), True
         print(f"meshcat (live): {viewer.url}", flush=True)
+    failure = None
     try:
-        run_grid(out, jobs, resume=resume, viz=viewer)
+        run_grid(out, jobs, resume=resume, viz=viewer, workers=workers, cluster=cluster)
+    except RunsFailedError as exc:
+        failure = exc
     finally:
         if own:
             viewer.close()
+    if failure is not None and not load_results(out / "results.jsonl"):
+        raise failure
     report = write_report(out, title="kinova_splat: NBV selectors × controllers on the shelf")
     if scene_html:
         _scene_page(out, report)
     print(f"compare finished in {time.perf_counter() - t0:.1f} s -> {report}")
+    if failure is not None:
+        raise failure
     return report
 
 
@@ -155,47 +299,43 @@ def _scene_page(out: Path, report: Path) -> Path | None:
     return page
 
 
-ABLATION_MODES = (
-    ("adaptive", None),
-    ("fixed", 0.05),
-    ("fixed", 0.25),
-    ("fixed", 0.5),
-    ("fixed", 2.0),
-    ("hard", None),
-)
-
-
 def run_ablation(
     out: str | Path,
-    config: ShelfConfig,
+    config: ShelfConfig | AblationConfig,
     selector: str = "fisherrf",
     seeds=(0,),
     resume: bool = False,
+    workers: int = 1,
+    cluster=None,
 ) -> Path:
-    """Splat-CBF under each slack mode (paper's ablation); writes ``ablation.md``."""
+    """Splat-CBF under each slack mode (paper's ablation); writes ``ablation.md``.
+
+    ``config``: an :class:`AblationConfig` (then ``selector`` and ``seeds`` are taken
+    from it) or the protocol's :class:`ShelfConfig` (with the default slack modes).
+    """
     from kinova_splat.experiments.report import markdown_table
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    if isinstance(config, AblationConfig):
+        ac = config
+    else:
+        ac = AblationConfig(selector=selector, seeds=list(seeds), protocol=config)
+    _check_names([ac.selector], ["splat_cbf"])
+    base = ac.protocol
     jobs = []
-    for mode, xi in ABLATION_MODES:
-        tag = mode if xi is None else f"fixed{xi}"
-        cfg = replace(config, slack_mode=mode, xi_fixed=xi if xi is not None else config.xi_fixed)
-        jobs += [(selector, "splat_cbf", seed, tag, cfg) for seed in seeds]
-    (out / "config.json").write_text(
-        json.dumps(
-            {
-                "ablation": [list(m) for m in ABLATION_MODES],
-                "selector": selector,
-                "seeds": list(seeds),
-                "protocol": config.to_dict(),
-            },
-            indent=2,
-            default=str,
-        )
-    )
-    run_grid(out, jobs, resume=resume)
+    for m in ac.modes:
+        cfg = replace(base, slack_mode=m.mode, xi_fixed=m.xi if m.xi is not None else base.xi_fixed)
+        jobs += [Job(ac.selector, "splat_cbf", seed, m.tag, cfg) for seed in ac.seeds]
+    _write_config(out, ac)
+    failure = None
+    try:
+        run_grid(out, jobs, resume=resume, workers=workers, cluster=cluster)
+    except RunsFailedError as exc:
+        failure = exc
     rows = load_results(out / "results.jsonl")
+    if failure is not None and not rows:
+        raise failure
     metrics = [
         ("task_reached", "task reached (share)", 2),
         ("time_to_task_s", "time to task [s] ↓ (runs that reached it)", 2),
@@ -210,4 +350,6 @@ def run_ablation(
     path = out / "ablation.md"
     path.write_text(text)
     print(text)
+    if failure is not None:
+        raise failure
     return path
