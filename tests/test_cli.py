@@ -1,6 +1,7 @@
 import json
 
 import numpy as np
+import pytest
 from PIL import Image
 
 from kinova_splat.cli import main
@@ -52,3 +53,84 @@ def test_demo_writes_views_and_a_loadable_ground_truth_map(tmp_path):
     for i in range(len(summary["views"])):
         assert (tmp_path / f"wrist_{i:02d}_rgb.png").exists()
     assert (tmp_path / "views.png").exists()
+
+
+# ---------------------------------------------------------------------------- configuration
+def _config_of(argv):
+    from kinova_splat.cli import _grid_config, build_parser
+
+    args = build_parser().parse_args(argv)
+    return _grid_config(args, argv[0])
+
+
+def test_run_configuration_precedence(tmp_path):
+    """defaults -> --quick -> --config -> shorthand flags -> --set (in order)."""
+    cfg = _config_of(["compare"])
+    assert cfg.protocol.width == 160 and cfg.seeds == [0, 1, 2] and cfg.selectors is None
+    cfg = _config_of(["compare", "--quick"])
+    assert cfg.protocol.width == 80 and cfg.protocol.mapper.fisher_resolution == (40, 30)
+    f = tmp_path / "c.toml"
+    f.write_text("seeds = [5]\niterations = 4\n[protocol]\nheight = 30\n")
+    cfg = _config_of(["compare", "--quick", "--config", str(f)])
+    assert (cfg.protocol.width, cfg.protocol.height, cfg.protocol.iterations) == (80, 30, 4)
+    assert cfg.seeds == [5]
+    cfg = _config_of(
+        ["compare", "--quick", "--config", str(f), "--iterations", "2", "--seeds", "1-2"]
+        + ["--set", "iterations=3", "--set", "filter.velocity_scale=0.5"]
+        + ["--set", "protocol.mapper.fisher_resolution=[20,15]", "--selectors", "random"]
+    )
+    assert cfg.protocol.iterations == 3 and cfg.seeds == [1, 2] and cfg.selectors == ["random"]
+    assert cfg.protocol.filter.velocity_scale == 0.5
+    assert cfg.protocol.mapper.fisher_resolution == (20, 15)
+    cfg = _config_of(["compare", "--scene", "scenes/shelf.xml", "--controllers", "splat_cbf"])
+    assert cfg.protocol.scene == "scenes/shelf.xml" and cfg.controllers == ["splat_cbf"]
+    run = _config_of(["run", "--selector", "cover", "--seed", "4"])
+    assert (run.selectors, run.controllers, run.seeds) == (["cover"], ["splat_cbf"], [4])
+    abl = _config_of(["ablation", "--set", 'modes=[{"mode": "hard"}]', "--seeds", "0,3"])
+    assert [m.tag for m in abl.modes] == ["hard"] and abl.seeds == [0, 3]
+
+
+@pytest.mark.parametrize("command", ["compare", "run", "ablation"])
+def test_unknown_keys_are_a_one_line_error_with_exit_2(tmp_path, capsys, command):
+    out = ["--out", str(tmp_path)]
+    assert main([command, "--set", "filter.velocity=0.5", *out]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("kinova-splat: error: unknown key 'protocol.filter.velocity'")
+    assert "valid keys at 'protocol.filter':" in err and "velocity_scale" in err
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"protocol": {"mapper": {"n_iter": 2}}}))
+    assert main([command, "--config", str(bad), *out]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "unknown key 'protocol.mapper.n_iter'" in err and "n_iters" in err
+    assert len(err.splitlines()) == 1
+
+    assert main([command, "--set", "width=wide", *out]) == 2
+    assert "protocol.width: expected int, got str 'wide'" in capsys.readouterr().err
+    assert not (tmp_path / "compare").exists() and not (tmp_path / "ablation").exists()
+
+
+def test_failed_runs_are_recorded_and_exit_1(tmp_path, capsys):
+    args = ["compare", "--quick", "--set", "filter.weighting=bogus", "--selectors", "random"]
+    args += ["--controllers", "safety_only", "--seeds", "0", "--out", str(tmp_path)]
+    assert main(args) == 1
+    err = capsys.readouterr().err
+    assert "1 of 1 runs failed (random_safety_only_0)" in err
+    (failure,) = [json.loads(x) for x in (tmp_path / "compare" / "failures.jsonl").open()]
+    assert "unknown weighting 'bogus'" in failure["traceback"]
+    assert main([*args[:-2], "--set", "scene=nowhere.xml", "--out", str(tmp_path)]) == 2
+    assert "no scene file 'nowhere.xml'" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_compare_reruns_from_its_config_json(tmp_path):
+    from tests.experiments.test_parallel import GRID, assert_same_runs
+
+    assert main(["compare", *GRID, "--out", str(tmp_path), "--name", "a"]) == 0
+    written = json.loads((tmp_path / "a" / "config.json").read_text())
+    assert written["protocol"]["scene"] == "scenes/shelf.xml"  # portable: relative to the cwd
+    assert written["selectors"] == ["random", "cover"] and written["protocol"]["width"] == 40
+    config = str(tmp_path / "a" / "config.json")
+    assert main(["compare", "--config", config, "--out", str(tmp_path), "--name", "b"]) == 0
+    assert_same_runs(tmp_path / "a", tmp_path / "b")

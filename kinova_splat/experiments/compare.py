@@ -165,7 +165,8 @@ def run_grid(
     for j in map(_as_job, jobs):
         if j.run_id in done:
             continue
-        if workers > 1 or cluster is not None:  # other processes, maybe another cwd
+        if (workers > 1 or cluster is not None) and hasattr(j.config, "scene"):
+            # other processes, maybe in another working directory: an absolute scene path
             j = replace(j, config=replace(j.config, scene=str(Path(j.config.scene).resolve())))
         todo.append(j)
     rows: list[dict] = []
@@ -201,6 +202,14 @@ def run_grid(
             failed,
         )
     return rows
+
+
+def _check_scene(protocol: ShelfConfig) -> None:
+    if not Path(protocol.scene).is_file():
+        raise ConfigError(
+            f"protocol.scene: no scene file {protocol.scene!r} (a relative path is read from "
+            f"the working directory, {Path.cwd()})"
+        )
 
 
 def _check_names(selectors, controllers) -> None:
@@ -249,6 +258,7 @@ def run_compare(
         )
     cc = replace(cc, selectors=list(cc.selectors or available_selectors()))
     _check_names(cc.selectors, cc.controllers)
+    _check_scene(cc.protocol)
     _write_config(out, cc)
     t0 = time.perf_counter()
     jobs = [
@@ -322,6 +332,7 @@ def run_ablation(
     else:
         ac = AblationConfig(selector=selector, seeds=list(seeds), protocol=config)
     _check_names([ac.selector], ["splat_cbf"])
+    _check_scene(ac.protocol)
     base = ac.protocol
     jobs = []
     for m in ac.modes:

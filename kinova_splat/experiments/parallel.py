@@ -20,8 +20,10 @@ logs; only the order in which runs finish, and so the order of ``results.jsonl``
   a pool forked from it deadlocks (tried: the forked workers of a process that had run
   one shelf run hung; ``forkserver`` and ``spawn`` workers gave the parent's rows).
   Each worker gets ``cpu_count // N`` numba threads so that N workers do not
-  oversubscribe the machine.  A worker process that dies (e.g. killed for memory) fails
-  the runs it had in flight; the pool is rebuilt for the rest.
+  oversubscribe the machine.  A worker process that dies (e.g. killed for memory, or a
+  crash in native code) breaks the pool and every run in flight with it: the pool is
+  rebuilt and those runs are retried one at a time, so only the run that kills its
+  worker alone is recorded as failed.
 * ``cluster=ADDRESS`` (or a ``distributed.Client``): every run is submitted to an existing
   Dask distributed scheduler.
 
@@ -307,30 +309,41 @@ def _run_pool(jobs, on_result, on_failure, workers, bar, start_method) -> None:
             max_workers=n, mp_context=ctx, initializer=_init_worker, initargs=(threads,)
         )
 
-    pending = list(reversed(jobs))
-    running: dict = {}  # future -> (job, pool)
+    # ``pending`` is a stack of (job, alone).  When a worker process dies, the pool breaks
+    # and every run in flight fails with it; those runs are put back to run *alone*, so
+    # that the one that kills its worker is identified (it fails) and the others finish.
+    pending: list[tuple[Job, bool]] = [(j, False) for j in reversed(jobs)]
+    running: dict = {}  # future -> (job, pool, alone)
     pool = new_pool()
     try:
         while pending or running:
             while pending and len(running) < n:
-                job = pending.pop()
-                running[pool.submit(run_payload, to_payload(job))] = (job, pool)
+                job, alone = pending[-1]
+                if running and (alone or any(a for _, _, a in running.values())):
+                    break
+                pending.pop()
+                running[pool.submit(run_payload, to_payload(job))] = (job, pool, alone)
+                if alone:
+                    break
             done, _ = wait(list(running), return_when=FIRST_COMPLETED)
             for fut in done:
-                job, owner = running.pop(fut)
+                job, owner, alone = running.pop(fut)
                 try:
                     value = fut.result()
                 except BrokenProcessPool as exc:
-                    value = RunFailure(
-                        job.run_id,
-                        job,
-                        f"worker process died while this run was in flight ({exc})",
-                        "".join(traceback.format_exception(exc)),
-                        "pool",
-                    )
                     if owner is pool:  # rebuild once per broken pool
                         pool.shutdown(wait=False, cancel_futures=True)
                         pool = new_pool()
+                    if not alone:  # maybe a victim of another run's crash: again, alone
+                        pending.append((job, True))
+                        continue
+                    value = RunFailure(
+                        job.run_id,
+                        job,
+                        f"the worker process died running this run ({exc})",
+                        "".join(traceback.format_exception(exc)),
+                        "pool",
+                    )
                 except Exception as exc:  # noqa: BLE001 - e.g. an unpicklable result
                     value = RunFailure(
                         job.run_id,
