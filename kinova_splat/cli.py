@@ -92,6 +92,19 @@ def _seeds(text: str) -> list[int]:
         raise ConfigError(f"--seeds {text!r}: expected e.g. 0,1,2 or 0-4") from None
 
 
+class _DefaultStr(str):
+    """A flag's default: equal to its value, but known as not given (so that a
+    ``--config`` file is not overridden by a flag the user did not type)."""
+
+
+class _DefaultInt(int):
+    """See :class:`_DefaultStr`."""
+
+
+def _given(value) -> bool:
+    return value is not None and not isinstance(value, (_DefaultStr, _DefaultInt))
+
+
 def _grid_config(args, kind: str):
     """The run configuration of ``compare`` / ``run`` / ``ablation``.
 
@@ -123,11 +136,11 @@ def _grid_config(args, kind: str):
         shorthands["selectors"] = args.selectors.split(",") if args.selectors else None
         shorthands["controllers"] = args.controllers.split(",") if args.controllers else None
     elif kind == "run":
-        shorthands["selectors"] = [args.selector] if args.selector else None
-        shorthands["controllers"] = [args.controller] if args.controller else None
-        shorthands["seeds"] = [args.seed] if args.seed is not None else None
+        shorthands["selectors"] = [str(args.selector)] if _given(args.selector) else None
+        shorthands["controllers"] = [str(args.controller)] if _given(args.controller) else None
+        shorthands["seeds"] = [int(args.seed)] if _given(args.seed) else None
     else:
-        shorthands["selector"] = args.selector
+        shorthands["selector"] = str(args.selector) if _given(args.selector) else None
     for key, value in shorthands.items():
         if value is not None:
             cfg = set_value(cfg, key, value)
@@ -140,6 +153,18 @@ def _grid_config(args, kind: str):
                 f"{cfg.controllers}, {cfg.seeds}; use compare for a grid"
             )
     return cfg
+
+
+def _print_config(cfg) -> int:
+    from dataclasses import replace
+
+    from kinova_splat.config import to_dict
+    from kinova_splat.nbv import available_selectors
+
+    if getattr(cfg, "selectors", "") is None:  # as config.json lists them
+        cfg = replace(cfg, selectors=available_selectors())
+    print(json.dumps(to_dict(cfg), indent=2))
+    return 0
 
 
 def _scale(args) -> dict:
@@ -156,6 +181,8 @@ def cmd_compare(args) -> int:
     from kinova_splat.experiments.compare import run_compare
 
     cfg = _grid_config(args, "compare")
+    if args.print_config:
+        return _print_config(cfg)
     run_compare(Path(args.out) / args.name, cfg, resume=args.resume, viz=args.viz, **_scale(args))
     return 0
 
@@ -166,6 +193,8 @@ def cmd_run(args) -> int:
     from kinova_splat.results import load_results
 
     cfg = _grid_config(args, "run")
+    if args.print_config:
+        return _print_config(cfg)
     out = Path(args.out) / args.name
     run_compare(out, cfg, viz=args.viz)
     row = load_results(out / "results.jsonl")[-1]
@@ -178,6 +207,8 @@ def cmd_ablation(args) -> int:
     from kinova_splat.experiments.compare import run_ablation
 
     cfg = _grid_config(args, "ablation")
+    if args.print_config:
+        return _print_config(cfg)
     run_ablation(Path(args.out) / args.name, cfg, resume=args.resume, **_scale(args))
     return 0
 
@@ -287,6 +318,11 @@ def build_parser() -> argparse.ArgumentParser:
             metavar="KEY=VALUE",
             help="set one field, e.g. filter.velocity_scale=0.5 (repeatable; applied last)",
         )
+        sp.add_argument(
+            "--print-config",
+            action="store_true",
+            help="print the resolved run configuration (config.json's content) and exit",
+        )
         if grid:
             sp.add_argument(
                 "--resume", action="store_true", help="skip runs already in results.jsonl"
@@ -314,20 +350,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = sub.add_parser("run", help="one selector/controller/seed run (compare's files)")
     protocol_args(sp, "single", grid=False)
-    sp.add_argument("--selector", default=None, help="default: fisherrf")
+    sp.add_argument("--selector", default=_DefaultStr("fisherrf"))
     sp.add_argument(
-        "--controller",
-        default=None,
-        choices=["safety_only", "splat_cbf"],
-        help="default: splat_cbf",
+        "--controller", default=_DefaultStr("splat_cbf"), choices=["safety_only", "splat_cbf"]
     )
-    sp.add_argument("--seed", type=int, default=None, help="default: 0")
+    sp.add_argument("--seed", type=int, default=_DefaultInt(0))
     sp.add_argument("--viz", action="store_true", help="watch live in meshcat (localhost)")
     sp.set_defaults(func=cmd_run)
 
     sp = sub.add_parser("ablation", help="perception-slack ablation of Splat-CBF")
     protocol_args(sp, "ablation")
-    sp.add_argument("--selector", default=None, help="default: fisherrf")
+    sp.add_argument("--selector", default=_DefaultStr("fisherrf"))
     sp.set_defaults(func=cmd_ablation)
 
     sp = sub.add_parser("bench", help="run a benchmark suite")

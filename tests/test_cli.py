@@ -86,8 +86,21 @@ def test_run_configuration_precedence(tmp_path):
     assert cfg.protocol.scene == "scenes/shelf.xml" and cfg.controllers == ["splat_cbf"]
     run = _config_of(["run", "--selector", "cover", "--seed", "4"])
     assert (run.selectors, run.controllers, run.seeds) == (["cover"], ["splat_cbf"], [4])
+    one = tmp_path / "one.json"  # the flags' defaults do not override a file
+    one.write_text(json.dumps({"selectors": ["cover"], "controllers": ["safety_only"]}))
+    run = _config_of(["run", "--config", str(one)])
+    assert (run.selectors, run.controllers, run.seeds) == (["cover"], ["safety_only"], [0])
+    run = _config_of(["run", "--config", str(one), "--controller", "splat_cbf"])
+    assert run.controllers == ["splat_cbf"]
     abl = _config_of(["ablation", "--set", 'modes=[{"mode": "hard"}]', "--seeds", "0,3"])
     assert [m.tag for m in abl.modes] == ["hard"] and abl.seeds == [0, 3]
+
+
+def test_print_config_prints_what_config_json_holds(capsys):
+    assert main(["compare", "--quick", "--set", "filter.velocity_scale=0.5", "--print-config"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed["protocol"]["filter"]["velocity_scale"] == 0.5
+    assert printed["protocol"]["width"] == 80 and printed["protocol"]["scene"] == "scenes/shelf.xml"
 
 
 @pytest.mark.parametrize("command", ["compare", "run", "ablation"])

@@ -354,8 +354,10 @@ def _run_pool(jobs, on_result, on_failure, workers, bar, start_method) -> None:
                     )
                 _handle(value, job, on_result, on_failure)
                 _tick(bar, f"{job.run_id} ({len(running)} running)")
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    except BaseException:  # e.g. Ctrl-C: do not wait for the runs in flight
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def _run_dask(jobs, on_result, on_failure, cluster, bar) -> None:

@@ -84,6 +84,22 @@ def test_dask_local_cluster_gives_the_serial_rows(serial, tmp_path):
     assert_same_runs(serial, tmp_path / "d")
 
 
+@pytest.mark.slow
+def test_ablation_on_2_jobs_writes_its_config_and_table(tmp_path):
+    from kinova_splat.config import load_config
+    from kinova_splat.experiments.compare import AblationConfig
+
+    modes = '--set=modes=[{"mode": "adaptive"}, {"mode": "fixed", "xi": 0.5}]'
+    args = ["ablation", *TINY, modes, "--selector", "random", "--jobs", "2"]
+    assert main([*args, "--out", str(tmp_path), "--name", "abl"]) == 0
+    out = tmp_path / "abl"
+    ids = sorted(r["run_id"] for r in load_results(out / "results.jsonl"))
+    assert ids == ["random_splat_cbf_0_adaptive", "random_splat_cbf_0_fixed0.5"]
+    cfg = load_config(AblationConfig, out / "config.json")
+    assert [m.tag for m in cfg.modes] == ["adaptive", "fixed0.5"] and cfg.protocol.width == 40
+    assert "| fixed0.5 |" in (out / "ablation.md").read_text()
+
+
 @dataclass
 class Deadly:
     """A config that kills the process rebuilding it, unless that is the test's own."""
