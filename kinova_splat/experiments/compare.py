@@ -42,6 +42,7 @@ from kinova_splat.experiments.parallel import (
     RunFailure,
     RunOutput,
     RunsFailedError,
+    connect,
     describe_target,
     run_jobs,
 )
@@ -150,6 +151,17 @@ def run_grid(
     out.mkdir(parents=True, exist_ok=True)
     if viz is not None and (workers > 1 or cluster is not None):
         raise ConfigError("a live viewer (--viz) watches runs in this process: use --jobs 1")
+    client, own_client = (None, False)
+    if cluster is not None:  # before touching results.jsonl: an unreachable one changes nothing
+        client, own_client = connect(cluster)
+    try:
+        return _run_grid(out, list(map(_as_job, jobs)), resume, viz, workers, client, start_method)
+    finally:
+        if own_client:
+            client.close()
+
+
+def _run_grid(out, jobs, resume, viz, workers, cluster, start_method) -> list[dict]:
     results = out / "results.jsonl"
     failures_path = out / "failures.jsonl"
     done: set = set()
@@ -162,7 +174,7 @@ def run_grid(
     if failures_path.exists():  # failed runs are retried: the file lists this call's
         failures_path.unlink()
     todo = []
-    for j in map(_as_job, jobs):
+    for j in jobs:
         if j.run_id in done:
             continue
         if (workers > 1 or cluster is not None) and hasattr(j.config, "scene"):

@@ -360,18 +360,27 @@ def _run_pool(jobs, on_result, on_failure, workers, bar, start_method) -> None:
     pool.shutdown(wait=True)
 
 
-def _run_dask(jobs, on_result, on_failure, cluster, bar) -> None:
+def connect(cluster):
+    """``(client, own)``: a ``distributed.Client`` for ``cluster`` (an address, or a Client
+    returned as is with ``own=False``)."""
     try:
-        from distributed import Client, as_completed
+        from distributed import Client
     except ImportError as exc:
         raise KinovaSplatError(
-            'cluster runs need Dask distributed: pip install "dask[distributed]"'
+            'cluster runs need Dask distributed: pip install "kinova-splat[cluster]"'
         ) from exc
-    own = not isinstance(cluster, Client)
+    if isinstance(cluster, Client):
+        return cluster, False
     try:
-        client = Client(cluster, timeout="30s") if own else cluster
-    except OSError as exc:
+        return Client(cluster, timeout="30s"), True
+    except (OSError, ValueError) as exc:
         raise KinovaSplatError(f"cannot reach the Dask scheduler at {cluster!r}: {exc}") from exc
+
+
+def _run_dask(jobs, on_result, on_failure, cluster, bar) -> None:
+    from distributed import as_completed
+
+    client, own = connect(cluster)
     try:
         stamp = f"{os.getpid()}-{time.time_ns()}"
         futures = {}
@@ -403,7 +412,8 @@ def _run_dask(jobs, on_result, on_failure, cluster, bar) -> None:
 def describe_target(workers: int = 1, cluster=None) -> str:
     """A short text for logs: where the runs go."""
     if cluster is not None:
-        return f"Dask cluster {cluster if isinstance(cluster, str) else type(cluster).__name__}"
+        address = getattr(getattr(cluster, "scheduler", None), "address", None)
+        return f"the Dask cluster at {address or cluster}"
     return "this process" if workers <= 1 else f"{workers} local worker processes"
 
 
