@@ -145,6 +145,7 @@ def _grid_config(args, kind: str):
         if value is not None:
             cfg = set_value(cfg, key, value)
     cfg = apply_overrides(cfg, args.set or [], fallback="protocol")
+    _check_barriers(cfg)
     if kind == "run":
         n = (len(cfg.selectors or [None]), len(cfg.controllers), len(cfg.seeds))
         if n != (1, 1, 1):
@@ -153,6 +154,20 @@ def _grid_config(args, kind: str):
                 f"{cfg.controllers}, {cfg.seeds}; use compare for a grid"
             )
     return cfg
+
+
+def _check_barriers(cfg) -> None:
+    """Every controller of the run has a barrier list, and every spec names a registered
+    barrier with parameters it takes (ConfigError, exit 2, before any run starts)."""
+    from kinova_splat.cbf.registry import check_specs
+    from kinova_splat.errors import ConfigError
+
+    barriers = cfg.protocol.barriers
+    controllers = getattr(cfg, "controllers", None) or ["splat_cbf"]
+    for c in controllers:
+        if c not in barriers:
+            raise ConfigError(f"controller {c!r} has no barrier list; defined: {list(barriers)}")
+        check_specs(barriers[c])
 
 
 def _print_config(cfg) -> int:

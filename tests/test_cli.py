@@ -121,6 +121,13 @@ def test_unknown_keys_are_a_one_line_error_with_exit_2(tmp_path, capsys, command
 
     assert main([command, "--set", "width=wide", *out]) == 2
     assert "protocol.width: expected int, got str 'wide'" in capsys.readouterr().err
+
+    # barrier lists: parameters inside a spec and barrier names are checked up front too
+    assert main([command, "--set", "barriers.splat_cbf.perception.info_ratoi=0.9", *out]) == 2
+    err = capsys.readouterr().err
+    assert "unknown parameter(s) ['info_ratoi']" in err and "info_ratio" in err
+    assert main([command, "--set", 'barriers.splat_cbf.0.name="nope"', *out]) == 2
+    assert "unknown barrier 'nope'; available:" in capsys.readouterr().err
     assert not (tmp_path / "compare").exists() and not (tmp_path / "ablation").exists()
 
 

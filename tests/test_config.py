@@ -9,6 +9,7 @@ from typing import Any
 
 import pytest
 
+from kinova_splat.cbf.registry import BarrierSpec
 from kinova_splat.config import (
     apply_overrides,
     from_dict,
@@ -73,12 +74,17 @@ def _json(d):
 def test_shelf_config_round_trips_through_json():
     cfg = quick_config()
     cfg.filter.task_frame = "camera_color_frame"
-    cfg.perception.threads = None
+    cfg.barriers["splat_cbf"][-1].params["threads"] = None
     d = _json(to_dict(cfg))
     back = from_dict(ShelfConfig, d)
     assert to_dict(back) == d
     assert back.mapper.fisher_resolution == (40, 30) and back.region_lower == cfg.region_lower
-    assert isinstance(back.perception.view_lookahead, tuple) and back.perception.threads is None
+    perception = back.barriers["splat_cbf"][-1]
+    assert isinstance(perception, BarrierSpec) and perception.name == "perception"
+    assert perception.params == {"threads": None}
+    assert [s.name for s in back.barriers["safety_only"]] == [
+        s.name for s in cfg.barriers["safety_only"]
+    ]
     assert Path(back.scene).resolve() == Path(cfg.scene).resolve()
     assert back.scene == "scenes/shelf.xml"  # written relative to the working directory
     assert back.filter == cfg.filter and back.mapper == cfg.mapper
@@ -126,7 +132,7 @@ def test_unknown_keys_name_the_dotted_path_and_the_valid_keys():
         ({"iterations": True}, "iterations", "int", "bool True"),
         ({"mapper": {"fisher_resolution": [40.5, 30]}}, "mapper.fisher_resolution.0", "int", ""),
         ({"region_lower": 0.5}, "region_lower", "tuple", "float 0.5"),
-        ({"perception": {"threads": "4"}}, "perception.threads", "int | null", "str '4'"),
+        ({"filter": {"task_frame": 4}}, "filter.task_frame", "str | null", "int 4"),
     ],
 )
 def test_wrong_types_name_path_expected_type_and_value(data, path, expected, got):
@@ -153,15 +159,17 @@ def test_set_nested_fields_tuples_and_json_values():
             "filter.velocity_scale=0.5",
             "region_lower=[0.6,-0.3,0.1]",
             "mapper.fisher_resolution.0=20",
-            "perception.threads=null",
+            "barriers.splat_cbf.perception.threads=null",
             "survey=false",
             "slack_mode=hard",
             "scene=123",  # JSON reads a number, the field wants text: the raw string
         ],
     )
-    assert new.filter.velocity_scale == 0.5 and cfg.filter.velocity_scale == 0.3  # a copy
+    assert new.filter.velocity_scale == 0.5 and cfg.filter.velocity_scale != 0.5  # a copy
+    assert cfg.barriers["splat_cbf"][-1].params == {}
     assert new.region_lower == (0.6, -0.3, 0.1) and new.mapper.fisher_resolution == (20, 30)
-    assert new.perception.threads is None and new.survey is False and new.slack_mode == "hard"
+    assert new.barriers["splat_cbf"][-1].params["threads"] is None
+    assert new.survey is False and new.slack_mode == "hard"
     assert new.scene == "123"
     assert cfg.mapper.fisher_resolution == (40, 30)
 

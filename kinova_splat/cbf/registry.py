@@ -116,6 +116,14 @@ def _check_params(cls: type[Barrier], spec: BarrierSpec) -> None:
         )
 
 
+def check_specs(specs) -> None:
+    """Raise :class:`ConfigError` for an unknown barrier name or parameter (no robot needed:
+    a configuration is checked before any run starts)."""
+    for spec in specs:
+        spec = BarrierSpec(**spec) if isinstance(spec, dict) else spec
+        _check_params(barrier_class(spec.name), spec)
+
+
 def build_barrier(spec: BarrierSpec, robot, scene: SceneInfo | None = None) -> Barrier:
     """One barrier from its spec (see the module docstring)."""
     if isinstance(spec, dict):

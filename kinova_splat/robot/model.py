@@ -35,7 +35,11 @@ from typing import cast
 
 import numpy as np
 import pinocchio as pin
-import tomllib
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib  # type: ignore[no-redef]
 
 from kinova_splat._validate import as_array
 from kinova_splat.errors import KinovaSplatError, UnknownNameError
