@@ -52,6 +52,7 @@ from kinova_splat.camera import Camera
 from kinova_splat.errors import ShapeError, UnknownNameError
 from kinova_splat.splat.gaussian_map import GaussianMap
 from kinova_splat.splat.render import _kernels as K
+from kinova_splat.splat.render._frame import EigWeights
 from kinova_splat.splat.render.rasterizer import _PRECISIONS, _prepare_numba, _workspace
 from kinova_splat.splat.render.types import NEAR, FisherDiag, RenderGrads, RenderOutput
 
@@ -154,31 +155,29 @@ def appearance_eig_full(
     ctx = None if forward is None else forward._ctx
     if ctx is None or ctx.gmap is not gmap or ctx.camera is not camera or ctx.dtype is not dt:
         ctx = _prepare_numba(gmap, camera, near, precision)  # a rendered forward: reuse bins
-    order = ctx.order
-    m = order.shape[0]
-    wa_s = np.ascontiguousarray(wc[order])
-    wo_s = np.ascontiguousarray(wo[order])
-    omo_s = 1.0 / (1.0 + np.exp(gmap.opacity_logits[order]))  # 1 - sigmoid(ℓ), exact
-    chw = np.array([weight_rgb, weight_rgb, weight_rgb, weight_depth, weight_alpha], float)
+    ew = EigWeights(
+        wa=np.ascontiguousarray(wc[ctx.frame.order]),
+        wo=np.ascontiguousarray(wo[ctx.frame.order]),
+        chw=np.array([weight_rgb, weight_rgb, weight_rgb, weight_depth, weight_alpha], float),
+    )
     ws = _workspace()
+    # the EIG sweep writes its own forward state (``forward``'s stays untouched)
+    fr = ctx.frame._replace(
+        T_final=ws.get("eig_T", (H, W), dt), last=ws.get("eig_last", (H, W), np.int32)
+    )
     per_pixel = np.empty((H, W))
-    T_final = ws.get("eig_T", (H, W), dt)
-    last = ws.get("eig_last", (H, W), np.int32)
     Q = ws.get("eig_Q", (H, W, 5))
-    args = (ctx.P, ctx.rect_s, ctx.inst, ctx.tile_start, ctx.tile_order, ctx.n_tx, ctx.xc)
-    args = args + (ctx.yc, ctx.consts)
-    K.raster_forward_eig(*args, wa_s, wo_s, omo_s, chw, T_final, last, per_pixel, Q)
+    K.raster_forward_eig(fr, ew, per_pixel, Q)
     value = float(per_pixel.sum())
     if not with_grad:
         return AppearanceEIG(value, None, None, per_pixel)
-    inst_g = ws.get("eig_inst_g", (ctx.inst.shape[0], K.NINT))
-    K.raster_eig(*args, T_final, last, Q, wa_s, wo_s, omo_s, chw, inst_g)
+    m = fr.order.shape[0]
+    inst_g = ws.get("eig_inst_g", (fr.inst.shape[0], K.NINT))
+    K.raster_eig(fr, ew, Q, inst_g)
     g_int = ws.get("eig_g_int", (m, K.NINT))
     g_int.fill(0.0)
-    K.reduce_instances(ctx.inst, inst_g, g_int)
+    K.reduce_instances(fr.inst, inst_g, g_int)
     d_tw = ws.get("eig_d_tw", (m, 6))
-    cam = camera
-    Wcw, tcw, fx, fy = ctx.Wcw, ctx.tcw, cam.K[0, 0], cam.K[1, 1]
     grads = None
     if param_grads:
         grads = RenderGrads(
@@ -186,14 +185,11 @@ def appearance_eig_full(
             np.zeros(6),
         )  # fmt: skip
         K.gauss_backward(
-            order, g_int, gmap.means, gmap.quats, gmap.log_scales, gmap.opacity_logits,
-            Wcw, tcw, fx, fy, grads.means, grads.quats, grads.log_scales,
+            ctx.view, fr.order, g_int, grads.means, grads.quats, grads.log_scales,
             grads.opacity_logits, grads.colors, d_tw,
         )  # fmt: skip
     else:  # the twist part of the chain only
-        K.gauss_backward_twist(
-            order, g_int, gmap.means, gmap.quats, gmap.log_scales, Wcw, tcw, fx, fy, d_tw
-        )
+        K.gauss_backward_twist(ctx.view, fr.order, g_int, d_tw)
     g_tw = d_tw.sum(axis=0)
     if grads is not None:
         grads.cam_twist = g_tw.copy()

@@ -11,8 +11,8 @@ Pipeline (one call of :func:`kinova_splat.splat.render.render`):
 3. :func:`bin_count` / :func:`bin_fill` (prange over tile rows): per-16x16-tile lists of
    sorted indices, kept only when the tile's pixel centres meet the alpha ellipse
    (exact rectangle-ellipse test).  Filling in sorted order keeps every list depth sorted.
-4. :func:`raster_forward` (prange over tiles): front-to-back compositing, Gaussian-major
-   inside a tile (each Gaussian visits only the pixels of its rectangle).
+4. :func:`raster_forward` (prange over tiles): front-to-back compositing (:func:`_sweep`),
+   Gaussian-major inside a tile (each Gaussian visits only the pixels of its rectangle).
 5. :func:`raster_backward` (prange over tiles): back-to-front replay; the gradient of each
    (tile, Gaussian) instance goes to its own slot, so no atomics are needed.  With
    ``fisher=True`` the same per-pixel derivatives are mapped through each Gaussian's
@@ -26,9 +26,22 @@ contributions; per-pixel EIG term and the totals its reverse pass needs) and
 :func:`raster_eig` replaces step 5 (dEIG/d(u, v, conic, o, z, colour) into the same
 instance slots), so steps 1-3 and 6 are shared.
 
-Per-contribution math lives in small inlined helpers shared by the forward, backward and
-Fisher kernels.  fastmath is off: the results match the PyTorch reference to float32
-round-off and the kernels are deterministic for a given thread count.
+Structure: the kernels take the packed per-frame structures of :mod:`._frame` (``View``
+for the projection and the chain rule, ``Frame`` for the raster).  The compositing loop
+(the instances of a tile in depth order, each Gaussian's row spans, alpha at a pixel,
+the transmittance update and the early-termination rule) is written once, in
+:func:`_sweep`; each raster kernel is a ``prange`` over tiles calling its per-tile
+function (``_forward_tile``, ...), which runs :func:`_sweep` front to back or back to
+front with the kernel's inlined hooks (``begin`` / ``visit`` / ``end``: what the kernel
+does with a contribution).  Per-contribution math lives in small inlined helpers shared
+by the forward, backward and Fisher kernels.  fastmath is off: the results match the
+PyTorch reference to float32 round-off and the kernels are deterministic for a given
+thread count.
+
+Numba caveat (0.68): inside a ``prange`` body, a store into an array reached through a
+named-tuple attribute or through tuple unpacking may be silently dropped (the parfor
+pass loses the alias).  So the ``prange`` bodies only call a per-tile (or per-chunk)
+``@njit`` function, or write to arrays bound to a plain name before the loop.
 """
 
 from __future__ import annotations
@@ -58,6 +71,7 @@ NGEO = 6
 NTHETA = 14  # means 3, quats 4, log_scales 3, opacity_logit 1, colors 3
 SCRATCH = 128  # float64 scratch per chunk of Gaussians (views, no per-Gaussian allocation)
 NCHUNK = 64  # chunks of Gaussians per per-Gaussian parallel loop
+_LIVE = 2**31 - 1  # stop[] of a pixel that has not terminated (int32 max)
 
 
 # --------------------------------------------------------------------- geometry helpers
@@ -75,11 +89,14 @@ def _rotmat(qw, qx, qy, qz, R):
 
 
 @njit(cache=True, inline="always")
-def _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S):
+def _project(view, i, S):
     """Camera-frame mean p [3], rotation R [3,3], scales s [3], camera cov Sc [3,3],
-    EWA Jacobian J [2,3] and the low-passed 2D covariance (A, B, C) of Gaussian i.
+    EWA Jacobian J [2,3] and the low-passed 2D covariance (A, B, C) of Gaussian i of
+    ``view`` (:class:`._frame.View`).
 
     The arrays are views into the scratch buffer S [SCRATCH] (no heap allocation)."""
+    means, quats, log_scales, Wcw, tcw = view.means, view.quats, view.log_scales, view.Wcw, view.tcw
+    fx, fy = view.fx, view.fy
     p = S[0:3]
     R = S[3:12].reshape((3, 3))
     s = S[12:15]
@@ -140,31 +157,21 @@ def _ellipse_hits(u, v, a, b, c, k, x0, x1, y0, y1):
 
 # --------------------------------------------------------------------- 1. preprocess
 @njit(cache=True, parallel=True)
-def preprocess(
-    means,
-    quats,
-    log_scales,
-    opacity_logits,
-    Wcw,
-    tcw,
-    fx,
-    fy,
-    cx,
-    cy,
-    width,
-    height,
-    near,
-    uv,
-    z,
-    conic,
-    opac,
-    radius,
-    kk,
-    rect,
-):
-    """Fill the per-Gaussian outputs; ``rect[i] = (x0, x1, y0, y1)`` (pixel indices, end
-    exclusive) is empty (x0 == x1 == 0) for culled Gaussians."""
-    n = means.shape[0]
+def preprocess(view, pr):
+    """Project the Gaussians of ``view`` (:class:`._frame.View`) into the per-Gaussian
+    outputs ``pr`` (:class:`._frame.Projected`); ``rect[i] = (x0, x1, y0, y1)`` (pixel
+    indices, end exclusive) is empty (x0 == x1 == 0) for culled Gaussians."""
+    fx, fy, cx, cy, width, height = view.fx, view.fy, view.cx, view.cy, view.width, view.height
+    near, opacity_logits = view.near, view.opacity_logits
+    # outputs: bound to plain names before the prange (see the numba caveat above)
+    uv = pr.uv
+    z = pr.z
+    conic = pr.conic
+    opac = pr.opac
+    radius = pr.radius
+    kk = pr.kk
+    rect = pr.rect
+    n = view.means.shape[0]
     nch = min(n, NCHUNK)
     for ch in prange(nch):
         S = np.empty(SCRATCH)
@@ -173,7 +180,7 @@ def preprocess(
             rect[i, 1] = 0
             rect[i, 2] = 0
             rect[i, 3] = 0
-            p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+            p, R, s, Sc, J, A, B, C = _project(view, i, S)
             zc = p[2]
             z[i] = zc
             if not zc >= near:
@@ -217,9 +224,11 @@ def preprocess(
 
 
 @njit(cache=True, parallel=True)
-def pack(order, uv, z, conic, opac, colors, kk, rect, P, H64, rect_s):
-    """Gather the visible Gaussians in depth order: P (raster dtype), H64 = (u, v, a, b, c,
-    k) in float64 for the tile test, and their rectangles."""
+def pack(pr, order, colors, P, H64, rect_s):
+    """Gather the visible Gaussians of ``pr`` (:class:`._frame.Projected`) in depth order:
+    P (raster dtype), H64 = (u, v, a, b, c, k) in float64 for the tile test, and their
+    rectangles."""
+    uv, z, conic, opac, kk, rect = pr.uv, pr.z, pr.conic, pr.opac, pr.kk, pr.rect
     for j in prange(order.shape[0]):
         i = order[j]
         P[j, PU] = uv[i, 0]
@@ -286,7 +295,7 @@ def bin_fill(H64, rect_s, n_tx, n_ty, tile_start, inst):
                     fill[tx] += 1
 
 
-# --------------------------------------------------------------------- 4. forward raster
+# --------------------------------------------------------------------- 4. compositing
 @njit(cache=True, inline="always")
 def _power(P, j, dx, dy):
     """-½ dᵀ Σ₂⁻¹ d of sorted Gaussian j at offset d = (dx, dy) = pixel centre - mean."""
@@ -315,95 +324,180 @@ def balanced_tile_order(counts, n_threads):
     return np.concatenate([by_work[k::n_threads] for k in range(n_threads)])
 
 
-@njit(cache=True, parallel=True)
-def raster_forward(
-    P,
-    rect_s,
-    inst,
-    tile_start,
-    tile_order,
-    n_tx,
-    xc,
-    yc,
-    consts,
-    out_C,
-    out_D,
-    out_A,
-    out_T,
-    out_last,
-    out_n,
-):
-    """Front-to-back compositing.  consts = (alpha_max, alpha_min, T_min) in raster dtype.
+@njit(cache=True, inline="always")
+def _tile_box(fr, t):
+    """Pixel box ``[x0, x1) x [y0, y1)`` of tile t (clipped to the image)."""
+    x0 = (t % fr.n_tx) * TILE
+    y0 = (t // fr.n_tx) * TILE
+    return x0, y0, min(x0 + TILE, fr.xc.shape[0]), min(y0 + TILE, fr.yc.shape[0])
 
-    Outputs per pixel: raw colour C, raw depth D = Σ w z, alpha A = Σ w, final
-    transmittance T, ``last`` = 1 + position (in its tile list) of the last
-    contributing Gaussian (0: none) and ``n`` = number of contributing Gaussians."""
-    amax, amin, tmin = consts[0], consts[1], consts[2]
+
+@njit(cache=True, inline="always")
+def _front_step(T, li, one_m, tmin):
+    """Front to back: (T in front of the Gaussian, T behind it, whether the pixel takes it).
+
+    The early-termination rule: a pixel stops *before* the first Gaussian that would
+    bring its transmittance below T_min."""
+    T_new = T[li] * one_m
+    return T[li], T_new, not T_new < tmin
+
+
+@njit(cache=True, inline="always")
+def _back_step(T, li, one_m, tmin):
+    """Back to front (replay from the final T): (T in front, T in front, True)."""
+    Ti = T[li] / one_m
+    return Ti, Ti, True
+
+
+@njit(cache=True, inline="always")
+def _sweep(fr, t, front, step, T, last, stop, state, begin, visit, end):
+    """The compositing loop of every raster kernel, over the instances of tile t.
+
+    Instance k = sorted Gaussian j at position pos of the tile's (depth-sorted) list,
+    taken front to back (``front``) or back to front.  Per instance: ``g = begin(fr,
+    state, j)``; then, for every pixel li of the tile that j contributes to,
+    ``visit(fr, state, g, j, li, dx, dy, power, oG, alpha, T_front, one_m)`` with d =
+    pixel centre - mean, power = -½ dᵀ Σ₂⁻¹ d, oG = o·exp(power), alpha = min(oG,
+    alpha_max), T_front = the transmittance in front of j and one_m = 1 - alpha; then
+    ``end(fr, state, g, k, j)``.
+
+    j contributes to pixel li iff li is in j's row spans, alpha >= alpha_min and the
+    pixel is live (pos < stop[li]).  ``step`` updates the per-tile transmittance T:
+    :func:`_front_step` (forward; enter with T = 1, last = 0, stop = _LIVE) stops a pixel
+    by the early-termination rule (stop[li] = pos) and records last[li] = pos + 1 of each
+    contribution, the sweep ending once every pixel stopped; :func:`_back_step` (replay;
+    enter with T = T_final and stop = last = the forward's) divides by 1 - alpha."""
+    x0, y0, x1, y1 = _tile_box(fr, t)
+    tw = x1 - x0
+    npix = tw * (y1 - y0)
+    P, rect, xc, yc = fr.P, fr.rect, fr.xc, fr.yc
+    amax, amin, tmin = fr.consts[0], fr.consts[1], fr.consts[2]
     one = amax - amax + 1
-    width, height = xc.shape[0], yc.shape[0]
-    n_tiles = tile_start.shape[0] - 1
-    for it in prange(n_tiles):
-        t = tile_order[it]
-        x0 = (t % n_tx) * TILE
-        y0 = (t // n_tx) * TILE
-        x1 = min(x0 + TILE, width)
-        y1 = min(y0 + TILE, height)
-        tw = x1 - x0
-        npix = tw * (y1 - y0)
-        T = np.ones(npix, dtype=xc.dtype)
-        C = np.zeros((npix, 3), dtype=xc.dtype)
-        D = np.zeros(npix, dtype=xc.dtype)
-        last = np.zeros(npix, dtype=np.int32)
-        cnt = np.zeros(npix, dtype=np.int32)
-        done = np.zeros(npix, dtype=np.bool_)
-        ndone = 0
-        s = tile_start[t]
-        for k in range(s, tile_start[t + 1]):
-            j = inst[k]
-            u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
-            zj, cr, cg, cb, oj = P[j, PZ], P[j, PR], P[j, PG], P[j, PBL], P[j, PO]
-            for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
-                dy = yc[py] - v
-                row = (py - y0) * tw - x0
-                xa, xb = _row_span(P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1))
-                for px in range(xa, xb):
-                    li = row + px
-                    if done[li]:
-                        continue
-                    dx = xc[px] - u
-                    power = _power(P, j, dx, dy)
-                    if power < pmin:  # then alpha < 1/255 for sure: skip the exp
-                        continue
-                    oG = oj * math.exp(power)
-                    alpha = min(oG, amax)
-                    if alpha < amin:
-                        continue
-                    test_T = T[li] * (one - alpha)
-                    if test_T < tmin:
-                        done[li] = True
-                        ndone += 1
-                        continue
-                    w = alpha * T[li]
-                    C[li, 0] += w * cr
-                    C[li, 1] += w * cg
-                    C[li, 2] += w * cb
-                    D[li] += w * zj
-                    T[li] = test_T
-                    last[li] = k - s + 1
-                    cnt[li] += 1
-            if ndone == npix:
-                break
-        for py in range(y0, y1):
-            for px in range(x0, x1):
-                li = (py - y0) * tw + px - x0
-                out_C[py, px, 0] = C[li, 0]
-                out_C[py, px, 1] = C[li, 1]
-                out_C[py, px, 2] = C[li, 2]
-                out_D[py, px] = D[li]
-                out_A[py, px] = one - T[li]
-                out_T[py, px] = T[li]
-                out_last[py, px] = last[li]
-                out_n[py, px] = cnt[li]
+    s = fr.tile_start[t]
+    n = fr.tile_start[t + 1] - s
+    ndone = 0
+    for q in range(n):
+        pos = q if front else n - 1 - q
+        k = s + pos
+        j = fr.inst[k]
+        u, v, pmin, oj = P[j, PU], P[j, PV], P[j, PPMIN], P[j, PO]
+        g = begin(fr, state, j)
+        for py in range(max(rect[j, 2], y0), min(rect[j, 3], y1)):
+            dy = yc[py] - v
+            row = (py - y0) * tw - x0
+            xa, xb = _row_span(P, j, dy, u, pmin, max(rect[j, 0], x0), min(rect[j, 1], x1))
+            for px in range(xa, xb):
+                li = row + px
+                if pos >= stop[li]:
+                    continue
+                dx = xc[px] - u
+                power = _power(P, j, dx, dy)
+                if power < pmin:  # then alpha < 1/255 for sure: skip the exp
+                    continue
+                oG = oj * math.exp(power)
+                alpha = min(oG, amax)
+                if alpha < amin:
+                    continue
+                one_m = one - alpha
+                T_front, T_new, live = step(T, li, one_m, tmin)
+                if not live:
+                    stop[li] = pos
+                    ndone += 1
+                    continue
+                visit(fr, state, g, j, li, dx, dy, power, oG, alpha, T_front, one_m)
+                T[li] = T_new
+                if front:
+                    last[li] = pos + 1
+        end(fr, state, g, k, j)
+        if front and ndone == npix:
+            break
+
+
+@njit(cache=True, inline="always")
+def _sweep_front(fr, t, T, last, stop, state, begin, visit, end):
+    """:func:`_sweep` front to back (the forward passes)."""
+    _sweep(fr, t, True, _front_step, T, last, stop, state, begin, visit, end)
+
+
+@njit(cache=True, inline="always")
+def _sweep_back(fr, t, T, last, state, begin, visit, end):
+    """:func:`_sweep` back to front from the forward's T_final and last (the replays)."""
+    _sweep(fr, t, False, _back_step, T, last, last, state, begin, visit, end)
+
+
+@njit(cache=True, inline="always")
+def _no_end(fr, state, g, k, j):
+    pass
+
+
+@njit(cache=True, inline="always")
+def _rgbz(fr, state, j):
+    """(z, r, g, b) of sorted Gaussian j."""
+    P = fr.P
+    return P[j, PZ], P[j, PR], P[j, PG], P[j, PBL]
+
+
+@njit(cache=True, inline="always")
+def _forward_visit(fr, state, g, j, li, dx, dy, power, oG, alpha, T_front, one_m):
+    C, D, cnt = state
+    zj, cr, cg, cb = g
+    w = alpha * T_front
+    C[li, 0] += w * cr
+    C[li, 1] += w * cg
+    C[li, 2] += w * cb
+    D[li] += w * zj
+    cnt[li] += 1
+
+
+@njit(cache=True, parallel=True)
+def raster_forward(fr, out_C, out_D, out_A, out_n):
+    """Front-to-back compositing of the frame ``fr`` (:func:`_sweep`), Gaussian-major
+    inside a tile (each Gaussian visits only the pixels of its rectangle).
+
+    Outputs per pixel: raw colour C, raw depth D = Σ w z, alpha A = Σ w and ``n`` = the
+    number of contributing Gaussians; the forward state ``fr.T_final`` (final
+    transmittance) and ``fr.last`` (1 + position in its tile list of the last
+    contributing Gaussian, 0: none) are written for the replays."""
+    for it in prange(fr.tile_start.shape[0] - 1):
+        _forward_tile(fr, fr.tile_order[it], out_C, out_D, out_A, out_n)
+
+
+@njit(cache=True)
+def _forward_tile(fr, t, out_C, out_D, out_A, out_n):
+    """Tile t of :func:`raster_forward`."""
+    one = fr.consts[0] - fr.consts[0] + 1
+    x0, y0, x1, y1 = _tile_box(fr, t)
+    tw = x1 - x0
+    npix = tw * (y1 - y0)
+    T = np.ones(npix, dtype=fr.xc.dtype)
+    C = np.zeros((npix, 3), dtype=fr.xc.dtype)
+    D = np.zeros(npix, dtype=fr.xc.dtype)
+    last = np.zeros(npix, dtype=np.int32)
+    cnt = np.zeros(npix, dtype=np.int32)
+    stop = np.full(npix, _LIVE, dtype=np.int32)
+    _sweep_front(fr, t, T, last, stop, (C, D, cnt), _rgbz, _forward_visit, _no_end)
+    for py in range(y0, y1):
+        for px in range(x0, x1):
+            li = (py - y0) * tw + px - x0
+            out_C[py, px, 0] = C[li, 0]
+            out_C[py, px, 1] = C[li, 1]
+            out_C[py, px, 2] = C[li, 2]
+            out_D[py, px] = D[li]
+            out_A[py, px] = one - T[li]
+            fr.T_final[py, px] = T[li]
+            fr.last[py, px] = last[li]
+            out_n[py, px] = cnt[li]
+
+
+@njit(cache=True, inline="always")
+def _load_forward_state(fr, x0, y0, x1, y1, T, last):
+    """The tile's T and last from the forward state of ``fr`` (to replay it)."""
+    tw = x1 - x0
+    for py in range(y0, y1):
+        for px in range(x0, x1):
+            li = (py - y0) * tw + px - x0
+            T[li] = fr.T_final[py, px]
+            last[li] = fr.last[py, px]
 
 
 # --------------------------------------------------------------------- 5. backward raster
@@ -447,27 +541,114 @@ def _fisher_finish(st, JAC, j, acc):
     acc[13] = st[24]
 
 
+@njit(cache=True, inline="always")
+def _backward_begin(fr, state, j):
+    G, rest, acc, st, fisher, JAC, out = state
+    acc[:] = 0.0
+    st[:] = 0.0
+    return _rgbz(fr, state, j)
+
+
+@njit(cache=True, inline="always")
+def _backward_visit(fr, state, g, j, li, dx, dy, power, oG, alpha, Ti, one_m):
+    G, rest, acc, st, fisher, JAC, out = state
+    P, amax = fr.P, fr.consts[0]
+    zj, cr, cg, cb = g
+    w = alpha * Ti
+    g0, g1, g2, g3, g4 = G[li, 0], G[li, 1], G[li, 2], G[li, 3], G[li, 4]
+    if not fisher:
+        dL_dalpha = (
+            Ti * (g0 * cr + g1 * cg + g2 * cb + g3 * zj + g4)
+            - (
+                g0 * rest[li, 0]
+                + g1 * rest[li, 1]
+                + g2 * rest[li, 2]
+                + g3 * rest[li, 3]
+                + g4 * rest[li, 4]
+            )
+            / one_m
+        )
+        gu, gv, ga, gb, gc, go = _contrib_grads(P, j, dx, dy, power, oG, alpha, dL_dalpha, amax)
+        acc[GU] += gu
+        acc[GV] += gv
+        acc[GA] += ga
+        acc[GB] += gb
+        acc[GC] += gc
+        acc[GO] += go
+        acc[GZ] += w * g3
+        acc[GR] += w * g0
+        acc[GG] += w * g1
+        acc[GBL] += w * g2
+    else:
+        # Each weighted output channel Y_ch = G_ch·X_ch is one observation.
+        # dY_ch/d(u, v, a, b, c, o) = dl_ch · base (linear in dL/dalpha, see
+        # _contrib_grads) and only depth adds its z term w·G_d·∂z/∂θ, so
+        # Σ_px Σ_ch (dY_ch/dθ_q)² = J_qᵀ M J_q + 2 J5_q (J_q·V) + J5_q² Z with
+        # J_q = JAC[j, 0:5, q], J5_q = JAC[j, 5, q] and per-instance sums
+        # M = Σ s·base baseᵀ, V = Σ dl_d·w G_d·base, Z = Σ (w G_d)²; the 10 geometric
+        # entries are formed once per instance, not per pixel.
+        o = P[j, PO]
+        dl0 = g0 * (Ti * cr - rest[li, 0] / one_m)
+        dl1 = g1 * (Ti * cg - rest[li, 1] / one_m)
+        dl2 = g2 * (Ti * cb - rest[li, 2] / one_m)
+        dl3 = g3 * (Ti * zj - rest[li, 3] / one_m)
+        dl4 = g4 * (Ti - rest[li, 4] / one_m)
+        s_all = dl0 * dl0 + dl1 * dl1 + dl2 * dl2 + dl3 * dl3 + dl4 * dl4
+        gzz = w * g3
+        st[20] += gzz * gzz
+        if oG <= amax:  # else the clamp is active: alpha flat in base
+            b0 = alpha * (P[j, PA] * dx + P[j, PB] * dy)
+            b1 = alpha * (P[j, PB] * dx + P[j, PC] * dy)
+            b2 = alpha * (-0.5 * dx * dx)
+            b3 = alpha * (-dx * dy)
+            b4 = alpha * (-0.5 * dy * dy)
+            sb0, sb1, sb2, sb3 = s_all * b0, s_all * b1, s_all * b2, s_all * b3
+            st[0] += sb0 * b0
+            st[1] += sb0 * b1
+            st[2] += sb0 * b2
+            st[3] += sb0 * b3
+            st[4] += sb0 * b4
+            st[5] += sb1 * b1
+            st[6] += sb1 * b2
+            st[7] += sb1 * b3
+            st[8] += sb1 * b4
+            st[9] += sb2 * b2
+            st[10] += sb2 * b3
+            st[11] += sb2 * b4
+            st[12] += sb3 * b3
+            st[13] += sb3 * b4
+            st[14] += s_all * b4 * b4
+            t3 = dl3 * gzz
+            st[15] += t3 * b0
+            st[16] += t3 * b1
+            st[17] += t3 * b2
+            st[18] += t3 * b3
+            st[19] += t3 * b4
+            d = alpha * (1.0 - o)  # ∂alpha/∂logit(o) per unit dL/dalpha
+            st[21] += d * d * s_all
+        st[22] += (w * g0) ** 2
+        st[23] += (w * g1) ** 2
+        st[24] += (w * g2) ** 2
+    rest[li, 0] += w * cr
+    rest[li, 1] += w * cg
+    rest[li, 2] += w * cb
+    rest[li, 3] += w * zj
+    rest[li, 4] += w
+
+
+@njit(cache=True, inline="always")
+def _backward_end(fr, state, g, k, j):
+    G, rest, acc, st, fisher, JAC, out = state
+    if fisher:
+        _fisher_finish(st, JAC, j, acc)
+    for q in range(out.shape[1]):
+        out[k, q] = acc[q]
+
+
 @njit(cache=True, parallel=True)
-def raster_backward(
-    P,
-    rect_s,
-    inst,
-    tile_start,
-    tile_order,
-    n_tx,
-    xc,
-    yc,
-    consts,
-    T_final,
-    last_img,
-    gC,
-    gD,
-    gA,
-    fisher,
-    JAC,
-    out,
-):
-    """Back-to-front replay of :func:`raster_forward`.
+def raster_backward(fr, gC, gD, gA, fisher, JAC, out):
+    """Back-to-front replay (:func:`_sweep`) of :func:`raster_forward`; the gradient of
+    each (tile, Gaussian) instance goes to its own slot, so no atomics are needed.
 
     gC [H,W,3], gD [H,W], gA [H,W]: dL/d(raw colour, raw depth, alpha) per pixel.
     ``fisher=False``: out [M, NINT] receives, per (tile, Gaussian) instance, Σ_pixels of
@@ -476,148 +657,33 @@ def raster_backward(
     JAC [n_vis, 6, 10] maps (u, v, a, b, c, z) to (means, quats, log_scales); the
     five weighted outputs Y = (gC_r·R, gC_g·G, gC_b·B, gD·D, gA·A) of every pixel are
     separate observations: out = Σ_pixels Σ_channels (dY/dθ)²."""
-    amax = consts[0]
-    amin = consts[1]
-    one = amax - amax + 1
-    width, height = xc.shape[0], yc.shape[0]
-    n_tiles = tile_start.shape[0] - 1
-    for it in prange(n_tiles):
-        t = tile_order[it]
-        x0 = (t % n_tx) * TILE
-        y0 = (t // n_tx) * TILE
-        x1 = min(x0 + TILE, width)
-        y1 = min(y0 + TILE, height)
-        tw = x1 - x0
-        npix = tw * (y1 - y0)
-        T = np.empty(npix, dtype=xc.dtype)
-        last = np.empty(npix, dtype=np.int32)
-        G = np.empty((npix, 5), dtype=xc.dtype)  # gC (3), gD, gA
-        rest = np.zeros((npix, 5), dtype=xc.dtype)  # Σ_{later} w·(r, g, b, z, 1)
-        for py in range(y0, y1):
-            for px in range(x0, x1):
-                li = (py - y0) * tw + px - x0
-                T[li] = T_final[py, px]
-                last[li] = last_img[py, px]
-                G[li, 0] = gC[py, px, 0]
-                G[li, 1] = gC[py, px, 1]
-                G[li, 2] = gC[py, px, 2]
-                G[li, 3] = gD[py, px]
-                G[li, 4] = gA[py, px]
-        acc = np.empty(out.shape[1])
-        st = np.empty(25, dtype=np.float64)  # Fisher sums, see below
-        s = tile_start[t]
-        for k in range(tile_start[t + 1] - 1, s - 1, -1):
-            j = inst[k]
-            pos = k - s
-            u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
-            zj, cr, cg, cb, oj = P[j, PZ], P[j, PR], P[j, PG], P[j, PBL], P[j, PO]
-            acc[:] = 0.0
-            st[:] = 0.0
-            for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
-                dy = yc[py] - v
-                row = (py - y0) * tw - x0
-                xa, xb = _row_span(P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1))
-                for px in range(xa, xb):
-                    li = row + px
-                    if pos >= last[li]:
-                        continue
-                    dx = xc[px] - u
-                    power = _power(P, j, dx, dy)
-                    if power < pmin:  # then alpha < 1/255 for sure: skip the exp
-                        continue
-                    oG = oj * math.exp(power)
-                    alpha = min(oG, amax)
-                    if alpha < amin:
-                        continue
-                    one_m = one - alpha
-                    Ti = T[li] / one_m  # transmittance in front of this Gaussian
-                    w = alpha * Ti
-                    g0, g1, g2, g3, g4 = G[li, 0], G[li, 1], G[li, 2], G[li, 3], G[li, 4]
-                    if not fisher:
-                        dL_dalpha = (
-                            Ti * (g0 * cr + g1 * cg + g2 * cb + g3 * zj + g4)
-                            - (
-                                g0 * rest[li, 0]
-                                + g1 * rest[li, 1]
-                                + g2 * rest[li, 2]
-                                + g3 * rest[li, 3]
-                                + g4 * rest[li, 4]
-                            )
-                            / one_m
-                        )
-                        gu, gv, ga, gb, gc, go = _contrib_grads(
-                            P, j, dx, dy, power, oG, alpha, dL_dalpha, amax
-                        )
-                        acc[GU] += gu
-                        acc[GV] += gv
-                        acc[GA] += ga
-                        acc[GB] += gb
-                        acc[GC] += gc
-                        acc[GO] += go
-                        acc[GZ] += w * g3
-                        acc[GR] += w * g0
-                        acc[GG] += w * g1
-                        acc[GBL] += w * g2
-                    else:
-                        # Each weighted output channel Y_ch = G_ch·X_ch is one observation.
-                        # dY_ch/d(u, v, a, b, c, o) = dl_ch · base (linear in dL/dalpha,
-                        # see _contrib_grads) and only depth adds its z term w·G_d·∂z/∂θ,
-                        # so Σ_px Σ_ch (dY_ch/dθ_q)² = J_qᵀ M J_q + 2 J5_q (J_q·V) + J5_q² Z
-                        # with J_q = JAC[j, 0:5, q], J5_q = JAC[j, 5, q] and per-instance sums
-                        # M = Σ s·base baseᵀ, V = Σ dl_d·w G_d·base, Z = Σ (w G_d)²; the
-                        # 10 geometric entries are formed once per instance, not per pixel.
-                        o = P[j, PO]
-                        dl0 = g0 * (Ti * cr - rest[li, 0] / one_m)
-                        dl1 = g1 * (Ti * cg - rest[li, 1] / one_m)
-                        dl2 = g2 * (Ti * cb - rest[li, 2] / one_m)
-                        dl3 = g3 * (Ti * zj - rest[li, 3] / one_m)
-                        dl4 = g4 * (Ti * one - rest[li, 4] / one_m)
-                        s_all = dl0 * dl0 + dl1 * dl1 + dl2 * dl2 + dl3 * dl3 + dl4 * dl4
-                        gzz = w * g3
-                        st[20] += gzz * gzz
-                        if oG <= amax:  # else the clamp is active: alpha flat in base
-                            b0 = alpha * (P[j, PA] * dx + P[j, PB] * dy)
-                            b1 = alpha * (P[j, PB] * dx + P[j, PC] * dy)
-                            b2 = alpha * (-0.5 * dx * dx)
-                            b3 = alpha * (-dx * dy)
-                            b4 = alpha * (-0.5 * dy * dy)
-                            sb0, sb1, sb2, sb3 = s_all * b0, s_all * b1, s_all * b2, s_all * b3
-                            st[0] += sb0 * b0
-                            st[1] += sb0 * b1
-                            st[2] += sb0 * b2
-                            st[3] += sb0 * b3
-                            st[4] += sb0 * b4
-                            st[5] += sb1 * b1
-                            st[6] += sb1 * b2
-                            st[7] += sb1 * b3
-                            st[8] += sb1 * b4
-                            st[9] += sb2 * b2
-                            st[10] += sb2 * b3
-                            st[11] += sb2 * b4
-                            st[12] += sb3 * b3
-                            st[13] += sb3 * b4
-                            st[14] += s_all * b4 * b4
-                            t3 = dl3 * gzz
-                            st[15] += t3 * b0
-                            st[16] += t3 * b1
-                            st[17] += t3 * b2
-                            st[18] += t3 * b3
-                            st[19] += t3 * b4
-                            d = alpha * (1.0 - o)  # ∂alpha/∂logit(o) per unit dL/dalpha
-                            st[21] += d * d * s_all
-                        st[22] += (w * g0) ** 2
-                        st[23] += (w * g1) ** 2
-                        st[24] += (w * g2) ** 2
-                    rest[li, 0] += w * cr
-                    rest[li, 1] += w * cg
-                    rest[li, 2] += w * cb
-                    rest[li, 3] += w * zj
-                    rest[li, 4] += w
-                    T[li] = Ti
-            if fisher:
-                _fisher_finish(st, JAC, j, acc)
-            for q in range(out.shape[1]):
-                out[k, q] = acc[q]
+    for it in prange(fr.tile_start.shape[0] - 1):
+        _backward_tile(fr, fr.tile_order[it], gC, gD, gA, fisher, JAC, out)
+
+
+@njit(cache=True)
+def _backward_tile(fr, t, gC, gD, gA, fisher, JAC, out):
+    """Tile t of :func:`raster_backward`."""
+    x0, y0, x1, y1 = _tile_box(fr, t)
+    tw = x1 - x0
+    npix = tw * (y1 - y0)
+    T = np.empty(npix, dtype=fr.xc.dtype)
+    last = np.empty(npix, dtype=np.int32)
+    G = np.empty((npix, 5), dtype=fr.xc.dtype)  # gC (3), gD, gA
+    rest = np.zeros((npix, 5), dtype=fr.xc.dtype)  # Σ_{later} w·(r, g, b, z, 1)
+    _load_forward_state(fr, x0, y0, x1, y1, T, last)
+    for py in range(y0, y1):
+        for px in range(x0, x1):
+            li = (py - y0) * tw + px - x0
+            G[li, 0] = gC[py, px, 0]
+            G[li, 1] = gC[py, px, 1]
+            G[li, 2] = gC[py, px, 2]
+            G[li, 3] = gD[py, px]
+            G[li, 4] = gA[py, px]
+    acc = np.empty(out.shape[1])
+    st = np.empty(25, dtype=np.float64)  # Fisher sums, see _backward_visit
+    state = (G, rest, acc, st, fisher, JAC, out)
+    _sweep_back(fr, t, T, last, state, _backward_begin, _backward_visit, _backward_end)
 
 
 # --------------------------------------------------------------------- 5b. appearance EIG
@@ -660,135 +726,145 @@ def _eig_front_update(li, alpha, Ti, x, a_k, b_k, beta, chw, Fc, U, V, G0, G1, G
     V[li] = om * v + cq
 
 
-@njit(cache=True, parallel=True)
-def raster_forward_eig(
-    P,
-    rect_s,
-    inst,
-    tile_start,
-    tile_order,
-    n_tx,
-    xc,
-    yc,
-    consts,
-    wa,
-    wo,
-    omo,
-    chw,
-    out_T,
-    out_last,
-    out_F,
-    out_Q,
-):
-    """:func:`raster_forward` (same compositing, same contributions) that also returns the
-    appearance EIG term F per pixel (out_F [H, W]) and the totals Q [H, W, 5] of the
-    reverse pass (both float64), instead of the images.
+@njit(cache=True, inline="always")
+def _eig_x(fr, j, x):
+    """x = (r, g, b, z, 1) of sorted Gaussian j."""
+    P = fr.P
+    x[0] = P[j, PR]
+    x[1] = P[j, PG]
+    x[2] = P[j, PBL]
+    x[3] = P[j, PZ]
+    x[4] = 1.0
 
-    Per sorted Gaussian k: ``wa[k]`` (colour weight times the RGB channel weight), ``wo[k]``
-    (opacity weight), ``omo[k] = 1 - o_k`` (float64); chw [5] = W of (r, g, b, depth_raw,
-    alpha).  out_T / out_last as in :func:`raster_forward`."""
-    amax, amin, tmin = consts[0], consts[1], consts[2]
-    one = amax - amax + 1
-    width, height = xc.shape[0], yc.shape[0]
-    n_tiles = tile_start.shape[0] - 1
-    for it in prange(n_tiles):
-        t = tile_order[it]
-        x0 = (t % n_tx) * TILE
-        y0 = (t // n_tx) * TILE
-        x1 = min(x0 + TILE, width)
-        y1 = min(y0 + TILE, height)
-        tw = x1 - x0
-        npix = tw * (y1 - y0)
-        T = np.ones(npix, dtype=xc.dtype)
-        last = np.zeros(npix, dtype=np.int32)
-        done = np.zeros(npix, dtype=np.bool_)
-        Fc = np.zeros(npix)
-        U = np.zeros((npix, 5))
-        V = np.zeros(npix)
-        G0 = np.zeros((npix, 5))
-        G1 = np.zeros((npix, 5))
-        G2 = np.zeros(npix)
-        x = np.empty(5)
-        ndone = 0
-        s = tile_start[t]
-        for k in range(s, tile_start[t + 1]):
-            j = inst[k]
-            u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
-            oj = P[j, PO]
-            x[0] = P[j, PR]
-            x[1] = P[j, PG]
-            x[2] = P[j, PBL]
-            x[3] = P[j, PZ]
-            x[4] = 1.0
-            a_k = wa[j]
-            b_k = wo[j] * omo[j] * omo[j]
-            for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
-                dy = yc[py] - v
-                row = (py - y0) * tw - x0
-                xa, xb = _row_span(P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1))
-                for px in range(xa, xb):
-                    li = row + px
-                    if done[li]:
-                        continue
-                    dx = xc[px] - u
-                    power = _power(P, j, dx, dy)
-                    if power < pmin:  # then alpha < 1/255 for sure: skip the exp
-                        continue
-                    oG = oj * math.exp(power)
-                    alpha = min(oG, amax)
-                    if alpha < amin:
-                        continue
-                    test_T = T[li] * (one - alpha)
-                    if test_T < tmin:
-                        done[li] = True
-                        ndone += 1
-                        continue
-                    beta = float(alpha) if oG <= amax else 0.0
-                    _eig_front_update(
-                        li, float(alpha), float(T[li]), x, a_k, b_k, beta, chw, Fc, U, V, G0, G1, G2
-                    )
-                    T[li] = test_T
-                    last[li] = k - s + 1
-            if ndone == npix:
-                break
-        for py in range(y0, y1):
-            for px in range(x0, x1):
-                li = (py - y0) * tw + px - x0
-                f = Fc[li]
-                for ch in range(5):
-                    f += chw[ch] * G0[li, ch]
-                    out_Q[py, px, ch] = U[li, ch]
-                out_F[py, px] = f
-                out_T[py, px] = T[li]
-                out_last[py, px] = last[li]
+
+@njit(cache=True, inline="always")
+def _eig_forward_begin(fr, state, j):
+    Fc, U, V, G0, G1, G2, x, ew = state
+    _eig_x(fr, j, x)
+    omo = fr.omo[j]
+    return ew.wa[j], ew.wo[j] * omo * omo  # a_k, b_k
+
+
+@njit(cache=True, inline="always")
+def _eig_forward_visit(fr, state, g, j, li, dx, dy, power, oG, alpha, T_front, one_m):
+    Fc, U, V, G0, G1, G2, x, ew = state
+    a_k, b_k = g
+    beta = float(alpha) if oG <= fr.consts[0] else 0.0
+    _eig_front_update(
+        li, float(alpha), float(T_front), x, a_k, b_k, beta, ew.chw, Fc, U, V, G0, G1, G2
+    )
 
 
 @njit(cache=True, parallel=True)
-def raster_eig(
-    P,
-    rect_s,
-    inst,
-    tile_start,
-    tile_order,
-    n_tx,
-    xc,
-    yc,
-    consts,
-    T_final,
-    last_img,
-    Q_img,
-    wa,
-    wo,
-    omo,
-    chw,
-    out,
-):
+def raster_forward_eig(fr, ew, out_F, out_Q):
+    """:func:`raster_forward` (the same compositing, the same contributions) that returns
+    the appearance EIG term F per pixel (out_F [H, W]) and the totals Q [H, W, 5] of the
+    reverse pass (both float64) instead of the images; writes ``fr.T_final`` and
+    ``fr.last`` like :func:`raster_forward`.
+
+    ``ew`` (:class:`._frame.EigWeights`): per sorted Gaussian k ``wa[k]`` (colour weight
+    times the RGB channel weight) and ``wo[k]`` (opacity weight); chw [5] = W of (r, g, b,
+    depth_raw, alpha).  ``1 - o_k`` is ``fr.omo[k]`` (float64)."""
+    for it in prange(fr.tile_start.shape[0] - 1):
+        _eig_forward_tile(fr, fr.tile_order[it], ew, out_F, out_Q)
+
+
+@njit(cache=True)
+def _eig_forward_tile(fr, t, ew, out_F, out_Q):
+    """Tile t of :func:`raster_forward_eig`."""
+    chw = ew.chw
+    x0, y0, x1, y1 = _tile_box(fr, t)
+    tw = x1 - x0
+    npix = tw * (y1 - y0)
+    T = np.ones(npix, dtype=fr.xc.dtype)
+    last = np.zeros(npix, dtype=np.int32)
+    stop = np.full(npix, _LIVE, dtype=np.int32)
+    Fc = np.zeros(npix)
+    U = np.zeros((npix, 5))
+    V = np.zeros(npix)
+    G0 = np.zeros((npix, 5))
+    G1 = np.zeros((npix, 5))
+    G2 = np.zeros(npix)
+    x = np.empty(5)
+    state = (Fc, U, V, G0, G1, G2, x, ew)
+    _sweep_front(fr, t, T, last, stop, state, _eig_forward_begin, _eig_forward_visit, _no_end)
+    for py in range(y0, y1):
+        for px in range(x0, x1):
+            li = (py - y0) * tw + px - x0
+            f = Fc[li]
+            for ch in range(5):
+                f += chw[ch] * G0[li, ch]
+                out_Q[py, px, ch] = U[li, ch]
+            out_F[py, px] = f
+            fr.T_final[py, px] = T[li]
+            fr.last[py, px] = last[li]
+
+
+@njit(cache=True, inline="always")
+def _eig_backward_begin(fr, state, j):
+    Rb, Qt, E, xk, dk, acc, ew, out = state
+    _eig_x(fr, j, xk)
+    acc[:] = 0.0
+    omo_k = fr.omo[j]
+    return ew.wa[j], omo_k, ew.wo[j] * omo_k * omo_k  # a_k, 1 - o_k, b_k
+
+
+@njit(cache=True, inline="always")
+def _eig_backward_visit(fr, state, g, j, li, dx, dy, power, oG, alpha, Ti, one_m):
+    Rb, Qt, E, xk, dk, acc, ew, out = state
+    a_k, omo_k, b_k = g
+    chw, amax = ew.chw, fr.consts[0]
+    T64 = float(Ti)
+    al = float(alpha)
+    om = 1.0 - al
+    w = al * T64
+    beta = al if oG <= amax else 0.0
+    bt2 = b_k * beta * beta * T64 * T64
+    cq = bt2 / (T64 * om) if bt2 != 0.0 else 0.0
+    sq = 0.0  # Σ W (x - R)²
+    tq = 0.0  # Σ W (x - R) Q
+    for ch in range(5):
+        if chw[ch] == 0.0:
+            continue
+        d = xk[ch] - Rb[li, ch]
+        dk[ch] = d
+        sq += chw[ch] * d * d
+        q = Qt[li, ch] - cq * d  # Q_k = Σ_{i<k} c_i (x_i - R_i)
+        Qt[li, ch] = q
+        tq += chw[ch] * d * q
+        Rb[li, ch] = xk[ch] * al + om * Rb[li, ch]
+    dF_da = 2.0 * T64 * T64 * (a_k * al + b_k * beta * sq) - 2.0 * E[li] / om - 2.0 * T64 * tq
+    gu, gv, ga, gb, gc, go = _contrib_grads(fr.P, j, dx, dy, power, oG, alpha, dF_da, amax)
+    acc[GU] += gu
+    acc[GV] += gv
+    acc[GA] += ga
+    acc[GB] += gb
+    acc[GC] += gc
+    acc[GO] += go
+    if omo_k > 0.0:
+        acc[GO] -= 2.0 * bt2 * sq / omo_k
+    acc[GR] += 2.0 * chw[0] * (bt2 * dk[0] - w * Qt[li, 0])
+    acc[GG] += 2.0 * chw[1] * (bt2 * dk[1] - w * Qt[li, 1])
+    acc[GBL] += 2.0 * chw[2] * (bt2 * dk[2] - w * Qt[li, 2])
+    acc[GZ] += 2.0 * chw[3] * (bt2 * dk[3] - w * Qt[li, 3])
+    E[li] += a_k * w * w + bt2 * sq
+
+
+@njit(cache=True, inline="always")
+def _eig_backward_end(fr, state, g, k, j):
+    Rb, Qt, E, xk, dk, acc, ew, out = state
+    for q in range(NINT):
+        out[k, q] = acc[q]
+
+
+@njit(cache=True, parallel=True)
+def raster_eig(fr, ew, Q_img, out):
     """Reverse pass of the appearance EIG (back-to-front replay, like
     :func:`raster_backward`): out [M, NINT] receives, per (tile, Gaussian) instance,
     Σ_pixels dF/d(u, v, a, b, c, o, z, r, g, b), for :func:`reduce_instances` and
-    :func:`gauss_backward`.  Q_img [H, W, 5] and the weights come from
-    :func:`raster_forward_eig`.  With E_k = Σ_{i>k} (F-term of i) and Q_k = Q_total -
-    Σ_{i>=k} c_i (x_i - R_i) (suffix sums of this sweep; float64)::
+    :func:`gauss_backward`.  Q_img [H, W, 5] and the forward state of ``fr`` come from
+    :func:`raster_forward_eig` (same weights ``ew``).  With E_k = Σ_{i>k} (F-term of i) and
+    Q_k = Q_total - Σ_{i>=k} c_i (x_i - R_i) (suffix sums of this sweep; float64)::
 
         dF/dα_k = 2 wa_k α_k T_k² + 2 b_k β_k T_k² Σ W (x_k - R_k)²
                   - 2 E_k / (1 - α_k) - 2 T_k Σ_ch W_ch (x_k,ch - R_k,ch) Q_k,ch
@@ -797,121 +873,46 @@ def raster_eig(
 
     and dF/d(u, v, conic, o) through α_k by :func:`_contrib_grads` (zero under the clamp).
     """
-    amax = consts[0]
-    amin = consts[1]
-    one = amax - amax + 1
-    width, height = xc.shape[0], yc.shape[0]
-    n_tiles = tile_start.shape[0] - 1
-    for it in prange(n_tiles):
-        t = tile_order[it]
-        x0 = (t % n_tx) * TILE
-        y0 = (t // n_tx) * TILE
-        x1 = min(x0 + TILE, width)
-        y1 = min(y0 + TILE, height)
-        tw = x1 - x0
-        npix = tw * (y1 - y0)
-        s = tile_start[t]
-        e = tile_start[t + 1]
-        weighted = False
+    for it in prange(fr.tile_start.shape[0] - 1):
+        _eig_backward_tile(fr, fr.tile_order[it], ew, Q_img, out)
+
+
+@njit(cache=True)
+def _eig_backward_tile(fr, t, ew, Q_img, out):
+    """Tile t of :func:`raster_eig`."""
+    wa, wo = ew.wa, ew.wo
+    x0, y0, x1, y1 = _tile_box(fr, t)
+    tw = x1 - x0
+    npix = tw * (y1 - y0)
+    s = fr.tile_start[t]
+    e = fr.tile_start[t + 1]
+    weighted = False
+    for k in range(s, e):
+        j = fr.inst[k]
+        if wa[j] != 0.0 or wo[j] != 0.0:
+            weighted = True
+            break
+    if not weighted:  # no weighted Gaussian touches the tile: a zero gradient
         for k in range(s, e):
-            j = inst[k]
-            if wa[j] != 0.0 or wo[j] != 0.0:
-                weighted = True
-                break
-        if not weighted:  # no weighted Gaussian touches the tile: a zero gradient
-            for k in range(s, e):
-                for q in range(out.shape[1]):
-                    out[k, q] = 0.0
-            continue
-        T = np.empty(npix, dtype=xc.dtype)
-        last = np.empty(npix, dtype=np.int32)
-        Rb = np.zeros((npix, 5))  # R of the next contribution (towards the front)
-        Qt = np.empty((npix, 5))  # Q of the next contribution
-        E = np.zeros(npix)  # Σ F-terms behind
-        xk = np.empty(5)
-        dk = np.zeros(5)
-        acc = np.zeros(NINT)
-        for py in range(y0, y1):
-            for px in range(x0, x1):
-                li = (py - y0) * tw + px - x0
-                T[li] = T_final[py, px]
-                last[li] = last_img[py, px]
-                for ch in range(5):
-                    Qt[li, ch] = Q_img[py, px, ch]
-        for k in range(e - 1, s - 1, -1):
-            j = inst[k]
-            pos = k - s
-            u, v, pmin = P[j, PU], P[j, PV], P[j, PPMIN]
-            oj = P[j, PO]
-            xk[0] = P[j, PR]
-            xk[1] = P[j, PG]
-            xk[2] = P[j, PBL]
-            xk[3] = P[j, PZ]
-            xk[4] = 1.0
-            a_k, omo_k = wa[j], omo[j]
-            b_k = wo[j] * omo_k * omo_k
-            acc[:] = 0.0
-            for py in range(max(rect_s[j, 2], y0), min(rect_s[j, 3], y1)):
-                dy = yc[py] - v
-                row = (py - y0) * tw - x0
-                xa, xb = _row_span(P, j, dy, u, pmin, max(rect_s[j, 0], x0), min(rect_s[j, 1], x1))
-                for px in range(xa, xb):
-                    li = row + px
-                    if pos >= last[li]:
-                        continue
-                    dx = xc[px] - u
-                    power = _power(P, j, dx, dy)
-                    if power < pmin:  # then alpha < 1/255 for sure: skip the exp
-                        continue
-                    oG = oj * math.exp(power)
-                    alpha = min(oG, amax)
-                    if alpha < amin:
-                        continue
-                    one_m = one - alpha
-                    Ti = T[li] / one_m  # transmittance in front of this Gaussian
-                    T64 = float(Ti)
-                    al = float(alpha)
-                    om = 1.0 - al
-                    w = al * T64
-                    beta = al if oG <= amax else 0.0
-                    bt2 = b_k * beta * beta * T64 * T64
-                    cq = bt2 / (T64 * om) if bt2 != 0.0 else 0.0
-                    sq = 0.0  # Σ W (x - R)²
-                    tq = 0.0  # Σ W (x - R) Q
-                    for ch in range(5):
-                        if chw[ch] == 0.0:
-                            continue
-                        d = xk[ch] - Rb[li, ch]
-                        dk[ch] = d
-                        sq += chw[ch] * d * d
-                        q = Qt[li, ch] - cq * d  # Q_k = Σ_{i<k} c_i (x_i - R_i)
-                        Qt[li, ch] = q
-                        tq += chw[ch] * d * q
-                        Rb[li, ch] = xk[ch] * al + om * Rb[li, ch]
-                    dF_da = (
-                        2.0 * T64 * T64 * (a_k * al + b_k * beta * sq)
-                        - 2.0 * E[li] / om
-                        - 2.0 * T64 * tq
-                    )
-                    gu, gv, ga, gb, gc, go = _contrib_grads(
-                        P, j, dx, dy, power, oG, alpha, dF_da, amax
-                    )
-                    acc[GU] += gu
-                    acc[GV] += gv
-                    acc[GA] += ga
-                    acc[GB] += gb
-                    acc[GC] += gc
-                    acc[GO] += go
-                    if omo_k > 0.0:
-                        acc[GO] -= 2.0 * bt2 * sq / omo_k
-                    acc[GR] += 2.0 * chw[0] * (bt2 * dk[0] - w * Qt[li, 0])
-                    acc[GG] += 2.0 * chw[1] * (bt2 * dk[1] - w * Qt[li, 1])
-                    acc[GBL] += 2.0 * chw[2] * (bt2 * dk[2] - w * Qt[li, 2])
-                    acc[GZ] += 2.0 * chw[3] * (bt2 * dk[3] - w * Qt[li, 3])
-                    E[li] += a_k * w * w + bt2 * sq
-                    T[li] = Ti
-            for q in range(NINT):
-                out[k, q] = acc[q]
+            for q in range(out.shape[1]):
+                out[k, q] = 0.0
+        return
+    T = np.empty(npix, dtype=fr.xc.dtype)
+    last = np.empty(npix, dtype=np.int32)
+    Rb = np.zeros((npix, 5))  # R of the next contribution (towards the front)
+    Qt = np.empty((npix, 5))  # Q of the next contribution
+    E = np.zeros(npix)  # Σ F-terms behind
+    xk = np.empty(5)
+    dk = np.zeros(5)
+    acc = np.zeros(NINT)
+    _load_forward_state(fr, x0, y0, x1, y1, T, last)
+    for py in range(y0, y1):
+        for px in range(x0, x1):
+            li = (py - y0) * tw + px - x0
+            for ch in range(5):
+                Qt[li, ch] = Q_img[py, px, ch]
+    state = (Rb, Qt, E, xk, dk, acc, ew, out)
+    _sweep_back(fr, t, T, last, state, _eig_backward_begin, _eig_backward_visit, _eig_backward_end)
 
 
 @njit(cache=True)
@@ -925,11 +926,12 @@ def reduce_instances(inst, inst_vals, out):
 
 # --------------------------------------------------------------------- 6. chain rule
 @njit(cache=True, inline="always")
-def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy, S):
+def _gauss_chain(view, i, gi, S):
     """Map dL/d(u, v, a, b, c, z) of Gaussian i (gi [6]) to dL/d(means [3], quats [4],
     log_scales [3]) and to the camera twist (v, ω) [6]; returns (g_theta [10], g_twist [6])."""
+    quats, Wcw, fx, fy = view.quats, view.Wcw, view.fx, view.fy
     gu, gv, ga, gb, gc, gz = gi[0], gi[1], gi[2], gi[3], gi[4], gi[5]
-    p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+    p, R, s, Sc, J, A, B, C = _project(view, i, S)
     G2 = S[45:49].reshape((2, 2))
     GJ_ = S[49:55].reshape((2, 3))  # G2 J
     GSc = S[55:64].reshape((3, 3))
@@ -1058,27 +1060,10 @@ def _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy, S):
 
 
 @njit(cache=True, parallel=True)
-def gauss_backward(
-    order,
-    g_int,
-    means,
-    quats,
-    log_scales,
-    opacity_logits,
-    Wcw,
-    tcw,
-    fx,
-    fy,
-    d_means,
-    d_quats,
-    d_ls,
-    d_ol,
-    d_col,
-    d_twist,
-):
-    """Chain the per-Gaussian intermediate gradients g_int [n_vis, NINT] (sorted order) to
-    the map parameters (full-size outputs, rows ``order``) and per-Gaussian twist terms
-    d_twist [n_vis, 6]."""
+def gauss_backward(view, order, g_int, d_means, d_quats, d_ls, d_ol, d_col, d_twist):
+    """Chain the per-Gaussian intermediate gradients g_int [n_vis, NINT] (sorted order:
+    map rows ``order``) to the parameters of ``view`` (full-size outputs) and per-Gaussian
+    twist terms d_twist [n_vis, 6]."""
     n = order.shape[0]
     nch = min(n, NCHUNK)
     for ch in prange(nch):
@@ -1092,7 +1077,7 @@ def gauss_backward(
             gi[3] = g_int[j, GB]
             gi[4] = g_int[j, GC]
             gi[5] = g_int[j, GZ]
-            g_theta, g_tw = _gauss_chain(i, gi, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+            g_theta, g_tw = _gauss_chain(view, i, gi, S)
             for k in range(3):
                 d_means[i, k] = g_theta[k]
                 d_ls[i, k] = g_theta[7 + k]
@@ -1100,7 +1085,7 @@ def gauss_backward(
                 d_quats[i, k] = g_theta[3 + k]
             for k in range(6):
                 d_twist[j, k] = g_tw[k]
-            o = 1.0 / (1.0 + math.exp(-opacity_logits[i]))
+            o = 1.0 / (1.0 + math.exp(-view.opacity_logits[i]))
             d_ol[i] = g_int[j, GO] * o * (1.0 - o)
             d_col[i, 0] = g_int[j, GR]
             d_col[i, 1] = g_int[j, GG]
@@ -1108,9 +1093,10 @@ def gauss_backward(
 
 
 @njit(cache=True, parallel=True)
-def gauss_backward_twist(order, g_int, means, quats, log_scales, Wcw, tcw, fx, fy, d_twist):
+def gauss_backward_twist(view, order, g_int, d_twist):
     """The camera-twist part of :func:`gauss_backward` alone (same chain, without the map
     parameters): d_twist [n_vis, 6] per sorted Gaussian from g_int [n_vis, NINT]."""
+    fx, fy = view.fx, view.fy
     n = order.shape[0]
     nch = min(n, NCHUNK)
     for ch in prange(nch):
@@ -1127,7 +1113,7 @@ def gauss_backward_twist(order, g_int, means, quats, log_scales, Wcw, tcw, fx, f
                 g_int[j, GC],
                 g_int[j, GZ],
             )
-            p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+            p, R, s, Sc, J, A, B, C = _project(view, i, S)
             x, y, z = p[0], p[1], p[2]
             det = A * C - B * B
             a, b, c = C / det, -B / det, A / det
@@ -1210,7 +1196,7 @@ def _drot(qw, qx, qy, qz, dR):
 
 
 @njit(cache=True, parallel=True)
-def gauss_jacobians(order, means, quats, log_scales, Wcw, tcw, fx, fy, JAC):
+def gauss_jacobians(view, order, JAC):
     """JAC[j, r, q] = d(u, v, a, b, c, z)[r] / d(means, quats, log_scales)[q] of sorted j.
 
     Closed form (one projection per Gaussian; the same derivatives as the reverse chain
@@ -1219,6 +1205,7 @@ def gauss_jacobians(order, means, quats, log_scales, Wcw, tcw, fx, fy, JAC):
     d(u, v, z)/dμ through p; dΣ2/dμ through J(p) only; dΣ2/d log s_k = 2 t_k t_kᵀ with
     t_k = (J M)[:, k]; dΣ2/dq̂_m = dT Tᵀ + T dTᵀ with T = J M, dT = J W ∂R/∂q̂_m diag(s),
     then through the normalisation q̂ = q/|q|."""
+    quats, Wcw, fx, fy = view.quats, view.Wcw, view.fx, view.fy
     n = order.shape[0]
     nch = min(n, NCHUNK)
     for ch in prange(nch):
@@ -1230,7 +1217,7 @@ def gauss_jacobians(order, means, quats, log_scales, Wcw, tcw, fx, fy, JAC):
         gq = np.empty((4, 3))
         for j in range(ch * n // nch, (ch + 1) * n // nch):
             i = order[j]
-            p, R, s, Sc, J, A, B, C = _project(i, means, quats, log_scales, Wcw, tcw, fx, fy, S)
+            p, R, s, Sc, J, A, B, C = _project(view, i, S)
             x, y, z = p[0], p[1], p[2]
             iz = 1.0 / z
             iz2 = iz * iz

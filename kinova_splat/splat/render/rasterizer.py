@@ -75,6 +75,7 @@ from kinova_splat.camera import Camera
 from kinova_splat.errors import BackendUnavailableError, ShapeError, UnknownNameError
 from kinova_splat.splat.gaussian_map import GaussianMap
 from kinova_splat.splat.render import _kernels as K
+from kinova_splat.splat.render._frame import Frame, Projected, View
 from kinova_splat.splat.render.types import (
     DEPTH_MIN_ALPHA,
     NEAR,
@@ -114,23 +115,13 @@ def _workspace() -> _Workspace:
 
 @dataclass
 class _Ctx:
+    """Forward state of a numba render, kept in its :class:`RenderOutput` for the backward."""
+
     gmap: GaussianMap
     camera: Camera
-    dtype: type
-    order: np.ndarray
-    P: np.ndarray
-    rect_s: np.ndarray
-    inst: np.ndarray
-    tile_start: np.ndarray
-    tile_order: np.ndarray
-    n_tx: int
-    xc: np.ndarray
-    yc: np.ndarray
-    consts: np.ndarray
-    T_final: np.ndarray | None
-    last: np.ndarray | None
-    Wcw: np.ndarray
-    tcw: np.ndarray
+    dtype: type  # raster dtype
+    view: View  # the kernels' inputs and raster context (see ._frame)
+    frame: Frame
 
 
 def _check_backend(backend: str) -> None:
@@ -145,53 +136,47 @@ def _background(background, rgb_shape_last=3):
 
 
 def _prepare_numba(gmap: GaussianMap, camera: Camera, near: float, precision: str) -> _Ctx:
-    """Preprocess, depth sort, pack and bin (steps 1-3): a context without the raster
-    outputs (``T_final`` and ``last`` are None)."""
+    """Preprocess, depth sort, pack and bin (steps 1-3): the frame context, whose forward
+    state (``T_final``, ``last``) the forward raster has yet to write."""
     if precision not in _PRECISIONS:
         raise UnknownNameError(f"unknown precision {precision!r}; available: {list(_PRECISIONS)}")
     dt = _PRECISIONS[precision]
     H, W = camera.height, camera.width
     n = len(gmap)
     Tcw = camera.T_cam_world
-    Wcw, tcw = np.ascontiguousarray(Tcw[:3, :3]), np.ascontiguousarray(Tcw[:3, 3])
-    fx, fy, cx, cy = camera.K[0, 0], camera.K[1, 1], camera.K[0, 2], camera.K[1, 2]
-    ws = _workspace()
-    uv = ws.get("uv", (n, 2))
-    z = ws.get("z", (n,))
-    conic = ws.get("conic", (n, 3))
-    opac = ws.get("opac", (n,))
-    radius = ws.get("radius", (n,), np.int64)
-    kk = ws.get("kk", (n,))
-    rect = ws.get("rect", (n, 4), np.int64)
-    K.preprocess(
+    view = View(
         gmap.means,
         gmap.quats,
         gmap.log_scales,
         gmap.opacity_logits,
-        Wcw,
-        tcw,
-        fx,
-        fy,
-        cx,
-        cy,
+        np.ascontiguousarray(Tcw[:3, :3]),
+        np.ascontiguousarray(Tcw[:3, 3]),
+        float(camera.K[0, 0]),
+        float(camera.K[1, 1]),
+        float(camera.K[0, 2]),
+        float(camera.K[1, 2]),
         W,
         H,
         float(near),
-        uv,
-        z,
-        conic,
-        opac,
-        radius,
-        kk,
-        rect,
     )
-    vis = np.flatnonzero(rect[:, 1] > rect[:, 0])
-    order = vis[np.argsort(z[vis], kind="stable")]
+    ws = _workspace()
+    pr = Projected(
+        ws.get("uv", (n, 2)),
+        ws.get("z", (n,)),
+        ws.get("conic", (n, 3)),
+        ws.get("opac", (n,)),
+        ws.get("radius", (n,), np.int64),
+        ws.get("kk", (n,)),
+        ws.get("rect", (n, 4), np.int64),
+    )
+    K.preprocess(view, pr)
+    vis = np.flatnonzero(pr.rect[:, 1] > pr.rect[:, 0])
+    order = vis[np.argsort(pr.z[vis], kind="stable")]
     m = order.shape[0]
     P = np.empty((m, K.NPACK), dtype=dt)
     H64 = ws.get("H64", (m, 6))
     rect_s = np.empty((m, 4), dtype=np.int64)
-    K.pack(order, uv, z, conic, opac, gmap.colors, kk, rect, P, H64, rect_s)
+    K.pack(pr, order, gmap.colors, P, H64, rect_s)
     n_tx, n_ty = -(-W // K.TILE), -(-H // K.TILE)
     counts = np.zeros(n_tx * n_ty, dtype=np.int64)
     K.bin_count(H64, rect_s, n_tx, n_ty, counts)
@@ -199,29 +184,22 @@ def _prepare_numba(gmap: GaussianMap, camera: Camera, near: float, precision: st
     np.cumsum(counts, out=tile_start[1:])
     inst = np.empty(int(tile_start[-1]), dtype=np.int64)
     K.bin_fill(H64, rect_s, n_tx, n_ty, tile_start, inst)
-    xc = np.arange(W, dtype=dt) + dt(0.5)
-    yc = np.arange(H, dtype=dt) + dt(0.5)
-    consts = np.array([K.ALPHA_MAX, K.ALPHA_MIN, K.T_MIN], dtype=dt)
-    tile_order = K.balanced_tile_order(counts, numba.get_num_threads())
-    return _Ctx(
-        gmap,
-        camera,
-        dt,
-        order,
-        P,
-        rect_s,
-        inst,
-        tile_start,
-        tile_order,
-        n_tx,
-        xc,
-        yc,
-        consts,
-        None,
-        None,
-        Wcw,
-        tcw,
+    frame = Frame(
+        order=order,
+        P=P,
+        omo=1.0 / (1.0 + np.exp(gmap.opacity_logits[order])),  # 1 - sigmoid(ℓ), exact
+        rect=rect_s,
+        inst=inst,
+        tile_start=tile_start,
+        tile_order=K.balanced_tile_order(counts, numba.get_num_threads()),
+        n_tx=n_tx,
+        xc=np.arange(W, dtype=dt) + dt(0.5),
+        yc=np.arange(H, dtype=dt) + dt(0.5),
+        consts=np.array([K.ALPHA_MAX, K.ALPHA_MIN, K.T_MIN], dtype=dt),
+        T_final=np.empty((H, W), dtype=dt),
+        last=np.empty((H, W), dtype=np.int32),
     )
+    return _Ctx(gmap, camera, dt, view, frame)
 
 
 def _forward_numba(gmap: GaussianMap, camera: Camera, near: float, precision: str) -> tuple:
@@ -230,27 +208,8 @@ def _forward_numba(gmap: GaussianMap, camera: Camera, near: float, precision: st
     C = np.empty((H, W, 3), dtype=dt)
     D = np.empty((H, W), dtype=dt)
     A = np.empty((H, W), dtype=dt)
-    T = np.empty((H, W), dtype=dt)
-    last = np.empty((H, W), dtype=np.int32)
     cnt = np.empty((H, W), dtype=np.int32)
-    K.raster_forward(
-        ctx.P,
-        ctx.rect_s,
-        ctx.inst,
-        ctx.tile_start,
-        ctx.tile_order,
-        ctx.n_tx,
-        ctx.xc,
-        ctx.yc,
-        ctx.consts,
-        C,
-        D,
-        A,
-        T,
-        last,
-        cnt,
-    )
-    ctx.T_final, ctx.last = T, last
+    K.raster_forward(ctx.frame, C, D, A, cnt)
     return C, D, A, cnt, ctx
 
 
@@ -390,55 +349,19 @@ def render_backward(
         depth_min_alpha,
         ctx.dtype,
     )
-    m_inst = ctx.inst.shape[0]
+    fr = ctx.frame
     ws = _workspace()
-    inst_g = ws.get("inst_g", (m_inst, K.NINT))
+    inst_g = ws.get("inst_g", (fr.inst.shape[0], K.NINT))
     dummy_jac = np.zeros((1, K.NGEO, 10))
-    K.raster_backward(
-        ctx.P,
-        ctx.rect_s,
-        ctx.inst,
-        ctx.tile_start,
-        ctx.tile_order,
-        ctx.n_tx,
-        ctx.xc,
-        ctx.yc,
-        ctx.consts,
-        ctx.T_final,
-        ctx.last,
-        gC,
-        gD,
-        gA,
-        False,
-        dummy_jac,
-        inst_g,
-    )
-    m = ctx.order.shape[0]
+    K.raster_backward(fr, gC, gD, gA, False, dummy_jac, inst_g)
+    m = fr.order.shape[0]
     g_int = ws.get("g_int", (m, K.NINT))
     g_int.fill(0.0)
-    K.reduce_instances(ctx.inst, inst_g, g_int)
+    K.reduce_instances(fr.inst, inst_g, g_int)
     n = len(gmap)
     d_means, d_quats, d_ls = np.zeros((n, 3)), np.zeros((n, 4)), np.zeros((n, 3))
     d_ol, d_col, d_tw = np.zeros(n), np.zeros((n, 3)), ws.get("d_tw", (m, 6))
-    cam = camera
-    K.gauss_backward(
-        ctx.order,
-        g_int,
-        gmap.means,
-        gmap.quats,
-        gmap.log_scales,
-        gmap.opacity_logits,
-        ctx.Wcw,
-        ctx.tcw,
-        cam.K[0, 0],
-        cam.K[1, 1],
-        d_means,
-        d_quats,
-        d_ls,
-        d_ol,
-        d_col,
-        d_tw,
-    )
+    K.gauss_backward(ctx.view, fr.order, g_int, d_means, d_quats, d_ls, d_ol, d_col, d_tw)
     return RenderGrads(d_means, d_quats, d_ls, d_ol, d_col, d_tw.sum(axis=0))
 
 
@@ -472,43 +395,16 @@ def render_fisher_diag(
     gC = np.full((H, W, 3), np.sqrt(weight_rgb), dtype=dt)
     gD = np.full((H, W), np.sqrt(weight_depth), dtype=dt)
     gA = np.full((H, W), np.sqrt(weight_alpha), dtype=dt)
-    m = ctx.order.shape[0]
+    fr = ctx.frame
+    m = fr.order.shape[0]
     jac = np.empty((m, K.NGEO, 10))
-    K.gauss_jacobians(
-        ctx.order,
-        gmap.means,
-        gmap.quats,
-        gmap.log_scales,
-        ctx.Wcw,
-        ctx.tcw,
-        camera.K[0, 0],
-        camera.K[1, 1],
-        jac,
-    )
-    inst_h = np.empty((ctx.inst.shape[0], K.NTHETA))
-    K.raster_backward(
-        ctx.P,
-        ctx.rect_s,
-        ctx.inst,
-        ctx.tile_start,
-        ctx.tile_order,
-        ctx.n_tx,
-        ctx.xc,
-        ctx.yc,
-        ctx.consts,
-        ctx.T_final,
-        ctx.last,
-        gC,
-        gD,
-        gA,
-        True,
-        jac,
-        inst_h,
-    )
+    K.gauss_jacobians(ctx.view, fr.order, jac)
+    inst_h = np.empty((fr.inst.shape[0], K.NTHETA))
+    K.raster_backward(fr, gC, gD, gA, True, jac, inst_h)
     h = np.zeros((m, K.NTHETA))
-    K.reduce_instances(ctx.inst, inst_h, h)
+    K.reduce_instances(fr.inst, inst_h, h)
     full = np.zeros((len(gmap), K.NTHETA))
-    full[ctx.order] = h
+    full[fr.order] = h
     return FisherDiag(full[:, 0:3], full[:, 3:7], full[:, 7:10], full[:, 10], full[:, 11:14])
 
 

@@ -173,7 +173,7 @@ def test_twist_gradient_float32_large_scene():
     # (round-off: ~1e-13 of a value ~1e3, i.e. ~1e-7 relative on the gradient at h = 2e-9)
     g, cam = frustum_scene(0, 20000, 80, 60)
     out = render(g, cam)
-    assert out._ctx.order.shape[0] > 19000 and out.n_contrib.mean() > 20
+    assert out._ctx.frame.order.shape[0] > 19000 and out.n_contrib.mean() > 20
     wc, wo = random_weights(len(g), 0)
     kw = dict(weight_rgb=1.0, weight_depth=1.0)
     v32, g32 = appearance_eig(g, cam, wc, wo, forward=out, **kw)

@@ -368,26 +368,24 @@ def test_closed_form_jacobians_match_reverse_chain():
     gauss_backward fed one unit intermediate gradient at a time, on random Gaussians
     (unnormalised quaternions included)."""
     from kinova_splat.splat.render import _kernels as K
+    from kinova_splat.splat.render.rasterizer import _prepare_numba
 
     g, cam = random_scene(3, 40, scale=(0.02, 0.4))
     quats = g.quats * np.random.default_rng(0).uniform(0.5, 2.0, (len(g), 1))
-    Tcw = np.linalg.inv(cam.T_world_cam)
-    W, t = np.ascontiguousarray(Tcw[:3, :3]), np.ascontiguousarray(Tcw[:3, 3])
-    z = g.means @ W[2] + t[2]
+    view = _prepare_numba(g, cam, 0.01, "float64").view._replace(quats=quats)
+    z = g.means @ view.Wcw[2] + view.tcw[2]
     order = np.flatnonzero(z > 0.2).astype(np.int64)
     m, n = order.size, len(g)
-    fx, fy = cam.K[0, 0], cam.K[1, 1]
     jac = np.empty((m, K.NGEO, 10))
-    K.gauss_jacobians(order, g.means, quats, g.log_scales, W, t, fx, fy, jac)
+    K.gauss_jacobians(view, order, jac)
     slots = (K.GU, K.GV, K.GA, K.GB, K.GC, K.GZ)
     for r, slot in enumerate(slots):
         g_int = np.zeros((m, K.NINT))
         g_int[:, slot] = 1.0
         dm, dq, dl = np.zeros((n, 3)), np.zeros((n, 4)), np.zeros((n, 3))
         K.gauss_backward(
-            order, g_int, g.means, quats, g.log_scales, g.opacity_logits, W, t, fx, fy,
-            dm, dq, dl, np.zeros(n), np.zeros((n, 3)), np.zeros((m, 6)),
-        )  # fmt: skip
+            view, order, g_int, dm, dq, dl, np.zeros(n), np.zeros((n, 3)), np.zeros((m, 6))
+        )
         ref = np.concatenate([dm[order], dq[order], dl[order]], axis=1)
         np.testing.assert_allclose(jac[:, r], ref, rtol=1e-9, atol=1e-9 * np.abs(ref).max())
 
