@@ -31,6 +31,15 @@ from kinova_splat.errors import ShapeError
 _INF = np.inf
 
 
+@nb.njit(cache=True, inline="always")
+def _voxel_of(lo, cell, px, py, pz):
+    """Voxel indices (may lie outside the grid) of the point p."""
+    ix = int(np.floor((px - lo[0]) / cell))
+    iy = int(np.floor((py - lo[1]) / cell))
+    iz = int(np.floor((pz - lo[2]) / cell))
+    return ix, iy, iz
+
+
 @nb.njit(cache=True, fastmath=False)
 def _nearest_kernel(
     lo,
@@ -56,9 +65,7 @@ def _nearest_kernel(
         px, py, pz = centers[s, 0], centers[s, 1], centers[s, 2]
         r = radii[s]
         bs = best[s]
-        ix = int(np.floor((px - lo[0]) / cell))
-        iy = int(np.floor((py - lo[1]) / cell))
-        iz = int(np.floor((pz - lo[2]) / cell))
+        ix, iy, iz = _voxel_of(lo, cell, px, py, pz)
         # Chebyshev distance from the sphere's voxel to the grid: rings below it are empty
         k0 = max(0, -ix, ix - nx + 1, -iy, iy - ny + 1, -iz, iz - nz + 1)
         kmax = max(ix, nx - 1 - ix, iy, ny - 1 - iy, iz, nz - 1 - iz)
@@ -103,6 +110,73 @@ def _nearest_kernel(
     return U
 
 
+@nb.njit(cache=True, fastmath=False, inline="always")
+def _box_sums(
+    lo, cell, dims, start, means, cs, empty_rings, px, py, pz, r, m, thr, R, beta, bmin, barg
+):
+    """The voxel-box traversal shared by :func:`_accumulate_kernel` and
+    :func:`_composite_kernel`, for one sphere (centre p, radius r).
+
+    Visits the voxels whose box is within ``R`` of p (skipping runs of empty voxels along
+    z with ``empty_rings``) and sums, over their Gaussians with ``ρ = ‖p − μ‖ − c − r ≤
+    thr``, ``e = exp(−β(ρ − m))`` and ``e (p − μ)/‖p − μ‖``.  Returns ``(Σ e, Σ e n
+    (3 values), count, min(bmin, ρ), its sorted index (else barg))``."""
+    nx, ny, nz = dims[0], dims[1], dims[2]
+    x0 = max(0, int(np.floor((px - R - lo[0]) / cell)))
+    x1 = min(nx - 1, int(np.floor((px + R - lo[0]) / cell)))
+    y0 = max(0, int(np.floor((py - R - lo[1]) / cell)))
+    y1 = min(ny - 1, int(np.floor((py + R - lo[1]) / cell)))
+    z0 = max(0, int(np.floor((pz - R - lo[2]) / cell)))
+    z1 = min(nz - 1, int(np.floor((pz + R - lo[2]) / cell)))
+    ssum = 0.0
+    gx = 0.0
+    gy = 0.0
+    gz = 0.0
+    cnt = 0
+    R2 = R * R
+    for cx in range(x0, x1 + 1):
+        bx0 = lo[0] + cx * cell
+        qx = 0.0 if bx0 <= px <= bx0 + cell else min(abs(px - bx0), abs(px - bx0 - cell))
+        for cy in range(y0, y1 + 1):
+            by0 = lo[1] + cy * cell
+            qy = 0.0 if by0 <= py <= by0 + cell else min(abs(py - by0), abs(py - by0 - cell))
+            dxy = qx * qx + qy * qy
+            if dxy > R2:
+                continue
+            base = (cx * ny + cy) * nz
+            cz = z0
+            while cz <= z1:
+                c = base + cz
+                e = empty_rings[c]
+                if e > 0:  # every voxel within Chebyshev distance e − 1 is empty: skip them
+                    cz += e
+                    continue
+                cz += 1
+                bz0 = lo[2] + (cz - 1) * cell
+                qz = 0.0 if bz0 <= pz <= bz0 + cell else min(abs(pz - bz0), abs(pz - bz0 - cell))
+                if dxy + qz * qz > R2:
+                    continue
+                for j in range(start[c], start[c + 1]):
+                    ex = px - means[j, 0]
+                    ey = py - means[j, 1]
+                    ez = pz - means[j, 2]
+                    d = np.sqrt(ex * ex + ey * ey + ez * ez)
+                    rho = d - cs[j] - r
+                    if rho <= thr:
+                        if rho < bmin:
+                            bmin = rho
+                            barg = j
+                        e = np.exp(-beta * (rho - m))
+                        ssum += e
+                        cnt += 1
+                        if d > 1e-12:
+                            w = e / d
+                            gx += w * ex
+                            gy += w * ey
+                            gz += w * ez
+    return ssum, gx, gy, gz, cnt, bmin, barg
+
+
 @nb.njit(cache=True, fastmath=False)
 def _accumulate_kernel(
     lo,
@@ -122,7 +196,6 @@ def _accumulate_kernel(
     G,
     count,
 ):
-    nx, ny, nz = dims[0], dims[1], dims[2]
     for s in range(centers.shape[0]):
         m = mref[s]
         if not np.isfinite(m):
@@ -133,57 +206,9 @@ def _accumulate_kernel(
         R = thr + cmax + r
         if R < 0.0:
             continue
-        x0 = max(0, int(np.floor((px - R - lo[0]) / cell)))
-        x1 = min(nx - 1, int(np.floor((px + R - lo[0]) / cell)))
-        y0 = max(0, int(np.floor((py - R - lo[1]) / cell)))
-        y1 = min(ny - 1, int(np.floor((py + R - lo[1]) / cell)))
-        z0 = max(0, int(np.floor((pz - R - lo[2]) / cell)))
-        z1 = min(nz - 1, int(np.floor((pz + R - lo[2]) / cell)))
-        ssum = 0.0
-        gx = 0.0
-        gy = 0.0
-        gz = 0.0
-        cnt = 0
-        R2 = R * R
-        for cx in range(x0, x1 + 1):
-            bx0 = lo[0] + cx * cell
-            qx = 0.0 if bx0 <= px <= bx0 + cell else min(abs(px - bx0), abs(px - bx0 - cell))
-            for cy in range(y0, y1 + 1):
-                by0 = lo[1] + cy * cell
-                qy = 0.0 if by0 <= py <= by0 + cell else min(abs(py - by0), abs(py - by0 - cell))
-                dxy = qx * qx + qy * qy
-                if dxy > R2:
-                    continue
-                base = (cx * ny + cy) * nz
-                cz = z0
-                while cz <= z1:
-                    c = base + cz
-                    e = empty_rings[c]
-                    if e > 0:  # every voxel within Chebyshev distance e − 1 is empty: skip them
-                        cz += e
-                        continue
-                    cz += 1
-                    bz0 = lo[2] + (cz - 1) * cell
-                    qz = (
-                        0.0 if bz0 <= pz <= bz0 + cell else min(abs(pz - bz0), abs(pz - bz0 - cell))
-                    )
-                    if dxy + qz * qz > R2:
-                        continue
-                    for j in range(start[c], start[c + 1]):
-                        ex = px - means[j, 0]
-                        ey = py - means[j, 1]
-                        ez = pz - means[j, 2]
-                        d = np.sqrt(ex * ex + ey * ey + ez * ez)
-                        rho = d - cs[j] - r
-                        if rho <= thr:
-                            e = np.exp(-beta * (rho - m))
-                            ssum += e
-                            cnt += 1
-                            if d > 1e-12:
-                                w = e / d
-                                gx += w * ex
-                                gy += w * ey
-                                gz += w * ez
+        ssum, gx, gy, gz, cnt, _, _ = _box_sums(
+            lo, cell, dims, start, means, cs, empty_rings, px, py, pz, r, m, thr, R, beta, _INF, -1
+        )
         S[s] += ssum
         G[s, 0] += gx
         G[s, 1] += gy
@@ -225,69 +250,15 @@ def _composite_kernel(
         R = thr + cmax + r
         if R < 0.0:
             continue
-        ix = int(np.floor((px - lo[0]) / cell))
-        iy = int(np.floor((py - lo[1]) / cell))
-        iz = int(np.floor((pz - lo[2]) / cell))
+        ix, iy, iz = _voxel_of(lo, cell, px, py, pz)
         if 0 <= ix < nx and 0 <= iy < ny and 0 <= iz < nz:
             k = empty_rings[(ix * ny + iy) * nz + iz]
             if (k - 1) * cell > R:  # nothing within R of this sphere
                 continue
-        x0 = max(0, int(np.floor((px - R - lo[0]) / cell)))
-        x1 = min(nx - 1, int(np.floor((px + R - lo[0]) / cell)))
-        y0 = max(0, int(np.floor((py - R - lo[1]) / cell)))
-        y1 = min(ny - 1, int(np.floor((py + R - lo[1]) / cell)))
-        z0 = max(0, int(np.floor((pz - R - lo[2]) / cell)))
-        z1 = min(nz - 1, int(np.floor((pz + R - lo[2]) / cell)))
-        ssum = 0.0
-        gx = 0.0
-        gy = 0.0
-        gz = 0.0
-        cnt = 0
-        bmin = smin[s]
-        barg = sarg[s]
-        R2 = R * R
-        for cx in range(x0, x1 + 1):
-            bx0 = lo[0] + cx * cell
-            qx = 0.0 if bx0 <= px <= bx0 + cell else min(abs(px - bx0), abs(px - bx0 - cell))
-            for cy in range(y0, y1 + 1):
-                by0 = lo[1] + cy * cell
-                qy = 0.0 if by0 <= py <= by0 + cell else min(abs(py - by0), abs(py - by0 - cell))
-                dxy = qx * qx + qy * qy
-                if dxy > R2:
-                    continue
-                base = (cx * ny + cy) * nz
-                cz = z0
-                while cz <= z1:
-                    c = base + cz
-                    e = empty_rings[c]
-                    if e > 0:  # every voxel within Chebyshev distance e − 1 is empty: skip them
-                        cz += e
-                        continue
-                    cz += 1
-                    bz0 = lo[2] + (cz - 1) * cell
-                    qz = (
-                        0.0 if bz0 <= pz <= bz0 + cell else min(abs(pz - bz0), abs(pz - bz0 - cell))
-                    )
-                    if dxy + qz * qz > R2:
-                        continue
-                    for j in range(start[c], start[c + 1]):
-                        ex = px - means[j, 0]
-                        ey = py - means[j, 1]
-                        ez = pz - means[j, 2]
-                        d = np.sqrt(ex * ex + ey * ey + ez * ez)
-                        rho = d - cs[j] - r
-                        if rho <= thr:
-                            if rho < bmin:
-                                bmin = rho
-                                barg = j
-                            e = np.exp(-beta * (rho - U))
-                            ssum += e
-                            cnt += 1
-                            if d > 1e-12:
-                                w = e / d
-                                gx += w * ex
-                                gy += w * ey
-                                gz += w * ez
+        ssum, gx, gy, gz, cnt, bmin, barg = _box_sums(
+            lo, cell, dims, start, means, cs, empty_rings, px, py, pz, r, U, thr, R, beta,
+            smin[s], sarg[s],
+        )  # fmt: skip
         S[s] += ssum
         G[s, 0] += gx
         G[s, 1] += gy
