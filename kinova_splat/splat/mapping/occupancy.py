@@ -157,3 +157,82 @@ class OccupancyGrid:
             return np.full(len(p), np.inf)
         d, _ = self._tree.query(p)
         return d
+
+    # ------------------------------------------------------------------ known free space
+    # Space known to be free without observation (the robot's own start volume, volumes a
+    # scene declares).  Marked voxels get the most-free log-odds ``−clamp`` and count as
+    # touched, so :meth:`state` reports them FREE and :meth:`frontier` treats them as
+    # observed free; there is no separate mask.  Later frames update them like any voxel:
+    # occupied evidence still wins (with the defaults, 6 occupied hits, −5 + 6·0.85 > 0).
+    def _mark_free(self, lo: np.ndarray, hi: np.ndarray, inside_fn) -> int:
+        """Mark FREE the voxels of the index box spanned by world points ``lo``..``hi`` for
+        which ``inside_fn(centres [n, 3]) -> bool [n]``; returns how many were marked."""
+        i0 = np.maximum(np.floor((lo - self.lower) / self.voxel).astype(np.int64), 0)
+        i1 = np.minimum(
+            np.floor((hi - self.lower) / self.voxel).astype(np.int64), np.array(self.shape) - 1
+        )
+        if np.any(i1 < i0):
+            return 0
+        axes = [np.arange(a, b + 1) for a, b in zip(i0, i1)]
+        idx = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+        idx = idx[inside_fn(self.centers(idx))]
+        if len(idx) == 0:
+            return 0
+        sel = tuple(idx.T)
+        self.log_odds[sel] = -self.clamp
+        self.touched[sel] = True
+        self._tree = None
+        self.known_revision = getattr(self, "known_revision", 0) + 1
+        return int(len(idx))
+
+    def mark_free_spheres(self, centers, radii, cover: str = "inside") -> int:
+        """Mark as known FREE the voxels covered by spheres ``centers`` [S, 3], ``radii`` [S].
+
+        ``cover="inside"`` (default): voxels whose whole cube lies inside a sphere (its
+        farthest corner within the radius: ``‖|c − p| + v/2‖ ≤ r``), so only space the
+        spheres really occupy is marked; use it for the robot's collision spheres at its start
+        configuration (the start is collision-free for that sphere model, so nothing else is
+        inside them).  ``cover="center"``: voxels whose centre lies within ``r`` (marks parts
+        of voxels outside the spheres: an obstacle may sit up to ``½√3·v`` from them).
+        Returns the number of voxels marked (already-free ones included).
+        """
+        P = as_array("centers", centers, (None, 3))
+        r = as_array("radii", radii, (P.shape[0],))
+        if cover not in ("inside", "center"):
+            raise KinovaSplatError(f"cover: 'inside' or 'center', got {cover!r}")
+        half = 0.5 * self.voxel if cover == "inside" else 0.0
+        n = 0
+        for p, rs in zip(P, r):
+            if rs <= 0:
+                continue
+
+            def inside(c, p=p, rs=rs):
+                far = np.abs(c - p) + half
+                return np.einsum("ij,ij->i", far, far) <= rs * rs
+
+            n += self._mark_free(p - rs, p + rs, inside)
+        return n
+
+    def mark_free_box(self, center, half_size, R=None, cover: str = "inside") -> int:
+        """Mark as known FREE the voxels of the box ``center`` [3], half-extents ``half_size``
+        [3] along the columns of the rotation ``R`` [3, 3] (world from box; identity if None).
+
+        ``cover="inside"`` (default): voxels whose whole cube lies inside the box (for box
+        axis ``i``: ``|R_iᵀ(c − center)| + (v/2) Σ_j |R_ji| ≤ half_i``); ``"center"``: voxels
+        whose centre lies inside.  Returns the number of voxels marked.
+        """
+        c0 = as_array("center", center, (3,))
+        hs = as_array("half_size", half_size, (3,))
+        Rm = np.eye(3) if R is None else as_array("R", R, (3, 3))
+        if cover not in ("inside", "center"):
+            raise KinovaSplatError(f"cover: 'inside' or 'center', got {cover!r}")
+        if np.any(hs <= 0):
+            return 0
+        pad = 0.5 * self.voxel * np.abs(Rm).sum(axis=0) if cover == "inside" else np.zeros(3)
+        ext = np.abs(Rm) @ hs  # world half-extents of the box's bounding box
+
+        def inside(c):
+            loc = np.abs((c - c0) @ Rm)  # box coordinates
+            return np.all(loc + pad <= hs, axis=1)
+
+        return self._mark_free(c0 - ext, c0 + ext, inside)

@@ -43,3 +43,66 @@ def test_invalid_depth_marks_nothing():
     g = OccupancyGrid(voxel=0.05)
     g.integrate(f)
     assert g.state_counts()["free"] == 0 and g.state_counts()["occupied"] == 0
+
+
+# ---------------------------------------------------------------- known free space
+_CORNERS = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
+
+
+def _all_centres(g):
+    ijk = np.stack(np.meshgrid(*[np.arange(n) for n in g.shape], indexing="ij"), -1)
+    return g.lower + (ijk.reshape(-1, 3) + 0.5) * g.voxel
+
+
+def test_mark_free_spheres_marks_exactly_the_covered_voxels():
+    P = np.array([[0.1, 0.0, 0.3], [0.17, 0.02, 0.35], [2.0, 2.0, 2.0]])  # the last: outside
+    r = np.array([0.12, 0.08, 0.3])
+    for cover in ("inside", "center"):
+        g = OccupancyGrid(lower=(-0.3, -0.3, 0.0), upper=(0.4, 0.3, 0.6), voxel=0.03)
+        rev = getattr(g, "known_revision", 0)
+        n = g.mark_free_spheres(P, r, cover=cover)
+        X = _all_centres(g)
+        if cover == "inside":
+            c = X[:, None, :] + 0.5 * g.voxel * _CORNERS[None]
+            hit = [np.all(np.linalg.norm(c - p, axis=2) <= rs, axis=1) for p, rs in zip(P, r)]
+        else:
+            hit = [np.linalg.norm(X - p, axis=1) <= rs for p, rs in zip(P, r)]
+        want = np.any(hit, axis=0)
+        st = g.state_at(X)
+        assert want.sum() > 10 and n >= want.sum()
+        np.testing.assert_array_equal(st == FREE, want)
+        assert np.all(st[~want] == UNKNOWN)
+        assert g.known_revision > rev
+    import pytest
+
+    from kinova_splat.errors import KinovaSplatError
+
+    with pytest.raises(KinovaSplatError):
+        g.mark_free_spheres(P, r, cover="touch")
+
+
+def test_mark_free_box_identity_and_outside():
+    g = OccupancyGrid(lower=(0.0, 0.0, 0.0), upper=(0.6, 0.6, 0.6), voxel=0.05)
+    # box [0.1, 0.4]^3 holds 6 whole voxels per axis
+    assert g.mark_free_box((0.25, 0.25, 0.25), (0.15, 0.15, 0.15)) == 6**3
+    assert g.state_counts()["free"] == 6**3
+    assert g.mark_free_box((5.0, 5.0, 5.0), (0.2, 0.2, 0.2)) == 0  # outside the grid
+    # cover="center" also takes voxels whose centre is inside (0.11..0.39: still 6 per axis)
+    g2 = OccupancyGrid(lower=(0.0, 0.0, 0.0), upper=(0.6, 0.6, 0.6), voxel=0.05)
+    assert g2.mark_free_box((0.25, 0.25, 0.25), (0.14, 0.14, 0.14)) == 4**3
+    assert g2.mark_free_box((0.25, 0.25, 0.25), (0.14, 0.14, 0.14), cover="center") == 6**3
+
+
+def test_known_free_voxels_are_free_for_state_and_frontier_and_evidence_still_counts():
+    g = OccupancyGrid(lower=(-0.1, -0.5, -0.5), upper=(1.0, 0.5, 0.5), voxel=0.02, stride=1)
+    assert len(g.frontier()) == 0
+    g.mark_free_box((0.6, 0.0, 0.0), (0.1, 0.1, 0.1))
+    wall = np.array([[0.61, 0.0, 0.0]])
+    assert g.state_at(wall)[0] == FREE
+    F = g.frontier()  # the known-free box borders unknown space: frontier on its faces
+    assert len(F) > 0 and np.all(np.abs(F - [0.6, 0.0, 0.0]).max(axis=1) < 0.1)
+    # a wall observed inside the box: occupied evidence wins after enough hits (−5 + 6·0.85)
+    for k in range(6):
+        g.integrate(_wall_frame(0.6))
+        assert g.state_at(wall)[0] == (FREE if k < 5 else OCCUPIED)
+    assert g.state_at(np.array([[0.3, 0.0, 0.0]]))[0] == FREE  # free rays keep free voxels
