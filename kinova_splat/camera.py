@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from kinova_splat._validate import as_array
-from kinova_splat.errors import ShapeError
+from kinova_splat._validate import as_array, check_scalar
+from kinova_splat.errors import ParameterError, ShapeError
 
 
 def intrinsics_from_fovy(fovy_deg: float, width: int, height: int) -> np.ndarray:
@@ -29,6 +29,13 @@ def intrinsics_from_fovy(fovy_deg: float, width: int, height: int) -> np.ndarray
 @dataclass
 class Camera:
     """A posed pinhole camera.
+
+    Validated on construction (and by :meth:`validate`): ``K`` [3, 3] finite with focal
+    lengths ``fx = K[0, 0] > 0`` and ``fy = K[1, 1] > 0``, ``width`` and ``height``
+    positive integers (integral floats are converted; 32.5 is rejected), ``T_world_cam``
+    [4, 4] with a proper rotation block.  Out-of-range values raise
+    :class:`~kinova_splat.errors.ParameterError`, wrong shapes or non-finite arrays
+    :class:`~kinova_splat.errors.ShapeError`.
 
     >>> cam = Camera(intrinsics_from_fovy(60, 160, 120), 160, 120, np.eye(4))
     >>> cam.project(np.array([[0.0, 0.0, 2.0]]))
@@ -43,12 +50,25 @@ class Camera:
     def __post_init__(self) -> None:
         self.K = as_array("K", self.K, (3, 3))
         self.T_world_cam = as_array("T_world_cam", self.T_world_cam, (4, 4))
-        if int(self.width) <= 0 or int(self.height) <= 0:
-            raise ShapeError(f"camera size must be positive, got {self.width}x{self.height}")
-        self.width, self.height = int(self.width), int(self.height)
+        self.width = _image_size("width", self.width)
+        self.height = _image_size("height", self.height)
+        _check_focal(self.K)
         R = self.T_world_cam[:3, :3]
         if not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
             raise ShapeError("T_world_cam: rotation block is not a proper rotation")
+
+    def validate(self) -> Camera:
+        """Re-check the fields (after an in-place change, e.g. of ``K`` or ``width``);
+        returns the camera.  Used by the renderer before it sizes its images."""
+        self.K = as_array("K", self.K, (3, 3))
+        if not isinstance(self.width, (int, np.integer)) or isinstance(self.width, bool):
+            raise ParameterError(f"camera width: expected an int, got {self.width!r}")
+        if not isinstance(self.height, (int, np.integer)) or isinstance(self.height, bool):
+            raise ParameterError(f"camera height: expected an int, got {self.height!r}")
+        _image_size("width", self.width)
+        _image_size("height", self.height)
+        _check_focal(self.K)
+        return self
 
     @property
     def T_cam_world(self) -> np.ndarray:
@@ -97,6 +117,20 @@ class Camera:
         K[0] *= sx
         K[1] *= sy
         return Camera(K, width, height, self.T_world_cam.copy())
+
+
+def _image_size(name: str, value) -> int:
+    try:
+        return int(check_scalar(f"camera {name}", value, lo=1, integer=True))
+    except (TypeError, ValueError) as exc:  # e.g. a string: float() fails
+        if isinstance(exc, ParameterError):
+            raise
+        raise ParameterError(f"camera {name}: expected an integer, got {value!r}") from exc
+
+
+def _check_focal(K: np.ndarray) -> None:
+    check_scalar("K[0, 0] (fx)", float(K[0, 0]), lo=0.0, lo_open=True)
+    check_scalar("K[1, 1] (fy)", float(K[1, 1]), lo=0.0, lo_open=True)
 
 
 @dataclass

@@ -13,7 +13,9 @@ field                shape     meaning
 ===================  ========  =====================================================
 
 Covariance: ``Σ = R diag(s²) Rᵀ`` with ``R`` from ``quats`` and ``s = exp(log_scales)``.
-The arrays are validated on construction (shapes, finiteness, unit quaternions);
+The arrays are validated on construction (shapes, finiteness and unit quaternions:
+:class:`~kinova_splat.errors.ShapeError`; colours in [0, 1], up to a round-off of
+``1e-6``, and not NaN: :class:`~kinova_splat.errors.ParameterError`);
 ``float64`` is used throughout so that barrier gradients can be checked by finite
 differences.
 
@@ -31,9 +33,10 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from kinova_splat._validate import as_array
-from kinova_splat.errors import ShapeError
+from kinova_splat.errors import ParameterError, ShapeError
 
 _QUAT_TOL = 1e-3
+_COLOR_TOL = 1e-6  # round-off accepted outside [0, 1] (e.g. float32 files, cos-based shades)
 
 
 def quat_to_rotmat(quats: np.ndarray) -> np.ndarray:
@@ -79,7 +82,13 @@ class GaussianMap:
         self.quats = as_array("quats", self.quats, (n, 4)).copy()
         self.log_scales = as_array("log_scales", self.log_scales, (n, 3))
         self.opacity_logits = as_array("opacity_logits", self.opacity_logits, (n,))
-        self.colors = as_array("colors", self.colors, (n, 3))
+        self.colors = as_array("colors", self.colors, (n, 3), finite=False)
+        ok = (self.colors >= -_COLOR_TOL) & (self.colors <= 1.0 + _COLOR_TOL)  # False for NaN
+        if not ok.all():
+            bad = int(np.argmin(ok.all(axis=1)))
+            raise ParameterError(
+                f"colors: must be RGB in [0, 1] (and not NaN); row {bad} is {self.colors[bad]}"
+            )
         if n:
             norms = np.linalg.norm(self.quats, axis=1)
             if np.any(np.abs(norms - 1.0) > _QUAT_TOL):
@@ -110,7 +119,8 @@ class GaussianMap:
         opacities,
         quats=None,
     ) -> GaussianMap:
-        """Build a map from natural parameters: ``scales`` [N,3] in m, ``opacities`` [N] in (0,1).
+        """Build a map from natural parameters: ``scales`` [N,3] in m, ``opacities`` [N] in (0,1),
+        ``colors`` [N, 3] RGB in [0, 1].
 
         ``quats`` defaults to the identity rotation.
         """

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from kinova_splat.errors import ShapeError
+from kinova_splat.errors import ParameterError, ShapeError
 from kinova_splat.splat import GaussianMap, quat_to_rotmat
 
 
@@ -68,3 +68,22 @@ def test_validation_errors():
     with pytest.raises(ShapeError, match="opacities"):
         GaussianMap.from_arrays(np.zeros((1, 3)), np.ones((1, 3)), np.zeros((1, 3)), [1.5])
     assert len(GaussianMap.empty()) == 0
+
+
+@pytest.mark.parametrize(
+    "bad", [[1.2, 0.5, 0.5], [0.5, -0.01, 0.5], [np.nan, 0.5, 0.5], [0.5, 0.5, np.inf], [255, 0, 0]]
+)
+def test_colors_outside_unit_interval_or_nan_raise_parameter_error(bad):
+    colors = np.full((3, 3), 0.5)
+    colors[1] = bad
+    with pytest.raises(ParameterError, match="colors"):
+        GaussianMap(np.zeros((3, 3)), np.tile([1.0, 0, 0, 0], (3, 1)), np.zeros((3, 3)),
+                    np.zeros(3), colors)  # fmt: skip
+    with pytest.raises(ParameterError, match="colors"):
+        GaussianMap.from_arrays(np.zeros((3, 3)), np.full((3, 3), 0.1), colors, np.full(3, 0.5))
+
+
+def test_colors_at_the_bounds_and_round_off_are_accepted():
+    colors = np.array([[0.0, 1.0, 0.5], [1.0 + 1e-9, -1e-9, 0.5]])  # e.g. float32 files
+    g = GaussianMap.from_arrays(np.zeros((2, 3)), np.full((2, 3), 0.1), colors, [0.5, 0.5])
+    np.testing.assert_array_equal(g.colors, colors)

@@ -53,7 +53,12 @@ from kinova_splat.errors import ShapeError, UnknownNameError
 from kinova_splat.splat.gaussian_map import GaussianMap
 from kinova_splat.splat.render import _kernels as K
 from kinova_splat.splat.render._frame import EigWeights
-from kinova_splat.splat.render.rasterizer import _PRECISIONS, _prepare_numba, _workspace
+from kinova_splat.splat.render.rasterizer import (
+    _PRECISIONS,
+    _check_view_args,
+    _prepare_numba,
+    _workspace,
+)
 from kinova_splat.splat.render.types import NEAR, FisherDiag, RenderGrads, RenderOutput
 
 
@@ -124,6 +129,7 @@ def appearance_eig_full(
     ``precision`` is the raster dtype; projection, chain rule and the EIG accumulators are
     float64.
     """
+    near, _ = _check_view_args(camera, near)
     n = len(gmap)
     wc = _weights("w_color", w_color, n)
     wo = _weights("w_opacity", w_opacity, n)

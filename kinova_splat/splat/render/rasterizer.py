@@ -70,7 +70,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from kinova_splat._validate import as_array
+from kinova_splat._validate import as_array, check_scalar
 from kinova_splat.camera import Camera
 from kinova_splat.errors import BackendUnavailableError, ShapeError, UnknownNameError
 from kinova_splat.splat.gaussian_map import GaussianMap
@@ -127,6 +127,20 @@ class _Ctx:
 def _check_backend(backend: str) -> None:
     if backend not in BACKENDS:
         raise UnknownNameError(f"unknown render backend {backend!r}; available: {list(BACKENDS)}")
+
+
+def _check_view_args(camera: Camera, near, depth_min_alpha=None) -> tuple[float, float | None]:
+    """Validate the arguments every render entry point shares: the camera (integer size,
+    positive focal lengths: :meth:`Camera.validate`), ``near`` (finite, > 0 m) and
+    ``depth_min_alpha`` (in [0, 1), unless None).  Returns (near, depth_min_alpha) as
+    floats; :class:`~kinova_splat.errors.ParameterError` names the bad one."""
+    camera.validate()
+    near = check_scalar("near", near, lo=0.0, hi=np.inf, lo_open=True, hi_open=True)
+    if depth_min_alpha is not None:
+        depth_min_alpha = check_scalar(
+            "depth_min_alpha", depth_min_alpha, lo=0.0, hi=1.0, hi_open=True
+        )
+    return near, depth_min_alpha
 
 
 def _background(background, rgb_shape_last=3):
@@ -235,8 +249,10 @@ def render(
 
     ``background`` [3] (RGB) is blended as ``(1 - alpha)·background`` when given.
     ``precision`` ("float32" | "float64") is the raster dtype of the numba backend.
+    ``near`` (m) must be finite and > 0, ``depth_min_alpha`` in [0, 1).
     """
     _check_backend(backend)
+    near, depth_min_alpha = _check_view_args(camera, near, depth_min_alpha)
     bg = _background(background)
     if backend == "reference":
         from kinova_splat.splat.render import reference
@@ -316,6 +332,7 @@ def render_backward(
     keyword arguments must match that call.
     """
     _check_backend(backend)
+    near, depth_min_alpha = _check_view_args(camera, near, depth_min_alpha)
     bg = _background(background)
     if backend == "reference":
         from kinova_splat.splat.render import reference
@@ -389,6 +406,7 @@ def render_fisher_diag(
     ):
         if not (np.isfinite(w) and w >= 0):
             raise ShapeError(f"{nm}: must be finite and >= 0, got {w}")
+    near, _ = _check_view_args(camera, near)
     forward, ctx = _ctx_for(forward, gmap, camera, near, precision)
     H, W = camera.height, camera.width
     dt = ctx.dtype
