@@ -72,6 +72,9 @@ NTHETA = 14  # means 3, quats 4, log_scales 3, opacity_logit 1, colors 3
 SCRATCH = 128  # float64 scratch per chunk of Gaussians (views, no per-Gaussian allocation)
 NCHUNK = 64  # chunks of Gaussians per per-Gaussian parallel loop
 _LIVE = 2**31 - 1  # stop[] of a pixel that has not terminated (int32 max)
+# the per-tile functions are called from prange bodies, which numba compiles with the numpy
+# error model (no ZeroDivisionError checks); a plain @njit would check every division
+TILE_ERROR_MODEL = "numpy"
 
 
 # --------------------------------------------------------------------- geometry helpers
@@ -462,7 +465,7 @@ def raster_forward(fr, out_C, out_D, out_A, out_n):
         _forward_tile(fr, fr.tile_order[it], out_C, out_D, out_A, out_n)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model=TILE_ERROR_MODEL)
 def _forward_tile(fr, t, out_C, out_D, out_A, out_n):
     """Tile t of :func:`raster_forward`."""
     one = fr.consts[0] - fr.consts[0] + 1
@@ -587,7 +590,6 @@ def _backward_visit(fr, state, g, j, li, dx, dy, power, oG, alpha, Ti, one_m):
         # J_q = JAC[j, 0:5, q], J5_q = JAC[j, 5, q] and per-instance sums
         # M = Σ s·base baseᵀ, V = Σ dl_d·w G_d·base, Z = Σ (w G_d)²; the 10 geometric
         # entries are formed once per instance, not per pixel.
-        o = P[j, PO]
         dl0 = g0 * (Ti * cr - rest[li, 0] / one_m)
         dl1 = g1 * (Ti * cg - rest[li, 1] / one_m)
         dl2 = g2 * (Ti * cb - rest[li, 2] / one_m)
@@ -624,7 +626,9 @@ def _backward_visit(fr, state, g, j, li, dx, dy, power, oG, alpha, Ti, one_m):
             st[17] += t3 * b2
             st[18] += t3 * b3
             st[19] += t3 * b4
-            d = alpha * (1.0 - o)  # ∂alpha/∂logit(o) per unit dL/dalpha
+            # ∂alpha/∂logit(o) = alpha (1 - o) per unit dL/dalpha, with 1 - o taken from
+            # the logit in float64 (in float32, 1 - o is 0 from logit ~17 on)
+            d = alpha * fr.omo[j]
             st[21] += d * d * s_all
         st[22] += (w * g0) ** 2
         st[23] += (w * g1) ** 2
@@ -661,7 +665,7 @@ def raster_backward(fr, gC, gD, gA, fisher, JAC, out):
         _backward_tile(fr, fr.tile_order[it], gC, gD, gA, fisher, JAC, out)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model=TILE_ERROR_MODEL)
 def _backward_tile(fr, t, gC, gD, gA, fisher, JAC, out):
     """Tile t of :func:`raster_backward`."""
     x0, y0, x1, y1 = _tile_box(fr, t)
@@ -769,7 +773,7 @@ def raster_forward_eig(fr, ew, out_F, out_Q):
         _eig_forward_tile(fr, fr.tile_order[it], ew, out_F, out_Q)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model=TILE_ERROR_MODEL)
 def _eig_forward_tile(fr, t, ew, out_F, out_Q):
     """Tile t of :func:`raster_forward_eig`."""
     chw = ew.chw
@@ -877,7 +881,7 @@ def raster_eig(fr, ew, Q_img, out):
         _eig_backward_tile(fr, fr.tile_order[it], ew, Q_img, out)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model=TILE_ERROR_MODEL)
 def _eig_backward_tile(fr, t, ew, Q_img, out):
     """Tile t of :func:`raster_eig`."""
     wa, wo = ew.wa, ew.wo

@@ -1,4 +1,5 @@
-"""Scalar-argument validation of the render entry points (no torch needed)."""
+"""Scalar-argument validation of the render entry points, and the float32 opacity Fisher of
+near-opaque Gaussians (no torch needed)."""
 
 import numpy as np
 import pytest
@@ -76,3 +77,31 @@ def test_renderer_rejects_a_non_positive_focal_length(entry, index, name):
     cam.K[index] = -cam.K[index]
     with pytest.raises(ParameterError, match=name):
         ENTRY_POINTS[entry](g, cam)
+
+
+def opaque_pair(logit):
+    """A near-opaque Gaussian (opacity logit ``logit``) in front of a translucent one."""
+    return GaussianMap(
+        np.array([[0.01, -0.02, 2.0], [0.1, 0.05, 3.0]]),
+        np.tile([1.0, 0.0, 0.0, 0.0], (2, 1)),
+        np.log(np.full((2, 3), 0.08)),
+        np.array([logit, 1.0]),
+        np.array([[0.9, 0.2, 0.4], [0.1, 0.8, 0.3]]),
+    )
+
+
+def test_float32_opacity_fisher_of_near_opaque_gaussians():
+    """H[ℓ] = Σ (∂Y/∂ℓ)², ∂α/∂ℓ = α (1 − o): the raster must not form 1 − o in float32
+    (which is off by 12 % at logit 16 and exactly 0 from ~17 on).  The float32 path agrees
+    with the float64 one, and both scale as (1 − o)² = sigmoid(−ℓ)² once o ≈ 1."""
+    cam = Camera(intrinsics_from_fovy(60, 32, 24), 32, 24, np.eye(4))
+    kw = dict(weight_rgb=1.0, weight_depth=1.0, weight_alpha=1.0)
+    scaled = []
+    for logit in (12.0, 16.0, 18.0, 25.0):
+        g = opaque_pair(logit)
+        h32 = render_fisher_diag(g, cam, precision="float32", **kw).opacity_logits[0]
+        h64 = render_fisher_diag(g, cam, precision="float64", **kw).opacity_logits[0]
+        assert h32 > 0 and h64 > 0, logit
+        assert abs(h32 - h64) <= 1e-4 * h64, (logit, h32, h64)
+        scaled.append(h64 * (1.0 + np.exp(logit)) ** 2)  # H / (1 - o)²
+    np.testing.assert_allclose(scaled[1:], scaled[1], rtol=1e-4)
