@@ -7,9 +7,16 @@ tools that expect degree 3 load the file, ignored on reading), ``opacity`` (logi
 ``scale_0..2`` (log of the standard deviations), ``rot_0..3`` (quaternion w, x, y, z).
 Maps written by other 3DGS tools load (their view-dependent bands are dropped).
 
-Round trip: ``read_ply(write_ply(g))`` equals ``g`` at float32 precision, and a map read
-from a file writes back to the same bytes.  Any malformed, truncated or incomplete
-file raises :class:`~kinova_splat.errors.PlyFormatError`.
+Round trip: ``read_ply(write_ply(g))`` equals ``g`` at float32 precision (the colours to
+~1e-7: they pass through the SH conversion), and a file written by :func:`write_ply`,
+read and written again, gives the same bytes.  That does not hold for PLY files in
+general: only the properties above are read, so writing back a file from another tool
+drops its higher SH bands (its non-zero ``f_rest_*`` come back as zeros, or are left
+out with ``sh_rest=False``), its normals and any other property; quaternions more than
+1e-6 off unit length come back normalised, colours outside [0, 1] (common in trained
+3DGS files, whose DC term is unconstrained) come back clipped to [0, 1], and the output
+is binary little-endian float32 whatever the input's format.  Any malformed, truncated
+or incomplete file raises :class:`~kinova_splat.errors.PlyFormatError`.
 """
 
 from __future__ import annotations
@@ -104,6 +111,7 @@ def read_ply(path: str | Path) -> GaussianMap:
     quats = np.where(
         (np.abs(norms - 1.0) > 1e-6)[:, None], quats / np.maximum(norms, 1e-12)[:, None], quats
     )
+    colors = np.clip(colors, 0.0, 1.0)  # a GaussianMap holds RGB in [0, 1]
     try:
         return GaussianMap(means, quats, log_scales, col["opacity"], colors)
     except KinovaSplatError as exc:

@@ -9,7 +9,10 @@ from .test_gaussian_map import random_map
 
 
 def test_round_trip_is_exact(tmp_path):
+    """Exact for maps and for the files write_ply itself writes (see the next test for
+    files from other tools)."""
     g = random_map(500, seed=3)
+    g.colors[:3] = [[0.0, 1.0, 0.5], [1.0, 1.0, 1.0], [0.0, 0.0, 0.0]]  # at the bounds
     a = write_ply(g, tmp_path / "a.ply")
     h = read_ply(a)
     b = write_ply(h, tmp_path / "b.ply")
@@ -98,3 +101,28 @@ def test_bad_files_raise_ply_format_error(tmp_path):
     PlyData([PlyElement.describe(arr, "vertex")]).write(str(p))
     with pytest.raises(PlyFormatError, match="non-finite"):
         read_ply(p)
+
+
+def test_foreign_sh_bands_are_dropped_so_bytes_do_not_round_trip(tmp_path):
+    """A file with view-dependent bands (non-zero f_rest_*), non-unit quaternions and
+    out-of-range DC colours loads, but writes back as a different file: the bands come
+    back as zeros, the quaternions normalised, the colours clipped to [0, 1]."""
+    src = write_ply(random_map(50, seed=4), tmp_path / "src.ply")
+    arr = PlyData.read(str(src))["vertex"].data.copy()
+    rng = np.random.default_rng(0)
+    for i in range(45):
+        arr[f"f_rest_{i}"] = rng.normal(size=len(arr))
+    arr["rot_0"][:5] *= 3.0
+    arr["f_dc_0"][5] = 4.0  # rgb = 0.5 + C0·4 > 1
+    foreign = tmp_path / "foreign.ply"
+    PlyData([PlyElement.describe(arr, "vertex")], text=False).write(str(foreign))
+    g = read_ply(foreign)
+    back = write_ply(g, tmp_path / "back.ply")
+    assert back.read_bytes() != foreign.read_bytes()
+    v = PlyData.read(str(back))["vertex"].data
+    for i in range(45):
+        assert not v[f"f_rest_{i}"].any()
+    np.testing.assert_allclose(np.linalg.norm(g.quats, axis=1), 1.0, atol=1e-6)
+    assert g.colors[5, 0] == 1.0
+    for k in ("x", "y", "z", "opacity", "scale_0", "rot_1", "f_dc_1"):  # the rest is kept
+        np.testing.assert_array_equal(v[k][5:], arr[k][5:], err_msg=k)
