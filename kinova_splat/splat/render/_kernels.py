@@ -30,18 +30,26 @@ Structure: the kernels take the packed per-frame structures of :mod:`._frame` (`
 for the projection and the chain rule, ``Frame`` for the raster).  The compositing loop
 (the instances of a tile in depth order, each Gaussian's row spans, alpha at a pixel,
 the transmittance update and the early-termination rule) is written once, in
-:func:`_sweep`; each raster kernel is a ``prange`` over tiles calling its per-tile
-function (``_forward_tile``, ...), which runs :func:`_sweep` front to back or back to
-front with the kernel's inlined hooks (``begin`` / ``visit`` / ``end``: what the kernel
-does with a contribution).  Per-contribution math lives in small inlined helpers shared
-by the forward, backward and Fisher kernels.  fastmath is off: the results match the
-PyTorch reference to float32 round-off and the kernels are deterministic for a given
-thread count.
+:func:`_sweep`.  Each raster kernel ``raster_X`` is a ``prange`` over tiles calling
+``_X_tile``, which allocates and loads the tile's buffers, calls ``_X_run`` (the sweep,
+front to back or back to front, with the kernel's inlined hooks ``begin`` / ``visit`` /
+``end``: what the kernel does with an instance and with each contribution) and writes
+the tile's outputs.  Per-contribution math lives in small inlined helpers shared by the
+forward, backward and Fisher kernels.  fastmath is off: the results match the PyTorch
+reference to float32 round-off and the kernels are deterministic for a given thread
+count.
 
-Numba caveat (0.68): inside a ``prange`` body, a store into an array reached through a
-named-tuple attribute or through tuple unpacking may be silently dropped (the parfor
-pass loses the alias).  So the ``prange`` bodies only call a per-tile (or per-chunk)
-``@njit`` function, or write to arrays bound to a plain name before the loop.
+Numba notes (0.68), both measured:
+
+* ``_X_run`` is compiled with ``_nrt=False`` (no reference counting; it allocates
+  nothing and only borrows the arrays of its caller).  With reference counting on, each
+  inlined call of a multi-branch hook that takes arrays costs an incref/decref pair per
+  array per pixel (atomic operations numba's pruning pass does not remove): the backward
+  raster ran 2.2x slower than with the loop written out by hand; without, at par.
+* Inside a ``prange`` body, a store into an array reached through a named-tuple
+  attribute or through tuple unpacking may be silently dropped (the parfor pass loses
+  the alias).  So the ``prange`` bodies only call a per-tile (or per-chunk) ``@njit``
+  function, or write to arrays bound to a plain name before the loop.
 """
 
 from __future__ import annotations
@@ -75,6 +83,8 @@ _LIVE = 2**31 - 1  # stop[] of a pixel that has not terminated (int32 max)
 # the per-tile functions are called from prange bodies, which numba compiles with the numpy
 # error model (no ZeroDivisionError checks); a plain @njit would check every division
 TILE_ERROR_MODEL = "numpy"
+# options of the _X_run functions (the sweeps; see "Numba notes" above)
+_RUN = dict(cache=True, error_model=TILE_ERROR_MODEL, _nrt=False)
 
 
 # --------------------------------------------------------------------- geometry helpers
@@ -369,7 +379,10 @@ def _sweep(fr, t, front, step, T, last, stop, state, begin, visit, end):
     :func:`_front_step` (forward; enter with T = 1, last = 0, stop = _LIVE) stops a pixel
     by the early-termination rule (stop[li] = pos) and records last[li] = pos + 1 of each
     contribution, the sweep ending once every pixel stopped; :func:`_back_step` (replay;
-    enter with T = T_final and stop = last = the forward's) divides by 1 - alpha."""
+    enter with T = T_final and stop = last = the forward's) divides by 1 - alpha.
+
+    The hooks are inlined (``inline="always"``) and run inside an ``_X_run`` function
+    compiled without reference counting: they must not allocate."""
     x0, y0, x1, y1 = _tile_box(fr, t)
     tw = x1 - x0
     npix = tw * (y1 - y0)
@@ -478,7 +491,7 @@ def _forward_tile(fr, t, out_C, out_D, out_A, out_n):
     last = np.zeros(npix, dtype=np.int32)
     cnt = np.zeros(npix, dtype=np.int32)
     stop = np.full(npix, _LIVE, dtype=np.int32)
-    _sweep_front(fr, t, T, last, stop, (C, D, cnt), _rgbz, _forward_visit, _no_end)
+    _forward_run(fr, t, T, last, stop, (C, D, cnt))
     for py in range(y0, y1):
         for px in range(x0, x1):
             li = (py - y0) * tw + px - x0
@@ -490,6 +503,11 @@ def _forward_tile(fr, t, out_C, out_D, out_A, out_n):
             fr.T_final[py, px] = T[li]
             fr.last[py, px] = last[li]
             out_n[py, px] = cnt[li]
+
+
+@njit(**_RUN)
+def _forward_run(fr, t, T, last, stop, state):
+    _sweep_front(fr, t, T, last, stop, state, _rgbz, _forward_visit, _no_end)
 
 
 @njit(cache=True, inline="always")
@@ -686,7 +704,11 @@ def _backward_tile(fr, t, gC, gD, gA, fisher, JAC, out):
             G[li, 4] = gA[py, px]
     acc = np.empty(out.shape[1])
     st = np.empty(25, dtype=np.float64)  # Fisher sums, see _backward_visit
-    state = (G, rest, acc, st, fisher, JAC, out)
+    _backward_run(fr, t, T, last, (G, rest, acc, st, fisher, JAC, out))
+
+
+@njit(**_RUN)
+def _backward_run(fr, t, T, last, state):
     _sweep_back(fr, t, T, last, state, _backward_begin, _backward_visit, _backward_end)
 
 
@@ -790,8 +812,7 @@ def _eig_forward_tile(fr, t, ew, out_F, out_Q):
     G1 = np.zeros((npix, 5))
     G2 = np.zeros(npix)
     x = np.empty(5)
-    state = (Fc, U, V, G0, G1, G2, x, ew)
-    _sweep_front(fr, t, T, last, stop, state, _eig_forward_begin, _eig_forward_visit, _no_end)
+    _eig_forward_run(fr, t, T, last, stop, (Fc, U, V, G0, G1, G2, x, ew))
     for py in range(y0, y1):
         for px in range(x0, x1):
             li = (py - y0) * tw + px - x0
@@ -802,6 +823,11 @@ def _eig_forward_tile(fr, t, ew, out_F, out_Q):
             out_F[py, px] = f
             fr.T_final[py, px] = T[li]
             fr.last[py, px] = last[li]
+
+
+@njit(**_RUN)
+def _eig_forward_run(fr, t, T, last, stop, state):
+    _sweep_front(fr, t, T, last, stop, state, _eig_forward_begin, _eig_forward_visit, _no_end)
 
 
 @njit(cache=True, inline="always")
@@ -915,7 +941,11 @@ def _eig_backward_tile(fr, t, ew, Q_img, out):
             li = (py - y0) * tw + px - x0
             for ch in range(5):
                 Qt[li, ch] = Q_img[py, px, ch]
-    state = (Rb, Qt, E, xk, dk, acc, ew, out)
+    _eig_backward_run(fr, t, T, last, (Rb, Qt, E, xk, dk, acc, ew, out))
+
+
+@njit(**_RUN)
+def _eig_backward_run(fr, t, T, last, state):
     _sweep_back(fr, t, T, last, state, _eig_backward_begin, _eig_backward_visit, _eig_backward_end)
 
 
