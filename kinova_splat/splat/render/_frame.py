@@ -20,7 +20,9 @@ named tuples, passes them without copying, caches the kernels that take them
 (``cache=True``), and a kernel is compiled once per combination of field types (here:
 once per raster precision).  Their fields are arrays and scalars only: a ``prange`` loop
 unpacks a tuple it captures into its fields, one level deep, so a tuple nested in
-another cannot be used inside one.  ``rasterizer._prepare_numba`` builds them.
+another cannot be used inside one; and a ``prange`` body must not store through a field
+(numba may drop the store; see the notes in :mod:`._kernels`).
+``rasterizer._prepare_numba`` builds them.
 """
 
 from __future__ import annotations
