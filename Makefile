@@ -27,10 +27,11 @@ compare: $(VENV)/.installed-run
 demo: $(VENV)/.installed-run
 	$(PY) -m kinova_splat demo --out runs/demo
 
-## Lint and the whole test suite.
+## Lint, type check (mypy over the package) and the whole test suite.
 test: $(VENV)/.installed-dev
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
+	$(VENV)/bin/mypy
 	$(PY) -m pytest -n 2 --dist loadfile
 
 lint: $(VENV)/.installed-dev

@@ -21,6 +21,7 @@ import json
 import os
 import sys
 from pathlib import Path
+from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -117,6 +118,7 @@ def _grid_config(args, kind: str):
     from kinova_splat.experiments import shelf
     from kinova_splat.experiments.compare import AblationConfig, CompareConfig
 
+    cfg: Any
     if kind == "ablation":
         cfg = AblationConfig()
     elif kind == "run":

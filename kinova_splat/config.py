@@ -268,7 +268,7 @@ def convert(tp, value, path: str = ""):
         raise _bad_type(path, tp, value)
     if isinstance(tp, type) and issubclass(tp, os.PathLike):  # Path and friends
         if isinstance(value, (str, os.PathLike)):
-            return tp(value)
+            return tp(value)  # type: ignore[call-arg]
         raise _bad_type(path, tp, value)
     if tp is tuple or origin is tuple:
         if not isinstance(value, (list, tuple)):
@@ -446,9 +446,9 @@ def _set(obj, tp, parts: list[str], value, path: str):
         new = convert(item_tp, value, here) if not rest else _set(
             element, item_tp, rest, value, here
         )  # fmt: skip
-        out = list(obj)
-        out[i] = new
-        return tuple(out) if isinstance(obj, tuple) else out
+        out_list = list(obj)
+        out_list[i] = new
+        return tuple(out_list) if isinstance(obj, tuple) else out_list
     raise ConfigError(
         f"cannot set {_join(path, '.'.join(parts))!r}: {path!r} is a {type(obj).__name__}, "
         "not a table or a list"

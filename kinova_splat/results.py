@@ -26,7 +26,7 @@ def append_result(path: Path, row: dict) -> None:
 
 def load_results(path: str | Path) -> list[dict]:
     """Rows of a ``results.jsonl`` (a truncated last line is ignored)."""
-    rows = []
+    rows: list[dict] = []
     p = Path(path)
     if not p.exists():
         return rows

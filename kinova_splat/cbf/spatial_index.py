@@ -352,7 +352,9 @@ class GaussianGridIndex:
         self.min_merge = int(min_merge)
         self.full_rebuilds = 0
         self.buffer_rebuilds = 0
-        self._hint = None  # (grid, sphere, sorted index) of the last minimising pair
+        self._hint: tuple[int, int, int] | None = (
+            None  # (grid, sphere, sorted index) of the last minimising pair
+        )
         self._all_means = means.copy()
         self._all_cs = cs.copy()
         self._rebuild_main()

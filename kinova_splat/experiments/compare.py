@@ -157,7 +157,7 @@ def run_grid(
     try:
         return _run_grid(out, list(map(_as_job, jobs)), resume, viz, workers, client, start_method)
     finally:
-        if own_client:
+        if own_client and client is not None:
             client.close()
 
 
@@ -273,10 +273,11 @@ def run_compare(
     _check_scene(cc.protocol)
     _write_config(out, cc)
     t0 = time.perf_counter()
+    sel_names: list[str] = list(cc.selectors or [])
     jobs = [
         Job(s, c, seed, "", cc.protocol)
         for seed in cc.seeds
-        for s in cc.selectors
+        for s in sel_names
         for c in cc.controllers
     ]
     viewer, own = (viz, False) if hasattr(viz, "notify") else (None, False)
@@ -293,7 +294,7 @@ def run_compare(
     except RunsFailedError as exc:
         failure = exc
     finally:
-        if own:
+        if own and viewer is not None:
             viewer.close()
     if failure is not None and not load_results(out / "results.jsonl"):
         raise failure

@@ -39,7 +39,7 @@ import pinocchio as pin
 try:
     import tomllib
 except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib  # type: ignore[no-redef]
+    import tomli as tomllib
 
 from kinova_splat._validate import as_array
 from kinova_splat.errors import KinovaSplatError, UnknownNameError

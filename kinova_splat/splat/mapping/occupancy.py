@@ -26,6 +26,8 @@ True
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -63,8 +65,8 @@ class OccupancyGrid:
             float(clamp),
             int(stride),
         )
-        self._tree: cKDTree | None = None
-        self._frontier: np.ndarray | None = None
+        self._tree: Any = None  # cKDTree, False (computed, empty) or None (stale)
+        self._frontier: np.ndarray = np.zeros((0, 3))
 
     # ------------------------------------------------------------------ indexing
     def index_of(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

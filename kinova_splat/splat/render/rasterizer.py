@@ -219,9 +219,9 @@ def _prepare_numba(gmap: GaussianMap, camera: Camera, near: float, precision: st
 def _forward_numba(gmap: GaussianMap, camera: Camera, near: float, precision: str) -> tuple:
     ctx = _prepare_numba(gmap, camera, near, precision)
     H, W, dt = camera.height, camera.width, ctx.dtype
-    C = np.empty((H, W, 3), dtype=dt)
-    D = np.empty((H, W), dtype=dt)
-    A = np.empty((H, W), dtype=dt)
+    C: np.ndarray = np.empty((H, W, 3), dtype=dt)
+    D: np.ndarray = np.empty((H, W), dtype=dt)
+    A: np.ndarray = np.empty((H, W), dtype=dt)
     cnt = np.empty((H, W), dtype=np.int32)
     K.raster_forward(ctx.frame, C, D, A, cnt)
     return C, D, A, cnt, ctx
@@ -252,7 +252,7 @@ def render(
     ``near`` (m) must be finite and > 0, ``depth_min_alpha`` in [0, 1).
     """
     _check_backend(backend)
-    near, depth_min_alpha = _check_view_args(camera, near, depth_min_alpha)
+    near, depth_min_alpha = _check_view_args(camera, near, depth_min_alpha)  # type: ignore[assignment]
     bg = _background(background)
     if backend == "reference":
         from kinova_splat.splat.render import reference
@@ -332,7 +332,7 @@ def render_backward(
     keyword arguments must match that call.
     """
     _check_backend(backend)
-    near, depth_min_alpha = _check_view_args(camera, near, depth_min_alpha)
+    near, depth_min_alpha = _check_view_args(camera, near, depth_min_alpha)  # type: ignore[assignment]
     bg = _background(background)
     if backend == "reference":
         from kinova_splat.splat.render import reference

@@ -6,6 +6,7 @@ See :mod:`kinova_splat.splat.render.rasterizer` for the forward model they descr
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -22,7 +23,7 @@ class RenderOutput:
     alpha: np.ndarray  # [H, W] accumulated opacity in [0, 1)
     depth_raw: np.ndarray  # [H, W] m·(opacity), Σ w_i z_i
     n_contrib: np.ndarray | None = None  # [H, W] int, Gaussians composited per pixel (numba)
-    _ctx: object = field(default=None, repr=False)  # forward state reused by the backward
+    _ctx: Any = field(default=None, repr=False)  # forward state reused by the backward
 
 
 @dataclass
