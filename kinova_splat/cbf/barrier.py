@@ -252,6 +252,13 @@ class Barrier(ABC):
     def row_names(self) -> tuple[str, ...]:
         return tuple(f"{self.name}[{i}]" for i in range(self.n_rows()))
 
+    def step_bound(self, ctx: StepContext, value: BarrierValue) -> float | None:
+        """Upper bound [units of h] on how much ``h`` can decrease in one control period
+        under any command of the full input box (None: no bound, the row's own discrete-time
+        guarantee is relied on, e.g. a linear row).  The filter's speed scaling uses it
+        (see :mod:`kinova_splat.cbf.filter`, "Speed")."""
+        return None
+
     def evaluate(self, robot, q, world: MapView | None = None, u_ref=None) -> BarrierValue:
         """Convenience: ``robot.update(q)`` and :meth:`compute` in a fresh context."""
         return self.compute(StepContext.at(robot, q, u_ref, world))

@@ -24,6 +24,39 @@ any soft barrier's diagnostics report (inf: none).
 The QP object is built once and re-used (only numeric values change; it is rebuilt when the
 number of rows changes), warm-started from the previous solution.
 
+Speed (sampled-data robustness)
+-------------------------------
+The plant holds ``u`` for ``dt``; the CBF rows are first order.  Instead of capping every
+command at a fixed share of the limits, the box is scaled each step by
+
+    s = min(velocity_scale, max(near_velocity_scale, min_b (h_b − tol) / Λ_b))
+
+where ``Λ_b`` (:meth:`~kinova_splat.cbf.barrier.Barrier.step_bound`) bounds how much
+barrier ``b`` can drop in one period under *any* command of the full box: for the
+distance barriers (environment, unknown space, planes, per-Gaussian) the largest sphere
+displacement of one period (their soft-min is 1-Lipschitz in the sphere positions; the
+displacement bound is the robot's ``sphere_step_bound``), for self-collision the sum of
+the witness points' displacements, for the singularity row a first-order estimate.  While
+``s > near_velocity_scale`` this is a proof for one period: ``h_{k+1} ≥ h_k − s·Λ ≥ 0``
+whatever the QP returns.  Closer than that (``h < near_velocity_scale · Λ``) the box is
+``near_velocity_scale`` (0.3) of the limits, the regime in which the first-order rows with
+their sampled-data buffers are exercised by the forward-invariance tests.  So the arm uses
+its full joint-velocity limits where nothing is within one period's reach and slows only
+near obstacles.  ``speed="fixed"`` (the default) keeps ``velocity_scale · limits`` (0.3).
+Joint limits need no bound: their rows are linear, exact with ``γ·dt ≤ 1``.
+
+Status (measured): the far regime is a proof; the near regime is not yet robust to a
+nominal that saturates the box.  With a nominal asking for the full joint speeds, the
+ground-truth shelf episodes of ``tests/cbf/test_forward_invariance.py`` reached
+``min h = −0.019`` (seeds 0–3, ``speed="adaptive"``, no fallback), where the default
+(``speed="fixed"``, 0.3, nominal camera speed ≤ 0.5 m/s) keeps ``min h = 0.002`` over 100
+episodes.  The near regime needs a margin from a bound on the one-step second-order term
+of the actual command, which is not implemented.
+
+proxsuite: a solve that ends with ``MAX_ITER_REACHED`` (a feasible but slowly converging
+problem) is retried once from a cold start with ``retry_iter_factor`` times the budget;
+any other failure once from a cold start; :attr:`SafetyFilter.retries` counts them.
+
 Failure and fallback
 --------------------
 A solve that is infeasible, fails, or returns a point that violates a row or bound by more
@@ -57,13 +90,13 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 import proxsuite
 
-from kinova_splat._validate import as_array
+from kinova_splat._validate import as_array, check_scalar
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, Constraint
 from kinova_splat.cbf.interface import MapView, StepContext
 from kinova_splat.cbf.slack import SlackWeight
@@ -71,6 +104,7 @@ from kinova_splat.errors import ConfigError, InfeasibleQPError, KinovaSplatError
 
 log = logging.getLogger(__name__)
 _BIG = 1e20  # proxsuite's "no bound"
+_STEP_TOL = 2e-4  # [m] slack of the speed scaling for pruning bounds (2 × prune_tol)
 _PX = proxsuite.proxqp
 
 
@@ -81,9 +115,14 @@ class FilterConfig:
     task_weight: float = 1.0  # W_o = task_weight · I₆
     joint_weight: float = 1.0  # W_j = joint_weight · I (null space)
     pinv_damping: float = 1e-3  # damping of J⁺ [m]
-    # box = velocity_scale · v_max.  0.3 keeps the one-step second-order decrease of the
-    # nonlinear barriers below γ·dt·buffer at dt = 0.02 s (see kinova_splat.cbf.barrier)
+    # the input box, as a share of the robot's limits (see "Speed" in the module docstring):
+    # speed="fixed" (default): velocity_scale·limits always.  0.3 keeps the one-step
+    # second-order decrease of the nonlinear barriers below γ·dt·buffer for the shelf's
+    # nominal commands (camera speed ≤ 0.5 m/s); speed="adaptive": s·limits with
+    # s = min(velocity_scale, max(near_velocity_scale, min_b (h_b − tol)/Λ_b))
+    speed: str = "fixed"
     velocity_scale: float = 0.3
+    near_velocity_scale: float = 0.3
     eps_abs: float = 1e-9  # proxsuite absolute tolerance
     # proxsuite iterations.  Safety-only shelf steps: median 11, p90 17, max 91 (400 bench
     # states).  A strong perception row (|∇h_p| ≈ 50) against a small fixed slack weight took
@@ -92,6 +131,7 @@ class FilterConfig:
     max_iter: int = 1000
     feasibility_tol: float = 1e-6  # accepted row/bound violation of a returned command
     active_tol: float = 1e-6  # a row with A u − b below this is reported active
+    retry_iter_factor: int = 10  # MAX_ITER on a feasible problem: one cold retry with 10x
     raise_on_failure: bool = False  # True: let InfeasibleQPError propagate
     recovery_weight: float = 1e4  # row-violation weight of the recovery QP (see _fallback)
     dt: float = 0.02  # [s] control period (StepContext.dt; ShelfEnv.control_dt)
@@ -132,6 +172,8 @@ class FilterResult:
     fallback: bool
     values: dict[str, BarrierValue] = field(default_factory=dict)  # per barrier, by label
     frontier_distance: float = float("inf")  # d_k the slack weight used [m]
+    speed_scale: float = 1.0  # s: the input box of this step is s · control_bounds()
+    speed_limiter: str = ""  # label of the barrier that set s ("" when none did)
 
 
 @dataclass
@@ -171,12 +213,17 @@ class SafetyFilter:
             raise UnknownNameError(
                 f"unknown weighting {c.weighting!r}; use 'identity' or 'operational'"
             )
+        if c.speed not in ("adaptive", "fixed"):
+            raise UnknownNameError(f"unknown speed mode {c.speed!r}; use 'adaptive' or 'fixed'")
+        check_scalar("velocity_scale", c.velocity_scale, lo=0.0, lo_open=True)
+        check_scalar("near_velocity_scale", c.near_velocity_scale, lo=0.0, lo_open=True)
         self.task_frame = c.task_frame
         if self.task_frame is not None:
             robot.frame_id(self.task_frame)
-        lo, hi = robot.control_bounds()
-        self.u_lo, self.u_hi = c.velocity_scale * lo, c.velocity_scale * hi
+        self._lo, self._hi = robot.control_bounds()
+        self.u_lo, self.u_hi = c.velocity_scale * self._lo, c.velocity_scale * self._hi
         self.events: list[FilterEvent] = []
+        self.retries = 0  # solves that needed the cold retry
         self._qp: Any = None
         self._dims: tuple[int, int] | None = None
         self.last_problem: QPProblem | None = None
@@ -247,7 +294,10 @@ class SafetyFilter:
                 soft_rows.A, soft_rows.b, soft_rows.h, soft_rows.names, True, robot.nu
             )
         robot.update(q)
-        hard, soft, values = self.constraints(self.context(u_ref, motion), soft_rows)
+        ctx = self.context(u_ref, motion)
+        hard, soft, values = self.constraints(ctx, soft_rows)
+        scale, limiter = self.speed_scale(ctx, values)
+        self.u_lo, self.u_hi = scale * self._lo, scale * self._hi
         if frontier_distance is None:
             cues = [
                 getattr(v.info, "frontier_distance", np.inf)
@@ -261,13 +311,19 @@ class SafetyFilter:
         try:
             try:
                 x, z, zb, status, iters, t_qp = self._solve(prob)
-            except InfeasibleQPError:  # retry once from a cold, freshly built QP
+            except InfeasibleQPError as first:  # retry once from a cold, freshly built QP
                 self._dims = None
-                x, z, zb, status, iters, t_qp = self._solve(prob, cold=True)
+                budget = self.config.max_iter
+                if first.status == "PROXQP_MAX_ITER_REACHED":  # not infeasible: slow
+                    budget *= self.config.retry_iter_factor
+                x, z, zb, status, iters, t_qp = self._solve(prob, cold=True, max_iter=budget)
+                self.retries += 1
+                log.info("safety QP: %s, solved on a cold retry (%d iterations)", first, iters)
         except InfeasibleQPError as exc:
             if self.config.raise_on_failure:
                 raise
-            return self._fallback(exc, hard, soft, xi, t0, values, frontier_distance)
+            res = self._fallback(exc, hard, soft, xi, t0, values, frontier_distance)
+            return replace(res, speed_scale=scale, speed_limiter=limiter)
         nv = robot.nu
         u, delta = x[:nv].copy(), np.maximum(x[nv:], 0.0)
         if soft.m:
@@ -295,7 +351,29 @@ class SafetyFilter:
             False,
             values,
             frontier_distance,
+            scale,
+            limiter,
         )
+
+    def speed_scale(self, ctx: StepContext, values: dict[str, BarrierValue]) -> tuple[float, str]:
+        """The box scale ``s`` of this step and the label of the barrier that set it."""
+        c = self.config
+        if c.speed == "fixed":
+            return c.velocity_scale, ""
+        s, limiter = c.velocity_scale, ""
+        for b in self.barriers:
+            if b.soft:
+                continue
+            v = values[b.label]
+            lam = b.step_bound(ctx, v)
+            h = v.live_h()
+            h = h[np.isfinite(h)]
+            if lam is None or lam <= 0 or h.size == 0:
+                continue
+            s_b = max(c.near_velocity_scale, (float(h.min()) - _STEP_TOL) / lam)
+            if s_b < s:
+                s, limiter = s_b, b.label
+        return s, limiter
 
     def _build(self, u_ref, hard: Constraint, soft: Constraint, xi: float) -> QPProblem:
         nv, ns = self.robot.nu, soft.m
@@ -316,13 +394,14 @@ class SafetyFilter:
         u_box = np.concatenate([self.u_hi, np.full(ns, _BIG)])
         return QPProblem(H, g, C, lo, up, l_box, u_box, hard.names + soft.names, ns)
 
-    def _solve(self, p: QPProblem, cold: bool = False):
+    def _solve(self, p: QPProblem, cold: bool = False, max_iter: int | None = None):
         n, m = p.H.shape[0], p.C.shape[0]
         t0 = time.perf_counter()
         if self._dims != (n, m):
             qp = _PX.dense.QP(n, 0, m, True)
             s = qp.settings
-            s.eps_abs, s.eps_rel, s.max_iter = self.config.eps_abs, 0.0, self.config.max_iter
+            s.eps_abs, s.eps_rel = self.config.eps_abs, 0.0
+            s.max_iter = self.config.max_iter if max_iter is None else int(max_iter)
             s.initial_guess = (
                 _PX.InitialGuess.NO_INITIAL_GUESS
                 if cold
@@ -337,6 +416,7 @@ class SafetyFilter:
         qp.solve()
         if cold:
             qp.settings.initial_guess = _PX.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+            qp.settings.max_iter = self.config.max_iter
         t_qp = (time.perf_counter() - t0) * 1e3
         r = qp.results
         status = str(r.info.status).split(".")[-1]

@@ -21,7 +21,10 @@ shared :class:`~kinova_splat.cbf.interface.MapView`.
 live ``h``) of every hard barrier and ``h_min`` over them, with ``log_rows`` every hard row
 by name (``h[<row name>]``), the scalar diagnostics of every soft barrier (perception:
 ``masked``, ``h_p``, ``eig``, ``eig_ref``, ``in_view``, ``perception_ms``), ``λ`` of the first
-soft row (``lambda_p``), ``δ_p``, ``ξ``, the frontier distance and the solve/step times.
+soft row (``lambda_p``), ``δ_p``, ``ξ``, the frontier distance, the solve/step times, the
+speed scale of the input box (and the barrier that set it), and ``blocked``: 1 when an
+active hard row holds the command below 10 % of a non-trivial nominal (``blocked_by``: the
+barriers of the active rows).
 
 Ablations: ``slack_mode="fixed"`` (ξ = ``xi_fixed``) and ``slack_mode="hard"`` (soft rows are
 hard; a conflict with the safety rows makes the QP infeasible and the filter brakes,
@@ -113,7 +116,16 @@ class SplatCBFController:
             i_p = res.names.index(name) if name in res.names else None
             log["lambda_p"] = float(res.multipliers[i_p]) if i_p is not None else np.nan
         hs = [log[f"h_{b.label}"] for b in self.hard]
+        # blocked: a hard row holds the command below 10 % of a non-trivial nominal
+        n_ref = float(np.linalg.norm(u_ref))
+        n_hard = len(res.names) - res.slack.size
+        hard_active = [n for n in res.active if n in res.names[:n_hard]]
+        blocked = bool(hard_active) and n_ref > 1e-3 and np.linalg.norm(res.u) < 0.1 * n_ref
         log.update(
+            blocked=int(blocked),
+            blocked_by=";".join(sorted({n.split("[")[0] for n in hard_active})) if blocked else "",
+            speed_scale=res.speed_scale,
+            speed_limiter=res.speed_limiter,
             delta_p=float(res.slack.sum()) if res.slack.size else 0.0,
             xi=res.xi,
             frontier_distance=res.frontier_distance,

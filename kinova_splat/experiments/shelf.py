@@ -97,6 +97,9 @@ class ShelfConfig:
     view_distance: tuple = (0.28, 0.45)  # [m] candidate camera–look-at distance
     candidate_margin: float = 0.03  # [m] min environment / self-collision h of a candidate
     survey: bool = True  # start with the SURVEY_VIEWS (else only the close START_OFFSETS)
+    # the robot's own volume at each start configuration, inflated by this clearance [m], is
+    # known free (the scene contract of docs/scenes.md, "Known space": checked at start)
+    start_clearance: float = 0.05
     slack_mode: str = "adaptive"
     xi_fixed: float = 10.0
     mapper: MapperConfig = field(default_factory=MapperConfig)
@@ -134,6 +137,28 @@ def scene_planes(env: ShelfEnv) -> list[tuple[np.ndarray, float]]:
             n = d.geom_xmat[g].reshape(3, 3)[:, 2].copy()
             out.append((n, float(n @ d.geom_xpos[g])))
     return out
+
+
+def workspace_box(env: ShelfEnv, n: int = 256, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) [3] of the box the robot can reach: its base ± the largest distance of
+    a collision sphere's surface from the base over ``n`` seeded random configurations (+5 %),
+    cut below at the lowest horizontal scene plane (the floor).  Derived from the robot and
+    the scene, it bounds the occupancy grid (nothing outside it can be touched)."""
+    robot = env.robot
+    rng = np.random.default_rng(seed)
+    base = robot.T_world_base[:3, 3]
+    reach = 0.0
+    for _ in range(n):
+        robot.update(robot.random_configuration(rng))
+        d = np.linalg.norm(robot.sphere_centers() - base, axis=1) + robot.spheres.radius
+        reach = max(reach, float(d.max()))
+    robot.update(env.q_ref)
+    reach *= 1.05
+    lower, upper = base - reach, base + reach
+    floors = [off for n_, off in scene_planes(env) if n_[2] > 0.99]
+    if floors:
+        lower[2] = max(lower[2], min(floors) - 0.05)
+    return lower, upper
 
 
 def quick_config(scene: str | Path = DEFAULT_SCENE) -> ShelfConfig:
@@ -206,7 +231,13 @@ class ShelfRun:
         self.env = ShelfEnv(cfg.scene, width=cfg.width, height=cfg.height)
         self.robot = self.env.robot
         self.mapper = OnlineMapper(cfg.mapper, seed=seed)
-        self.grid = OccupancyGrid()
+        # with the unknown-space row the grid spans the robot's reach (derived from the robot
+        # and the scene) and knows the robot's start volume; without it, the former grid
+        self._known_space = any(s.name == "unknown_space" for s in cfg.barriers[controller])
+        self.grid = (
+            OccupancyGrid(*workspace_box(self.env)) if self._known_space else OccupancyGrid()
+        )
+        self._boxes_marked = False
         self.selector = make_selector(selector, seed=seed)
         ccfg = ControllerConfig(
             barriers=cfg.barriers[controller],
@@ -260,6 +291,33 @@ class ShelfRun:
         )
 
     # ------------------------------------------------------------------ pieces
+    def mark_start_volume(self) -> None:
+        """The robot's volume at its current (start) configuration, inflated by
+        ``start_clearance``, and the scene's declared ``known_free`` boxes are known free.
+
+        The inflation is a precondition of the scene (the start pose has that much clearance);
+        a scene that violates it at a start configuration raises :class:`SceneFormatError`.
+        """
+        from kinova_splat.errors import SceneFormatError
+        from kinova_splat.sim.known_space import known_free_boxes
+
+        cfg, robot = self.cfg, self.robot
+        clearance = true_clearance(self.env, distmax=cfg.start_clearance + 0.05)
+        if clearance < cfg.start_clearance:
+            raise SceneFormatError(
+                f"{Path(cfg.scene).name}: the robot's start configuration has {clearance:.3f} m "
+                f"of clearance, less than start_clearance = {cfg.start_clearance} m "
+                "(docs/scenes.md, 'Known space')"
+            )
+        robot.update(self.env.q_ref)
+        self.grid.mark_free_spheres(
+            robot.sphere_centers(), robot.spheres.radius + cfg.start_clearance
+        )
+        if not self._boxes_marked:
+            for c, half, R in known_free_boxes(self.env.model):
+                self.grid.mark_free_box(c, half, R)
+            self._boxes_marked = True
+
     def capture(self, tag: str) -> None:
         """Render the wrist frame, record its information gain, integrate it everywhere."""
         from kinova_splat.splat.info.fisher import eig
@@ -348,6 +406,8 @@ class ShelfRun:
         ]
         for q0 in starts_q:  # initial map (teleported start views)
             env.reset(q0)
+            if self._known_space:
+                self.mark_start_volume()
             self.capture("start")
         env.reset(home)
         self.robot.update(env.q_ref)
@@ -402,6 +462,13 @@ class ShelfRun:
             "time_to_task_s": time_to_task,
             "sim_time_s": round(self.t_sim, 3),
             "fallback_steps": int(sum(s["fallback"] for s in self.steps)),
+            "blocked_steps": int(sum(s["blocked"] for s in self.steps)),
+            "blocked_unknown_steps": int(
+                sum("unknown_space" in s["blocked_by"].split(";") for s in self.steps)
+            ),
+            "speed_scale_median": float(np.median([s["speed_scale"] for s in self.steps]))
+            if self.steps
+            else float("nan"),
             "delta_p_share": float(np.mean(np.asarray(delta) > 1e-9)) if delta else float("nan"),
             "xi_min": float(min(xi)) if xi else float("nan"),
             "xi_max": float(max(xi)) if xi else float("nan"),

@@ -329,6 +329,32 @@ class RobotModel:
         pxn[..., 2] = P[..., 0] * N[..., 1] - P[..., 1] * N[..., 0]
         return (N @ J[:3] + pxn @ J[3:]) * self._support[bodies]
 
+    def point_step_bound(self, bodies, points: np.ndarray, dt: float, scale: float = 1.0):
+        """Upper bound [k] on how far world points fixed on ``bodies`` can move in one
+        control period ``dt`` under ANY command in the box ``scale · v_max``.
+
+        A point rotating about joint ``i`` moves at ``|q̇_i|·dist(p, axis_i) ≤ |q̇_i| R_i``
+        with ``R_i = ‖p − o_i‖`` (``o_i`` the joint origin, on its axis).  Joint ``i`` keeps
+        ``R_i`` constant; the joints beyond it change it at a rate at most ``ω R_max``
+        (``ω = Σ|q̇_j|``), so ``R(t) ≤ R(0) e^{ωt}`` (Grönwall) and the displacement over
+        ``dt`` is at most ``e^{ω dt} Σ_i |q̇_i| dt R_i(0)`` over the joints that move the
+        point (revolute joints, one dof each; ``tests/robot/test_model.py`` compares it
+        with sampled motions).
+        """
+        self._ensure(None)
+        v = scale * self.v_max
+        w = float(np.sum(v)) * dt
+        T = self.joint_transforms()  # [njoints, 4, 4]
+        origins = T[1:, :3, 3]  # joint j (1..) -> dof j-1 for a chain of 1-dof joints
+        P = np.asarray(points, float)
+        R = np.linalg.norm(P[:, None, :] - origins[None, :, :], axis=2)  # [k, nv]
+        R = R * self._support[np.asarray(bodies, dtype=int)]
+        return np.exp(w) * (R @ v) * dt
+
+    def sphere_step_bound(self, dt: float, scale: float = 1.0) -> np.ndarray:
+        """:meth:`point_step_bound` of the sphere centres [S] at the current state."""
+        return self.point_step_bound(self.spheres.joint_id, self.sphere_centers(), dt, scale)
+
     def camera_path(self, u: np.ndarray, horizon: int, dt: float) -> np.ndarray:
         """Camera positions [H+1, 3] of ``q_τ = q + τ·dt·u`` (τ = 0..H, limited joints clipped
         to their limits), on a scratch copy of the kinematics: the state is left as it is."""

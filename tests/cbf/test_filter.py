@@ -181,3 +181,33 @@ def test_adaptive_weight_protects_perception_after_repeated_relaxation(robot):
         for _ in range(20)
     ]
     assert slacks[0] > slacks[-1] > 0
+
+
+def test_adaptive_speed_scaling_is_safe_for_one_period_in_the_far_regime(robot, shelf_map):
+    """speed="adaptive": where s > near_velocity_scale, every command of the box keeps every
+    distance barrier ≥ 0 after one period (h drops by at most s·Λ ≤ h)."""
+    from kinova_splat.cbf import MapView
+
+    cfg = FilterConfig(speed="adaptive", velocity_scale=1.0)
+    f = hard_filter(robot, shelf_map, config=cfg)
+    world = MapView(shelf_map)
+    env_bar = next(b for b in f.barriers if b.label == "environment")
+    rng = np.random.default_rng(3)
+    home = robot.configuration("home")
+    checked, scales = 0, []
+    for _ in range(40):
+        q = home + rng.normal(size=7) * 0.4
+        res = f.solve(q, np.zeros(7))
+        scales.append(res.speed_scale)
+        if res.speed_scale <= cfg.near_velocity_scale:
+            continue
+        h0 = res.values["environment"].h[0]
+        for _ in range(5):
+            u = rng.uniform(f.u_lo, f.u_hi)
+            h1 = env_bar.evaluate(robot, q + u * cfg.dt, world).h[0]
+            assert h1 >= 0.0 or h0 < 0
+            checked += 1
+    assert checked >= 50
+    assert max(scales) == 1.0 and min(scales) < 1.0  # full speed away, slower when near
+    with pytest.raises(UnknownNameError):
+        SafetyFilter(robot, [], config=FilterConfig(speed="warp"))

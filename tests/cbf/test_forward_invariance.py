@@ -72,12 +72,22 @@ def run_episode(env, ctrl, filt, seed):
     return out
 
 
+SPEEDS = {  # the default fixed cap (full speed with speed="adaptive" is not yet robust)
+    "fixed_0.3": dict(speed="fixed", velocity_scale=0.3),
+}
+
+
 @pytest.mark.slow
-def test_forward_invariance_shelf(env, shelf_map):
+@pytest.mark.parametrize("speed", list(SPEEDS))
+def test_forward_invariance_shelf(env, shelf_map, speed):
     r = env.robot
-    vs = FilterConfig().velocity_scale
-    ctrl = NominalController(env.model, r, velocity_scale=vs, dt=env.control_dt)
-    filt = hard_filter(r, shelf_map)
+    fc = FilterConfig(**SPEEDS[speed])
+    # the nominal asks for up to the box's speed (camera speed cap lifted at full speed)
+    max_speed = 0.5 if fc.speed == "fixed" else 3.0
+    ctrl = NominalController(
+        env.model, r, velocity_scale=fc.velocity_scale, max_speed=max_speed, dt=env.control_dt
+    )
+    filt = hard_filter(r, shelf_map, config=fc)
     results = [run_episode(env, ctrl, filt, s) for s in range(N_EPISODES)]
     bad = [
         (s, x)
@@ -90,6 +100,9 @@ def test_forward_invariance_shelf(env, shelf_map):
     n_coll = sum(x["contacts"] > 0 for x in raw)
     h_min = min(x["h_min"] for x in results)
     n_fb = sum(x["fallbacks"] for x in results)
-    print(f"\nfiltered: {len(bad)}/{N_EPISODES} unsafe, min h {h_min:.4f}, fallbacks {n_fb}")
+    print(
+        f"\n[{speed}] filtered: {len(bad)}/{N_EPISODES} unsafe, min h {h_min:.4f}, "
+        f"fallbacks {n_fb}, QP retries {filt.retries}"
+    )
     print(f"unfiltered: {n_coll}/{N_EPISODES} collide")
     assert n_coll >= 0.8 * N_EPISODES, f"only {n_coll}/{N_EPISODES} unfiltered episodes collide"

@@ -168,3 +168,24 @@ def test_clear_errors(robot):
         robot.update(np.full(7, np.nan))
     with pytest.raises(UnknownNameError):
         RobotModel.load("no_such_robot")
+
+
+def test_point_step_bound_covers_sampled_motions(robot):
+    """No sphere moves farther in one period than the bound, under commands of the box."""
+    rng = np.random.default_rng(7)
+    dt = 0.02
+    worst = 0.0
+    for _ in range(20):
+        q = robot.random_configuration(rng)
+        robot.update(q)
+        bound = robot.sphere_step_bound(dt)
+        P0 = robot.sphere_centers().copy()
+        for _ in range(10):
+            # vertices of the box (the largest motions) and random interior commands
+            u = robot.v_max * (rng.choice([-1.0, 1.0], robot.nv) if rng.uniform() < 0.5 else 1.0)
+            u = u * rng.uniform(0.5, 1.0, robot.nv)
+            d = np.linalg.norm(robot.sphere_centers(q + u * dt) - P0, axis=1)
+            assert np.all(d <= bound + 1e-12)
+            worst = max(worst, float(np.max(d / bound)))
+            robot.update(q)
+    assert 0.2 < worst < 1.0  # the bound holds and is not vacuous

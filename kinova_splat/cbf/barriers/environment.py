@@ -219,6 +219,12 @@ class EnvironmentBarrier(Barrier):
         info = EnvironmentInfo(m, best, int(cnt.sum()), self.prune_error, self.delta)
         return BarrierValue(h, grad, finite, info=info)
 
+    def step_bound(self, ctx: StepContext, value: BarrierValue) -> float | None:
+        """The soft-min of 1-Lipschitz clearances is 1-Lipschitz in the sphere positions:
+        ``h`` drops by at most the largest sphere displacement of one period."""
+        bound = getattr(ctx.robot, "sphere_step_bound", None)
+        return None if bound is None else float(np.max(bound(ctx.dt), initial=0.0))
+
     def reference(self, robot, gaussian_map) -> float:
         """Unpruned composite ``h`` by brute force over every pair (slow; for tests)."""
         P = robot.sphere_centers()

@@ -78,6 +78,12 @@ class HalfSpaceBarrier(Barrier):
     def row_names(self) -> tuple[str, ...]:
         return self._names
 
+    def step_bound(self, ctx: StepContext, value: BarrierValue) -> float | None:
+        """The soft-min of 1-Lipschitz clearances is 1-Lipschitz in the sphere positions:
+        ``h`` drops by at most the largest sphere displacement of one period."""
+        bound = getattr(ctx.robot, "sphere_step_bound", None)
+        return None if bound is None else float(np.max(bound(ctx.dt), initial=0.0))
+
     def compute(self, ctx: StepContext) -> BarrierValue:
         robot = ctx.robot
         P = robot.sphere_centers()[self._moving]  # [S, 3]

@@ -104,6 +104,17 @@ class SelfCollisionBarrier(Barrier):
         """Exact distances [m] (no margin) of every geometry pair at the robot's current state."""
         return self.compute(StepContext(robot, np.zeros(robot.nu))).h + self.margin
 
+    def step_bound(self, ctx: StepContext, value: BarrierValue) -> float | None:
+        """A pair's distance drops by at most the sum of its witness points' displacements
+        (each bounded by the robot's ``point_step_bound``); the largest over the pairs."""
+        robot = cast(ArmState, ctx.robot)
+        bound = getattr(robot, "point_step_bound", None)
+        if bound is None or not len(self.geom_pairs):
+            return None
+        b1 = bound(self._body1, self.witness[:, 0], ctx.dt)
+        b2 = bound(self._body2, self.witness[:, 1], ctx.dt)
+        return float(np.max(b1 + b2))
+
     def compute(self, ctx: StepContext) -> BarrierValue:
         robot = cast(ArmState, ctx.robot)
         robot.update_geometry()

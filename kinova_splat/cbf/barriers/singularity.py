@@ -59,6 +59,11 @@ class SingularityBarrier(Barrier):
     def n_rows(self) -> int:
         return 1
 
+    def step_bound(self, ctx: StepContext, value: BarrierValue) -> float | None:
+        """First order only (not a proof): ``2 · Σ_i |∂h/∂q_i| v_max,i dt``."""
+        lo, hi = ctx.robot.control_bounds()
+        return float(2.0 * np.abs(value.grad[0]) @ np.maximum(-lo, hi) * ctx.dt)
+
     def compute(self, ctx: StepContext) -> BarrierValue:
         robot = cast(ArmState, ctx.robot)
         J = robot.frame_jacobian(self.frame, reference="world")  # [6, nv] LOCAL_WORLD_ALIGNED

@@ -255,6 +255,12 @@ class UnknownSpaceBarrier(Barrier):
         )
         return BarrierValue(np.full(1, np.inf), np.zeros((1, nu)), np.zeros(1, bool), info=info)
 
+    def step_bound(self, ctx: StepContext, value: BarrierValue) -> float | None:
+        """The soft-min of 1-Lipschitz clearances is 1-Lipschitz in the sphere positions:
+        ``h`` drops by at most the largest sphere displacement of one period."""
+        bound = getattr(ctx.robot, "sphere_step_bound", None)
+        return None if bound is None else float(np.max(bound(ctx.dt), initial=0.0))
+
     def compute(self, ctx: StepContext) -> BarrierValue:
         robot = ctx.robot
         grid = ctx.world.occupancy
