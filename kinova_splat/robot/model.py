@@ -229,6 +229,7 @@ class RobotModel:
         )
         self.nu = self.nv  # velocity control: the inputs are the joint velocities
         self._scratch = self.model.createData()  # for rollouts that leave the state untouched
+        self._masks: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._q: np.ndarray | None = None
         self._centers: np.ndarray | None = None
 
@@ -323,11 +324,23 @@ class RobotModel:
         """
         J = self.data.J
         P, N = points, directions
-        pxn = np.empty(np.broadcast_shapes(P.shape, N.shape))
+        pxn = np.empty(N.shape if P.shape == N.shape else np.broadcast_shapes(P.shape, N.shape))
         pxn[..., 0] = P[..., 1] * N[..., 2] - P[..., 2] * N[..., 1]
         pxn[..., 1] = P[..., 2] * N[..., 0] - P[..., 0] * N[..., 2]
         pxn[..., 2] = P[..., 0] * N[..., 1] - P[..., 1] * N[..., 0]
-        return (N @ J[:3] + pxn @ J[3:]) * self._support[bodies]
+        return (N @ J[:3] + pxn @ J[3:]) * self._mask_of(bodies)
+
+    def _mask_of(self, bodies) -> np.ndarray:
+        """``support_mask(bodies)``, cached for the arrays barriers pass every step."""
+        hit = self._masks.get(id(bodies))
+        if hit is not None and hit[0] is bodies:
+            return hit[1]
+        mask = self._support[np.asarray(bodies, dtype=int)]
+        if isinstance(bodies, np.ndarray):
+            if len(self._masks) > 64:
+                self._masks.clear()
+            self._masks[id(bodies)] = (bodies, mask)
+        return mask
 
     def point_step_bound(self, bodies, points: np.ndarray, dt: float, scale: float = 1.0):
         """Upper bound [k] on how far world points fixed on ``bodies`` can move in one
@@ -381,9 +394,10 @@ class RobotModel:
         self._ensure(q)
         return self.data.oMf[fid].homogeneous.copy()
 
-    def frame_jacobian(self, name: str, q=None, reference: str = "world") -> np.ndarray:
-        """Frame Jacobian [6, nv], rows (linear; angular); see the module docstring."""
-        fid = self.frame_id(name)
+    def frame_jacobian(self, name: str | int, q=None, reference: str = "world") -> np.ndarray:
+        """Frame Jacobian [6, nv], rows (linear; angular); see the module docstring.
+        ``name`` may be a frame id (:meth:`frame_id`) on hot paths."""
+        fid = name if isinstance(name, int) else self.frame_id(name)
         ref = {"world": pin.LOCAL_WORLD_ALIGNED, "local": pin.LOCAL}.get(reference)
         if ref is None:
             raise UnknownNameError(f"unknown reference {reference!r}; use 'world' or 'local'")

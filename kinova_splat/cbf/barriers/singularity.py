@@ -66,7 +66,7 @@ class SingularityBarrier(Barrier):
 
     def compute(self, ctx: StepContext) -> BarrierValue:
         robot = cast(ArmState, ctx.robot)
-        J = robot.frame_jacobian(self.frame, reference="world")  # [6, nv] LOCAL_WORLD_ALIGNED
+        J = robot.frame_jacobian(self._fid, reference="world")  # [6, nv] LOCAL_WORLD_ALIGNED
         man, g = _manipulability_grad(np.ascontiguousarray(J[:, self._cols]))
         grad = np.zeros((1, robot.nu))
         grad[0, self._cols] = g
