@@ -222,6 +222,7 @@ class SafetyFilter:
             robot.frame_id(self.task_frame)
         self._lo, self._hi = robot.control_bounds()
         self.u_lo, self.u_hi = c.velocity_scale * self._lo, c.velocity_scale * self._hi
+        self._soft_barriers = [b for b in self.barriers if b.soft]
         self.events: list[FilterEvent] = []
         self.retries = 0  # solves that needed the cold retry
         self._qp: Any = None
@@ -296,9 +297,14 @@ class SafetyFilter:
         robot.update(q)
         ctx = self.context(u_ref, motion)
         hard, soft, values = self.constraints(ctx, soft_rows)
-        scale, limiter = self.speed_scale(ctx, values)
-        self.u_lo, self.u_hi = scale * self._lo, scale * self._hi
-        if frontier_distance is None:
+        if self.config.speed == "fixed":  # the box of the constructor
+            scale, limiter = self.config.velocity_scale, ""
+        else:
+            scale, limiter = self.speed_scale(ctx, values)
+            self.u_lo, self.u_hi = scale * self._lo, scale * self._hi
+        if frontier_distance is None and not self._soft_barriers:
+            frontier_distance = np.inf
+        elif frontier_distance is None:
             cues = [
                 getattr(v.info, "frontier_distance", np.inf)
                 for b, v in zip(self.barriers, values.values())
