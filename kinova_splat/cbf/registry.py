@@ -58,6 +58,15 @@ class SceneInfo:
 
     planes: list[tuple[np.ndarray, float]] = field(default_factory=list)
 
+    def resolve_planes(self, planes="scene") -> list:
+        """A barrier's ``planes`` parameter: ``"scene"`` (these planes) or an explicit list of
+        ``(normal, offset)``."""
+        if isinstance(planes, str):
+            if planes != "scene":
+                raise ConfigError(f"planes: 'scene' or a list of (normal, offset), got {planes!r}")
+            return list(self.planes)
+        return list(planes)
+
 
 def register_barrier(name: str):
     """Class decorator: register a :class:`Barrier` subclass under ``name``."""

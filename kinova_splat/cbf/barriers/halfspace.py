@@ -66,11 +66,7 @@ class HalfSpaceBarrier(Barrier):
     @classmethod
     def from_spec(cls, robot, scene, planes="scene", **params) -> HalfSpaceBarrier:
         """``planes="scene"`` (default): the scene's known planes."""
-        if isinstance(planes, str):
-            if planes != "scene":
-                raise ShapeError(f"planes: 'scene' or a list of (normal, offset), got {planes!r}")
-            planes = scene.planes
-        return cls(robot, planes=planes, **params)
+        return cls(robot, planes=scene.resolve_planes(planes), **params)
 
     def n_rows(self) -> int:
         return len(self.offsets)

@@ -201,11 +201,7 @@ class UnknownSpaceBarrier(Barrier):
     @classmethod
     def from_spec(cls, robot, scene, planes="scene", **params) -> UnknownSpaceBarrier:
         """``planes="scene"`` (default): the scene's known planes (``SceneInfo.planes``)."""
-        if isinstance(planes, str):
-            if planes != "scene":
-                raise ShapeError(f"planes: 'scene' or a list of (normal, offset), got {planes!r}")
-            planes = scene.planes
-        return cls(robot, planes=planes, **params)
+        return cls(robot, planes=scene.resolve_planes(planes), **params)
 
     # ------------------------------------------------------------------ map updates
     def cells_of(self, grid) -> np.ndarray:
