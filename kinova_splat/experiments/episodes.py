@@ -171,7 +171,7 @@ def episode_targets(
     def ok(p: np.ndarray) -> bool:
         d = np.linalg.norm(p - s)
         pb = np.linalg.solve(T_wb, np.r_[p, 1.0])[:3]
-        return reach[0] <= d <= reach[1] and pb[0] >= min_forward and pb[2] >= min_height
+        return bool(reach[0] <= d <= reach[1] and pb[0] >= min_forward and pb[2] >= min_height)
 
     out: list[EpisodeGoal] = []
     failed: set[tuple[int, str]] = set()
@@ -182,7 +182,8 @@ def episode_targets(
             raise ValueError(f"no geom of {env.scene_path} gives a reachable {kind!r} goal")
         i = live[rng.integers(len(live))]
         for _ in range(tries_per_geom):
-            p = _draw_goal(kind, *boxes[i][1:], s, cam_home, rng, beyond)
+            _, c, R, e = boxes[i]
+            p = _draw_goal(kind, c, R, e, s, cam_home, rng, beyond)
             if p is not None and ok(p):
                 out.append(EpisodeGoal(p, kind, boxes[i][0]))
                 break
@@ -227,13 +228,13 @@ def run_episode(
     that no map Gaussian lies within ``unmapped_radius`` of: geometry the map never held),
     ``first_contact_step`` (−1: none), ``contact_geoms`` (scene geoms touched, ``;``-joined),
     ``min_clearance`` [m] (true, from MuJoCo), ``min_h_<label>`` of every hard barrier,
-    ``fallback_steps``, ``blocked_steps``, ``final_goal_error`` [m], ``wall_s``, ``map_s``
-    (of which mapping), ``start_views``.  ``filter_overrides``: other
-    :class:`FilterConfig` fields (default: today's defaults).  ``trace=True`` adds
-    ``trace``: per-step dicts (the controller's log plus contacts, clearance, goal error,
-    |u|, |u_ref| and the measured ``q``).
+    ``fallback_steps``, ``blocked_steps``, ``final_goal_error`` [m], ``wall_s``, ``cpu_s``
+    (process CPU time), ``map_s`` (wall time of the mapping), ``start_views``.
+    ``filter_overrides``: other :class:`FilterConfig` fields (default: today's defaults).
+    ``trace=True`` adds ``trace``: per-step dicts (the controller's log plus contacts,
+    clearance, goal error, |u|, |u_ref| and the measured ``q``).
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rng = np.random.default_rng(seed)
     robot = env.robot
     target = np.asarray(target, float).reshape(3)
@@ -348,6 +349,7 @@ def run_episode(
         **{f"min_h_{lab}": float(v) for lab, v in h_min.items()},
         "final_goal_error": err,
         "wall_s": round(time.perf_counter() - t0, 3),
+        "cpu_s": round(time.process_time() - c0, 3),
         "map_s": round(map_s, 3),
     }
     if trace:

@@ -131,7 +131,7 @@ def _candidate_poses(env: ShelfEnv, rng: np.random.Generator, n: int, roi_radius
     d = t - s
     az0 = np.arctan2(d[1], d[0])
     el0 = np.arctan2(d[2], np.hypot(d[0], d[1]))
-    out = []
+    out: list[tuple[np.ndarray, np.ndarray]] = []
     tries = 0
     while len(out) < n and tries < 20 * n:
         tries += 1

@@ -2,10 +2,10 @@
   Test scene "clutter": a table with boxes of different heights, some behind others.
 
   Hidden: a tall box (back_tower) and a low box (back_low) stand behind the front boxes
-  (occluded from the views of the table front), and a floor lamp (lamp_post, lamp_arm,
-  lamp_head) rises behind and beside the base with its head (r = 6 cm) hanging at
-  z = 0.72 m over the forearm, 7 cm clear of it at home and above and behind every view
-  of the wrist camera.  Visible: the table, the front boxes (front_tall,
+  (mostly occluded: the three derived start views see a sliver of each), and a floor
+  lamp (lamp_post, lamp_arm, lamp_head) rises behind and beside the base with its head
+  (r = 6 cm) hanging at z = 0.72 m over the forearm, 7 cm clear of it at home, above and
+  behind every view of the wrist camera (no start view sees any part of the lamp).  Visible: the table, the front boxes (front_tall,
   front_wide, front_small) and the target box.  Scene format: docs/scenes.md.
 -->
 <mujoco model="clutter">

@@ -5,8 +5,8 @@
   base to x = 0.6 m, and a rail (rail, r = 3.5 cm, on two hangers) hung under it across
   the arm's path at x = 0.34 m, z = 0.67 m: 10 cm above the forearm at home, above and
   behind the wrist camera.  The forearm rises into the rail as the arm reaches forward
-  or up; the wrist camera looks forward and down from below it, so no view of the
-  counter sees it.  Visible: the counter, its back splash, the objects on it (the target
+  or up; the wrist camera looks forward and down from below it, so none of the three
+  derived start views sees the board, the rail or its hangers.  Visible: the counter, its back splash, the objects on it (the target
   box).  Scene format: docs/scenes.md.
 -->
 <mujoco model="overhang">

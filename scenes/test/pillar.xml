@@ -3,9 +3,11 @@
 
   Hidden: two floor-to-ceiling posts (pillar_left, pillar_right, r = 4 cm) beside the
   shoulder and elbow, at x = 0.15-0.20 m and 0.17-0.19 m either side of the arm's plane
-  at home (7-10 cm clear of it), behind every view of the wrist camera: the elbow and
-  forearm swing into them when the arm turns toward either half of the wide bench.
-  Visible: the bench and the objects on it (the target mug).
+  at home (7-10 cm clear of it), behind the wrist camera: the elbow and forearm swing
+  into them when the arm turns toward either half of the wide bench.  Of the three
+  derived start views (kinova_splat.experiments.start_views) none sees pillar_right and
+  one sees a 13 cm band (z 0.52-0.65 m) of pillar_left's far side.  Visible: the bench
+  and the objects on it (the target mug).
   Scene format: docs/scenes.md.  Angles in radians.
 -->
 <mujoco model="pillar">
@@ -42,7 +44,7 @@
     <geom name="bottle" type="capsule" pos="0.84 0.02 0.42" size="0.03 0.09" rgba="0.95 0.85 0.10 1"/>
     <site name="target" pos="0.68 -0.06 0.46" size="0.015" rgba="1 1 0 0.5" group="5"/>
 
-    <!-- hidden: two floor-to-ceiling posts beside the shoulder, behind the wrist camera -->
+    <!-- hidden: two floor-to-ceiling posts beside the shoulder and elbow -->
     <geom name="pillar_left" type="cylinder" pos="0.20 0.17 0.65" size="0.04 0.65" rgba="0.80 0.80 0.78 1"/>
     <geom name="pillar_right" type="cylinder" pos="0.15 -0.19 0.65" size="0.04 0.65" rgba="0.80 0.80 0.78 1"/>
   </worldbody>

@@ -5,9 +5,10 @@
   behind the base to x = 0.48 m (just short of the table), with a shelf board on it
   (wall_shelf, z = 0.66 m, reaching to 0.135 m from the arm's plane, x < 0.35 m), and a
   waist-high cabinet (side_cabinet, top at z = 0.62 m) 0.20 m to the right of the base:
-  all lie outside the wrist camera's forward cone at every view of the table (the shelf
-  above it), and the forearm and wrist swing into them (the shelf's edge, the wall's end,
-  the cabinet's top edge) when the arm turns toward the ends of the wide table.  Visible: the table and the objects on it (the target can).
+  the forearm and wrist swing into them (the shelf's edge, the wall's end, the cabinet's
+  top edge) when the arm turns toward the ends of the wide table.  The three derived
+  start views see only the wall's end below the table top's height (x > 0.4 m,
+  z < 0.43 m); the shelf and the cabinet, above and beside the forward cone, stay unseen.  Visible: the table and the objects on it (the target can).
   Scene format: docs/scenes.md.
 -->
 <mujoco model="side_wall">
