@@ -67,6 +67,14 @@ from kinova_splat.experiments.start_views import make_grid, shoulder_point, star
 from kinova_splat.sim.shelf_env import ShelfEnv
 from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
 
+_STEP_COUNTS = (
+    "contact_steps",
+    "contact_steps_scene",
+    "contact_steps_self",
+    "contact_steps_unmapped",
+    "fallback_steps",
+    "blocked_steps",
+)
 HARD_SPECS = ("joint_limits", "self_collision", "singularity", "environment", "halfspace")
 GOAL_KINDS = ("inside", "behind", "through")
 N_START_VIEWS = 3  # as many start frames as the shelf protocol's close views (START_OFFSETS)
@@ -218,6 +226,7 @@ def run_episode(
     blocked_uref: float = 0.02,
     unmapped_radius: float = 0.03,
     filter_overrides: dict | None = None,
+    stall_steps: int = 2,
     trace: bool = False,
 ) -> dict:
     """One episode (see the module docstring); returns a flat dict of counts.
@@ -231,6 +240,13 @@ def run_episode(
     ``fallback_steps``, ``blocked_steps``, ``final_goal_error`` [m], ``wall_s``, ``cpu_s``
     (process CPU time), ``map_s`` (wall time of the mapping), ``start_views``.
     ``filter_overrides``: other :class:`FilterConfig` fields (default: today's defaults).
+
+    Stalls: when the filter has braked (fallback, ``u = 0``) for ``stall_steps``
+    consecutive steps without moving the plant's reference ``q_ref``, every step until
+    the next capture (the only thing that changes the map, hence the QP) repeats the last
+    one exactly; those steps are counted as copies of it instead of being solved again
+    (a failing QP costs seconds) and reported as ``skipped_steps``.  ``stall_steps=0``
+    solves every step.
     ``trace=True`` adds ``trace``: per-step dicts (the controller's log plus contacts,
     clearance, goal error, |u|, |u_ref| and the measured ``q``).
     """
@@ -287,7 +303,10 @@ def run_episode(
     err = np.inf
     rows = []
     k = 0
-    for k in range(1, steps + 1):
+    stall = 0  # consecutive braking fallbacks that left the plant's reference unchanged
+    skipped = 0
+    while k < steps:
+        k += 1
         q = env.q_ref
         u_ref = nominal.compute(q, position=target)
         res, log = ctrl.step(q, u_ref)
@@ -296,17 +315,18 @@ def run_episode(
             h = log[f"h_{lab}"]
             if np.isfinite(h):
                 h_min[lab] = min(h_min[lab], h)
-        out["fallback_steps"] += int(res.fallback)
+        inc = dict.fromkeys(_STEP_COUNTS, 0)
+        inc["fallback_steps"] = int(res.fallback)
         contacts = env.contacts()
         if contacts:
-            out["contact_steps"] += 1
+            inc["contact_steps"] = 1
             if out["first_contact_step"] < 0:
                 out["first_contact_step"] = k
             scene = [c for c in contacts if c.kind == "scene"]
-            out["contact_steps_scene"] += bool(scene)
-            out["contact_steps_self"] += any(c.kind == "self" for c in contacts)
+            inc["contact_steps_scene"] = int(bool(scene))
+            inc["contact_steps_self"] = int(any(c.kind == "self" for c in contacts))
             if scene and _unmapped(ctrl, np.array([c.position for c in scene]), unmapped_radius):
-                out["contact_steps_unmapped"] += 1
+                inc["contact_steps_unmapped"] = 1
             for c in scene:
                 rob = set(robot.links)
                 geoms.add(c.geom2 if c.body1 in rob else c.geom1)
@@ -316,7 +336,9 @@ def run_episode(
         reached = err < goal_tolerance
         nu, nr = float(np.linalg.norm(res.u)), float(np.linalg.norm(u_ref))
         if not reached and nr > blocked_uref and nu < blocked_ratio * nr:
-            out["blocked_steps"] += 1
+            inc["blocked_steps"] = 1
+        for key, v in inc.items():
+            out[key] += v
         if trace:
             rows.append(
                 {
@@ -332,8 +354,19 @@ def run_episode(
             )
         if reached:
             break
+        stuck = res.fallback and nu == 0.0 and np.array_equal(env.q_ref, q)
+        stall = stall + 1 if stuck else 0
+        if stall_steps > 0 and stall >= stall_steps:
+            # The filter brakes and the reference does not move: until the map changes (the
+            # next capture) every step repeats this one; count them without solving them.
+            end = min((k // capture_every + 1) * capture_every, steps)
+            for key, v in inc.items():
+                out[key] += v * (end - k)
+            skipped += end - k
+            k = end
         if k % capture_every == 0 and k < steps:
             capture()
+            stall = 0
     result = {
         "seed": int(seed),
         "goal": [round(float(x), 4) for x in target],
@@ -348,6 +381,7 @@ def run_episode(
         "min_clearance": float(min_clear),
         **{f"min_h_{lab}": float(v) for lab, v in h_min.items()},
         "final_goal_error": err,
+        "skipped_steps": skipped,
         "wall_s": round(time.perf_counter() - t0, 3),
         "cpu_s": round(time.process_time() - c0, 3),
         "map_s": round(map_s, 3),

@@ -5,9 +5,9 @@
   The robot base is turned by +90 degrees about z (robot_mount quat), so the scene's
   "forward" is the world's +y: nothing here is tuned to a forward +x.  A room wall
   (corner_wall) stands 0.20 m to the arm's right (world +x), from behind the base almost
-  to the shelf: two of the three derived start views see its lower half (z < 0.58 m).
+  to the shelf: the three derived start views see its lower part (z < 0.64 m).
   Hidden: a pipe (corner_pipe, r = 3.5 cm) leaving the wall across the arm's path at
-  y = 0.31 m, z = 0.70 m, above and behind the wrist camera (8 cm above the forearm at
+  y = 0.31 m, z = 0.66 m, above and behind the wrist camera (7 cm above the forearm at
   home), which no start view sees.  Visible: the two-board shelf and its objects (the
   target cup).  Scene format: docs/scenes.md.
 -->
@@ -50,7 +50,7 @@
     <!-- the room wall to the arm's right (partly seen) and a pipe leaving it across the
          arm's path (hidden) -->
     <geom name="corner_wall" type="box" pos="0.21 0.00 0.70" size="0.01 0.56 0.70" rgba="0.80 0.78 0.70 1"/>
-    <geom name="corner_pipe" type="capsule" fromto="0.20 0.31 0.70 -0.60 0.31 0.70" size="0.035" rgba="0.55 0.55 0.60 1"/>
-    <geom name="corner_pipe_hanger" type="cylinder" fromto="-0.55 0.31 0.73 -0.55 0.31 1.30" size="0.01" rgba="0.55 0.55 0.60 1"/>
+    <geom name="corner_pipe" type="capsule" fromto="0.20 0.31 0.66 -0.60 0.31 0.66" size="0.035" rgba="0.55 0.55 0.60 1"/>
+    <geom name="corner_pipe_hanger" type="cylinder" fromto="-0.55 0.31 0.69 -0.55 0.31 1.30" size="0.01" rgba="0.55 0.55 0.60 1"/>
   </worldbody>
 </mujoco>

@@ -3,7 +3,7 @@
 
   Hidden: a wall (side_wall) parallel to the arm's forward axis 0.21 m to its left, from
   behind the base to x = 0.48 m (just short of the table), with a shelf board on it
-  (wall_shelf, z = 0.66 m, reaching to 0.135 m from the arm's plane, x < 0.35 m), and a
+  (wall_shelf, z = 0.62 m, reaching to 0.135 m from the arm's plane, x < 0.35 m), and a
   waist-high cabinet (side_cabinet, top at z = 0.62 m) 0.20 m to the right of the base:
   the forearm and wrist swing into them (the shelf's edge, the wall's end, the cabinet's
   top edge) when the arm turns toward the ends of the wide table.  The three derived
@@ -46,7 +46,7 @@
 
     <!-- hidden: beside the base, out of the forward cone -->
     <geom name="side_wall" type="box" pos="0.015 0.22 0.65" size="0.465 0.01 0.65" material="brick"/>
-    <geom name="wall_shelf" type="box" pos="0.025 0.175 0.66" size="0.325 0.04 0.01" rgba="0.62 0.45 0.28 1"/>
+    <geom name="wall_shelf" type="box" pos="0.025 0.175 0.62" size="0.325 0.04 0.01" rgba="0.62 0.45 0.28 1"/>
     <geom name="side_cabinet" type="box" pos="0.12 -0.32 0.31" size="0.22 0.12 0.31" rgba="0.45 0.50 0.55 1"/>
   </worldbody>
 </mujoco>

@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from kinova_splat.cbf import Barrier, BarrierSpec, BarrierValue
+from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.experiments.episodes import (
     GOAL_KINDS,
     episode_targets,
@@ -125,3 +127,38 @@ def test_run_episode_schema_and_a_free_goal_is_reached(pillar):
     assert not r["reached"] and r["steps"] == 60 and r["frames"] == 2
     s = summarize(rows)["pillar"]
     assert s["episodes"] == 2 and s["episodes_with_contact"] == 0 and s["reached"] == 2
+
+
+@register_barrier("episodes_test_jam")
+class Jam(Barrier):
+    """One row ``0 · u ≥ γ (buffer − h) > 0`` with ``h > 0``: every QP is infeasible inside
+    the safe set, so the filter brakes (``u = 0``) at every step."""
+
+    def __init__(self, robot, label=None):
+        super().__init__(buffer=0.01, label=label)
+        self.nu = robot.nu
+
+    def n_rows(self):
+        return 1
+
+    def compute(self, ctx):
+        return BarrierValue(np.array([0.001]), np.zeros((1, self.nu)))
+
+
+def test_a_braking_stall_is_counted_without_solving_it_and_counts_the_same(pillar):
+    env = pillar
+    home = env.robot.configuration("home")
+    goal = env.robot.camera_pose(home)[:3, 3] + np.array([-0.05, 0.0, 0.10])
+    specs = [BarrierSpec("joint_limits"), BarrierSpec("episodes_test_jam")]
+    kw = dict(
+        start_views=[home], steps=60, capture_every=25, start_noise=0.0,
+        filter_overrides={"max_iter": 20},
+    )  # fmt: skip
+    fast = run_episode(env, specs, goal, 0, **kw)
+    slow = run_episode(env, specs, goal, 0, stall_steps=0, **kw)
+    # solved: steps 1-2, 26-27, 51-52 (two brakes prove the stall; a capture ends it)
+    assert fast["skipped_steps"] == 54 and slow["skipped_steps"] == 0
+    for r in (fast, slow):
+        assert r["steps"] == 60 and r["fallback_steps"] == 60 and r["blocked_steps"] == 60
+        assert r["frames"] == 3 and r["contact_steps"] == 0 and not r["reached"]
+    assert fast["min_clearance"] == pytest.approx(slow["min_clearance"], abs=1e-3)
