@@ -13,6 +13,7 @@ One episode (:func:`run_episode`):
    :class:`~kinova_splat.splat.mapping.OccupancyGrid` (over
    :func:`~kinova_splat.experiments.start_views.workspace_bounds`); the map view is
    updated with :meth:`SplatCBFController.update_map`.  Nothing else enters the map.
+   :func:`run_episodes` uses ``N_START_VIEWS`` (3) views per scene, computed once.
 2. Reset to ``home`` (plus seeded noise of ``start_noise`` rad, kept only if the arm is
    then free) and drive the camera toward the ``target`` position with the
    :class:`~kinova_splat.cbf.nominal.NominalController` (mink; velocity limit
@@ -29,7 +30,8 @@ It returns counts (see :func:`run_episode`): simulator contact steps (scene and 
 minimum true clearance (:func:`~kinova_splat.experiments.evaluation.true_clearance`), the
 minimum ``h`` of every hard barrier (the controller's ``h_<label>`` log keys), fallback
 steps, steps, and ``blocked`` steps: the goal not reached, ``‖u_ref‖`` above
-``blocked_uref`` and the filtered command below 5 % of it.
+``blocked_uref`` and the filtered command below 5 % of it.  A braking stall (the QP fails at
+every step and the arm does not move) is counted, not re-solved, until the next capture.
 
 Goals (:func:`episode_targets`) are derived from the scene's geoms, not written per scene:
 points *inside* a geom, *behind* it (beyond it, horizontally, seen from the shoulder) and
