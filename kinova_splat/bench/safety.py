@@ -11,9 +11,20 @@ along filtered episodes toward targets inside / behind / through the shelf):
 * ``qp_solve``: the proxsuite update + solve alone (5e5 map problems);
 * ``panda_safety_step``: the same filter on the Franka Panda (21 spheres) at the shelf;
 * ``no_env_step``: the same filter without any scene barrier (joint limits,
-  self-collision, singularity, QP): the fixed cost both scene-barrier designs share.
+  self-collision, singularity, QP): the fixed cost both scene-barrier designs share;
+* ``safety_step_all``: every hard row of the default lists plus ``unknown_space`` (joint
+  limits, self-collision, singularity, environment, half-space, unknown space) at 5e5
+  Gaussians, the occupancy grid observed from three derived start views of the shelf with
+  the robot's start volume known free; ``unknown_space_compute``: that row's own
+  :meth:`~kinova_splat.cbf.barrier.Barrier.compute` at the same states;
+* ``free_space_speed`` (a figure, not a timing): filtered episodes with a nominal asking for
+  the full joint speeds (ground-truth map, the default filter: adaptive speed, next-state
+  check): the median over free-space steps (true clearance ≥ 0.10 m, nominal at ≥ 99 % of
+  some joint's limit) of ``max_i |u_i| / v_max,i``, and the minimum hard ``h`` over the
+  episodes.
 
-Ratios: ``per_gaussian_over_composite`` (at 1e5, whole steps), ``safety_step_5e5_over_1e4``
+Ratios: ``unknown_space_share`` (``unknown_space_compute`` over ``safety_step_all``),
+``per_gaussian_over_composite`` (at 1e5, whole steps), ``safety_step_5e5_over_1e4``
 (growth) and ``per_gaussian_env_over_composite_env`` (at 1e5: the scene barrier's own
 share of a step, ``(step − no_env_step)``, per-Gaussian over composite).
 """
@@ -22,7 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from kinova_splat.bench import Suite, time_call
+from kinova_splat.bench import Result, Suite, time_call
 from kinova_splat.cbf import (
     BarrierSpec,
     FilterConfig,
@@ -127,6 +138,16 @@ def _time_filter(filt, states, n, name, params):
     return res
 
 
+def _replay(filt: SafetyFilter, p: QPProblem):
+    """Solve a recorded problem as the filter does (a failed solve: one cold retry)."""
+    from kinova_splat.errors import InfeasibleQPError
+
+    try:
+        return filt._solve(p)
+    except InfeasibleQPError as exc:
+        return filt._retry(p, exc)
+
+
 def run(quick: bool = False) -> Suite:
     suite = Suite("safety")
     n = 200 if quick else 400
@@ -151,7 +172,7 @@ def run(quick: bool = False) -> Suite:
     # the QP alone: proxsuite update + solve of the recorded problems (warm-started in order)
     suite.results.append(
         time_call(
-            lambda i: qp_filter._solve(problems[i % len(problems)]),
+            lambda i: _replay(qp_filter, problems[i % len(problems)]),
             n,
             warmup=20,
             name="qp_solve",
@@ -204,5 +225,95 @@ def run(quick: bool = False) -> Suite:
             {"gaussians": len(gmap), "robot": panda.name, "spheres": len(panda.spheres.radius)},
         )
     )
+    _all_rows(suite, env, maps[SIZES[-1]], states, n)
+    _free_space_speed(suite, env, maps[SIZES[0]], quick)
     env.close()
     return suite
+
+
+ALL_ROWS = ARM_ROWS + ("environment", "halfspace", "unknown_space")
+
+
+def _all_rows(suite: Suite, env, gmap, states, n: int) -> None:
+    """``safety_step_all`` and ``unknown_space_compute`` (see the module docstring)."""
+    from kinova_splat.cbf import SceneInfo
+    from kinova_splat.cbf.interface import StepContext
+    from kinova_splat.experiments.episodes import KNOWN_SPACE_VOXEL
+    from kinova_splat.experiments.shelf import mark_start_volume, scene_planes
+    from kinova_splat.experiments.start_views import make_grid, start_views
+
+    r = env.robot
+    grid = make_grid(env, voxel=KNOWN_SPACE_VOXEL)
+    for i, q in enumerate(start_views(env, n=3)):
+        env.reset(q)
+        mark_start_volume(env, grid, 0.06, boxes=i == 0)
+        grid.integrate(env.render_rgbd())
+    env.reset("home")
+    mark_start_volume(env, grid, 0.06, boxes=False)
+    scene = SceneInfo(planes=scene_planes(env))
+    bars = build_barriers([BarrierSpec(x) for x in ALL_ROWS], r, scene)
+    world = MapView(gmap, occupancy=grid)
+    filt = SafetyFilter(r, bars, world=world)
+    res = _time_filter(
+        filt, states, n, "safety_step_all", {"gaussians": len(gmap), "robot": r.name}
+    )
+    res.extra["rows"] = list(ALL_ROWS)
+    suite.results.append(res)
+    bar = next(b for b in bars if b.label == "unknown_space")
+
+    def compute(i):
+        q, u = states[i % len(states)]
+        r.update(q)
+        bar.compute(StepContext(r, u, world, filt.config.dt))
+
+    unk = time_call(
+        compute,
+        n,
+        warmup=5,
+        name="unknown_space_compute",
+        params={"cells": len(getattr(bar, "index", None) or ())},
+    )
+    suite.results.append(unk)
+    suite.ratios["unknown_space_share"] = unk.median_ms / res.median_ms
+
+
+def _free_space_speed(suite: Suite, env, gmap, quick: bool) -> None:
+    """``free_space_speed`` (see the module docstring): timed as the filter's median step
+    over those episodes; the figure is ``extra["median_fraction"]`` (also the ratio
+    ``free_space_velocity_fraction``) next to ``extra["min_h"]``."""
+    from kinova_splat.experiments.evaluation import true_clearance
+
+    r = env.robot
+    filt = safety_filter(r, gmap)
+    ctrl = NominalController(env.model, r, velocity_scale=1.0, max_speed=3.0, dt=env.control_dt)
+    rng = np.random.default_rng(5)
+    fractions: list[float] = []
+    times: list[float] = []
+    h_min, steps = np.inf, 0
+    for k in range(4 if quick else 12):
+        env.reset(r.configuration("home") + rng.normal(size=r.nq) * 0.05)
+        target = np.asarray(TARGETS[k % len(TARGETS)])
+        for _ in range(80):
+            q = env.q_ref
+            u_ref = ctrl.compute(q, position=target)
+            res = filt.solve(q, u_ref)
+            times.append(res.step_ms)
+            h_min = min(h_min, res.h_min)
+            steps += 1
+            asks_full = np.max(np.abs(u_ref) / r.v_max) >= 0.99
+            if asks_full and true_clearance(env, distmax=0.2) >= 0.10:
+                fractions.append(float(np.max(np.abs(res.u) / r.v_max)))
+            env.step(res.u)
+    med = float(np.median(fractions)) if fractions else float("nan")
+    t = np.array(times)
+    suite.results.append(
+        Result(
+            "free_space_speed",
+            {"robot": r.name, "gaussians": len(gmap)},
+            float(np.median(t)),
+            float(np.percentile(t, 90)),
+            steps,
+            extra={"median_fraction": med, "min_h": float(h_min), "free_steps": len(fractions)},
+        )
+    )
+    suite.ratios["free_space_velocity_fraction"] = med

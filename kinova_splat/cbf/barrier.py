@@ -221,6 +221,10 @@ class Barrier(ABC):
 
     name: str = "barrier"
     candidate_check: bool = False
+    # the filter's next-state check evaluates the rows again at q + u·dt and compares them
+    # row by row: False for rows that are exact in discrete time (linear in q) or whose row
+    # set is re-selected every step
+    next_state_check: bool = True
 
     def __init__(
         self,
@@ -256,8 +260,17 @@ class Barrier(ABC):
         """Upper bound [units of h] on how much ``h`` can decrease in one control period
         under any command of the full input box (None: no bound, the row's own discrete-time
         guarantee is relied on, e.g. a linear row).  The filter's speed scaling uses it
-        (see :mod:`kinova_splat.cbf.filter`, "Speed")."""
-        return None
+        (see :mod:`kinova_splat.cbf.filter`, "Speed").
+
+        Default, for a barrier that gives none of its own: twice the first-order drop of its
+        live rows, ``2 · dt · max_k Σ_i |∂h_k/∂u_i| · max(−lo_i, hi_i)`` (an estimate, not a
+        proof: the next-state check is what holds the step), so that a new barrier slows the
+        robot near its boundary like the built-in ones."""
+        grad = value.grad if value.valid is None else value.grad[value.valid]
+        if grad.size == 0:
+            return None
+        lo, hi = ctx.robot.control_bounds()
+        return float(2.0 * ctx.dt * np.max(np.abs(grad) @ np.maximum(-lo, hi)))
 
     def evaluate(self, robot, q, world: MapView | None = None, u_ref=None) -> BarrierValue:
         """Convenience: ``robot.update(q)`` and :meth:`compute` in a fresh context."""

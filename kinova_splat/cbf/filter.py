@@ -26,8 +26,12 @@ number of rows changes), warm-started from the previous solution.
 
 Speed (sampled-data robustness)
 -------------------------------
-The plant holds ``u`` for ``dt``; the CBF rows are first order.  Instead of capping every
-command at a fixed share of the limits, the box is scaled each step by
+The plant holds ``u`` for ``dt``; the CBF rows are first order, so along a curved barrier
+``h`` can fall below the row's prediction by a second-order term, quadratic in ``u``.  Two
+mechanisms make the step safe at the arm's full speed (``speed="adaptive"``, the default,
+``velocity_scale = 1``):
+
+*Speed scaling.*  The box is scaled each step by
 
     s = min(velocity_scale, max(near_velocity_scale, min_b (h_b − tol) / Λ_b))
 
@@ -38,24 +42,48 @@ displacement of one period (their soft-min is 1-Lipschitz in the sphere position
 displacement bound is the robot's ``sphere_step_bound``), for self-collision the sum of
 the witness points' displacements, for the singularity row a first-order estimate.  While
 ``s > near_velocity_scale`` this is a proof for one period: ``h_{k+1} ≥ h_k − s·Λ ≥ 0``
-whatever the QP returns.  Closer than that (``h < near_velocity_scale · Λ``) the box is
-``near_velocity_scale`` (0.3) of the limits, the regime in which the first-order rows with
-their sampled-data buffers are exercised by the forward-invariance tests.  So the arm uses
-its full joint-velocity limits where nothing is within one period's reach and slows only
-near obstacles.  ``speed="fixed"`` (the default) keeps ``velocity_scale · limits`` (0.3).
-Joint limits need no bound: their rows are linear, exact with ``γ·dt ≤ 1``.
+whatever the QP returns.  So the arm uses its full joint-velocity limits where nothing is
+within one period's reach and slows to ``near_velocity_scale`` (0.3) of the limits near
+obstacles, where the plant's tracking lag (the reference is clipped to the measured state
+± ``ShelfEnv.max_tracking_error``) stays within the rows' buffers.
 
-Status (measured): the far regime is a proof; the near regime is not yet robust to a
-nominal that saturates the box.  With a nominal asking for the full joint speeds, the
-ground-truth shelf episodes of ``tests/cbf/test_forward_invariance.py`` reached
-``min h = −0.019`` (seeds 0–3, ``speed="adaptive"``, no fallback), where the default
-(``speed="fixed"``, 0.3, nominal camera speed ≤ 0.5 m/s) keeps ``min h = 0.002`` over 100
-episodes.  The near regime needs a margin from a bound on the one-step second-order term
-of the actual command, which is not implemented.
+*Next-state check* (``next_state_check``, default on).  Every solved command is checked
+against the discrete-time CBF condition of every hard row at the model's next state
+``q⁺ = q + u·dt``:
 
-proxsuite: a solve that ends with ``MAX_ITER_REACHED`` (a feasible but slowly converging
-problem) is retried once from a cold start with ``retry_iter_factor`` times the budget;
-any other failure once from a cold start; :attr:`SafetyFilter.retries` counts them.
+    h(q⁺) ≥ h(q) + dt·b₀ − next_state_tol
+
+with ``b₀`` the row's bound without its sampled-data buffer (``−α(h)``).  For
+``α(h) = γh`` this is ``h(q⁺) ≥ (1 − γ·dt)·h(q) − tol``, which keeps ``h ≥ −tol/(γ·dt)``
+(−5e-7 m with the defaults) step by step on the model, as reported (a pruned soft-min
+reports a lower bound on its exact value, whose jumps as terms cross the cut are below
+``ε/N``).  Rows whose step bound already proves it
+(``dt·b₀ ≤ −s·Λ_b``) and rows that are exact in discrete time (joint limits) are not
+evaluated again, so the check costs nothing far from obstacles.  A command that falls short
+is solved again in a box half the size (the shortfall is quadratic in ``u``), up to
+``next_state_iters`` times; then the fallback below (status ``NEXT_STATE_CHECK``).
+
+Measured (``tests/cbf/test_forward_invariance.py``, ground-truth shelf, nominal asking for
+the full joint speeds): without the check ``min h = −0.019`` (seeds 0–3); with it, and with
+``near_velocity_scale = 1`` (no slow-down near obstacles), the model step holds but the
+plant's clipped reference does not (4/25 episodes with ``min h`` down to −0.016); with both
+(the defaults) every episode keeps ``h ≥ 0``.  ``speed="fixed"`` keeps
+``velocity_scale · limits`` always.  Joint limits need neither: their rows are linear,
+exact with ``γ·dt ≤ 1``.
+
+Buffers and feasibility
+-----------------------
+Inside a row's buffer (``0 ≤ h < buffer``) the row asks ``h`` to grow; a row with a small
+gradient could then ask for more than the box allows.  That ask is capped at half of what
+the box allows the row alone (never below the buffer-free ``−α(h)``).  If a solve still
+fails, it is repeated once with every buffer dropped (``A u ≥ −α(h)``: with every ``h ≥ 0``
+the brake satisfies all rows of a velocity-controlled robot, so this problem is feasible),
+counted in :attr:`SafetyFilter.relaxations`.
+
+proxsuite reports an infeasible problem as ``MAX_ITER_REACHED`` rather than as infeasible;
+the first solve therefore gets ``max_iter`` (200) iterations and a ``MAX_ITER_REACHED`` is
+retried once from a cold start with ``retry_iter_factor`` times the budget; any other
+failure once from a cold start; :attr:`SafetyFilter.retries` counts them.
 
 Failure and fallback
 --------------------
@@ -116,25 +144,31 @@ class FilterConfig:
     joint_weight: float = 1.0  # W_j = joint_weight · I (null space)
     pinv_damping: float = 1e-3  # damping of J⁺ [m]
     # the input box, as a share of the robot's limits (see "Speed" in the module docstring):
-    # speed="fixed" (default): velocity_scale·limits always.  0.3 keeps the one-step
-    # second-order decrease of the nonlinear barriers below γ·dt·buffer for the shelf's
-    # nominal commands (camera speed ≤ 0.5 m/s); speed="adaptive": s·limits with
-    # s = min(velocity_scale, max(near_velocity_scale, min_b (h_b − tol)/Λ_b))
-    speed: str = "fixed"
-    velocity_scale: float = 0.3
+    # speed="adaptive" (default): s·limits with
+    # s = min(velocity_scale, max(near_velocity_scale, min_b (h_b − tol)/Λ_b));
+    # speed="fixed": velocity_scale·limits always
+    speed: str = "adaptive"
+    velocity_scale: float = 1.0
     near_velocity_scale: float = 0.3
     eps_abs: float = 1e-9  # proxsuite absolute tolerance
     # proxsuite iterations.  Safety-only shelf steps: median 11, p90 17, max 91 (400 bench
     # states).  A strong perception row (|∇h_p| ≈ 50) against a small fixed slack weight took
     # ~150 from a cold start and more when warm-started: with 200, 12 steps of one ablation
-    # run fell back to the brake; with 1000, none did
-    max_iter: int = 1000
+    # run fell back to the brake; with 1000, none did.  An infeasible problem (which proxsuite
+    # reports as MAX_ITER, not as infeasible) cost 13 s at 1000 and 60 ms at 200, so the
+    # first solve gets 200 and a MAX_ITER is retried cold with retry_iter_factor (10) x 200
+    max_iter: int = 200
     feasibility_tol: float = 1e-6  # accepted row/bound violation of a returned command
     active_tol: float = 1e-6  # a row with A u − b below this is reported active
     retry_iter_factor: int = 10  # MAX_ITER on a feasible problem: one cold retry with 10x
     raise_on_failure: bool = False  # True: let InfeasibleQPError propagate
     recovery_weight: float = 1e4  # row-violation weight of the recovery QP (see _fallback)
     dt: float = 0.02  # [s] control period (StepContext.dt; ShelfEnv.control_dt)
+    # next-state check (see "Next-state check" in the module docstring): the returned
+    # command must satisfy every hard row's discrete-time condition at q + u·dt
+    next_state_check: bool = True
+    next_state_iters: int = 4  # re-solves with tightened rows before the brake
+    next_state_tol: float = 1e-7  # [units of h] accepted shortfall of h(q + u dt)
 
 
 @dataclass(frozen=True)
@@ -174,6 +208,7 @@ class FilterResult:
     frontier_distance: float = float("inf")  # d_k the slack weight used [m]
     speed_scale: float = 1.0  # s: the input box of this step is s · control_bounds()
     speed_limiter: str = ""  # label of the barrier that set s ("" when none did)
+    next_state_resolves: int = 0  # re-solves the next-state check needed (0: passed at once)
 
 
 @dataclass
@@ -225,6 +260,9 @@ class SafetyFilter:
         self._soft_barriers = [b for b in self.barriers if b.soft]
         self.events: list[FilterEvent] = []
         self.retries = 0  # solves that needed the cold retry
+        self.relaxations = 0  # solves whose buffers were dropped after a failure
+        self._b_safe = np.zeros(0)
+        self._b_raw = np.zeros(0)  # the hard rows' b before capping (this step)
         self._qp: Any = None
         self._dims: tuple[int, int] | None = None
         self.last_problem: QPProblem | None = None
@@ -258,16 +296,39 @@ class SafetyFilter:
         hard: list[Constraint] = []
         soft: list[Constraint] = []
         values: dict[str, BarrierValue] = {}
+        safe: list[np.ndarray] = []  # per hard barrier: its rows' b without the buffer
         for b in self.barriers:
             rows, v = b.rows(ctx)
             (soft if b.soft else hard).append(rows)
             values[b.label] = v
+            if not b.soft:
+                h0 = np.where(rows.valid, rows.h, 0.0)
+                rate = b.alpha(h0 - b.buffer) - b.alpha(h0) if b.buffer else 0.0
+                safe.append(np.where(rows.valid, rows.b + rate, rows.b))
         if extra_soft is not None:
             soft.append(extra_soft)
         self._n_safety = sum(c.m for c in hard)  # rows of safety barriers (first in `hard`)
         if self.slack.hard:
+            safe += [c.b for c in soft]
             hard, soft = hard + soft, []
+        self._b_safe = np.concatenate(safe) if safe else np.zeros(0)
         return Constraint.stack(hard, nv), Constraint.stack(soft, nv, soft=True), values
+
+    def _cap_buffer_rows(self, hard: Constraint) -> Constraint:
+        """Inside a row's sampled-data buffer (``0 ≤ h < buffer``) the row asks ``h`` to
+        grow at ``α(buffer − h)``; cap that ask at half of what the input box allows the row
+        alone (``½ max_{u ∈ box} A_i u``), never below the buffer-free ``−α(h)``, so that a
+        row with a small gradient cannot make the QP infeasible by itself."""
+        b, bs = hard.b, self._b_safe
+        self._b_raw = b
+        over = hard.valid & (b > bs) & (b > 0)
+        if not over.any():
+            return hard
+        A = hard.A[over]
+        reach = np.maximum(A * self.u_hi, A * self.u_lo).sum(axis=1)
+        b = b.copy()
+        b[over] = np.maximum(bs[over], np.minimum(b[over], 0.5 * reach))
+        return replace(hard, b=b)
 
     # ------------------------------------------------------------------ solve
     def solve(
@@ -312,25 +373,33 @@ class SafetyFilter:
             ]
             frontier_distance = float(min(cues, default=np.inf))
         xi = self.slack.weight(frontier_distance) if soft.m else 0.0
+        hard = self._cap_buffer_rows(hard)
         prob = self._build(u_ref, hard, soft, xi)
         self.last_problem = prob
         try:
             try:
                 x, z, zb, status, iters, t_qp = self._solve(prob)
-            except InfeasibleQPError as first:  # retry once from a cold, freshly built QP
-                self._dims = None
-                budget = self.config.max_iter
-                if first.status == "PROXQP_MAX_ITER_REACHED":  # not infeasible: slow
-                    budget *= self.config.retry_iter_factor
-                x, z, zb, status, iters, t_qp = self._solve(prob, cold=True, max_iter=budget)
-                self.retries += 1
-                log.info("safety QP: %s, solved on a cold retry (%d iterations)", first, iters)
+            except InfeasibleQPError as first:
+                prob, hard = self._relaxed(prob, hard, first)
+                self.last_problem = prob
+                x, z, zb, status, iters, t_qp = self._retry(prob, first)
         except InfeasibleQPError as exc:
             if self.config.raise_on_failure:
                 raise
             res = self._fallback(exc, hard, soft, xi, t0, values, frontier_distance)
             return replace(res, speed_scale=scale, speed_limiter=limiter)
         nv = robot.nu
+        checks = 0
+        if self.config.next_state_check:
+            try:
+                x, z, zb, status, iters, t_qp, checks = self._next_state(
+                    ctx, q, prob, hard, values, scale, (x, z, zb, status, iters, t_qp)
+                )
+            except InfeasibleQPError as exc:
+                if self.config.raise_on_failure:
+                    raise
+                res = self._fallback(exc, hard, soft, xi, t0, values, frontier_distance)
+                return replace(res, speed_scale=scale, speed_limiter=limiter)
         u, delta = x[:nv].copy(), np.maximum(x[nv:], 0.0)
         if soft.m:
             self.slack.observe(delta)
@@ -359,6 +428,131 @@ class SafetyFilter:
             frontier_distance,
             scale,
             limiter,
+            checks,
+        )
+
+    def _relaxed(self, prob: QPProblem, hard: Constraint, exc: InfeasibleQPError):
+        """After a failed solve: the problem with every hard row's buffer dropped (rows
+        ``A u ≥ −α(h)``; with every ``h ≥ 0`` the brake ``u = 0`` satisfies all of them for a
+        velocity-controlled robot, so the problem is feasible), logged; unchanged when no
+        row carries a buffer above its buffer-free bound."""
+        bs = self._b_safe
+        over = hard.valid & (hard.b > bs)
+        if not over.any():
+            return prob, hard
+        b = np.where(over, bs, hard.b)
+        self._b_raw = b
+        lo = prob.l.copy()
+        lo[: hard.m] = np.where(hard.valid, b, lo[: hard.m])
+        log.info(
+            "safety QP: %s; buffers of %s dropped for this step",
+            exc,
+            ", ".join(n for n, o in zip(hard.names, over) if o),
+        )
+        self.relaxations += 1
+        return replace(prob, l=lo), replace(hard, b=b)
+
+    def _retry(self, prob: QPProblem, first: InfeasibleQPError):
+        """Solve again from a cold, freshly built QP (``retry_iter_factor`` × the budget
+        after ``MAX_ITER_REACHED``: a feasible but slowly converging problem)."""
+        self._dims = None
+        budget = self.config.max_iter
+        if first.status == "PROXQP_MAX_ITER_REACHED":
+            budget *= self.config.retry_iter_factor
+        sol = self._solve(prob, cold=True, max_iter=budget)
+        self.retries += 1
+        log.info("safety QP: %s, solved on a cold retry (%d iterations)", first, sol[4])
+        return sol
+
+    # ------------------------------------------------------------------ next-state check
+    def _rows_to_check(
+        self, ctx: StepContext, values: dict[str, BarrierValue], hard: Constraint, scale: float
+    ) -> list[tuple[Barrier, slice, np.ndarray]]:
+        """``(barrier, its rows in the hard stack, rows to check)`` for the next-state check.
+
+        A live row needs no check when the barrier's step bound proves it: ``h`` drops by at
+        most ``s·Λ`` in one period, so ``dt·b₀ ≤ −s·Λ`` already gives ``h_{k+1} ≥ h + dt·b₀``
+        (``b₀`` the row's bound without its buffer).
+        """
+        out = []
+        start, dt = 0, self.config.dt
+        for b in self.barriers:
+            if b.soft:
+                continue
+            v = values[b.label]
+            sl = slice(start, start + v.h.size)
+            start += v.h.size
+            if not b.next_state_check or v.h.size == 0:
+                continue
+            need = hard.valid[sl].copy()
+            lam = b.step_bound(ctx, v)
+            if lam is not None:
+                need &= dt * self._b_safe[sl] > -scale * lam
+            if need.any():
+                out.append((b, sl, need))
+        return out
+
+    def _shortfall(self, ctx, q, u, hard: Constraint, checks) -> np.ndarray:
+        """Per hard row, ``max(0, h + dt·b − h(q + u·dt))`` over the rows of ``checks``."""
+        robot, dt = self.robot, self.config.dt
+        short = np.zeros(hard.m)
+        robot.update(q + dt * u)
+        try:
+            ctx1 = StepContext(robot, ctx.u_ref, ctx.world, dt, ctx.motion)
+            for b, sl, need in checks:
+                v1 = b.compute(ctx1)
+                live1 = np.ones(v1.h.size, bool) if v1.valid is None else v1.valid
+                # the discrete CBF condition of h ≥ 0: the row less its sampled-data buffer
+                # (which stays as robustness to the plant's tracking lag)
+                h0 = np.where(need, hard.h[sl], 0.0)
+                target = h0 + dt * self._b_safe[sl]
+                gap = np.where(need & live1, target - v1.h, 0.0)
+                short[sl] = np.maximum(gap, 0.0)
+        finally:
+            robot.update(q)
+        return short
+
+    def _next_state(self, ctx, q, prob: QPProblem, hard: Constraint, values, scale, sol):
+        """The next-state check of a solved command (see the module docstring).
+
+        Returns the (possibly re-solved) solution tuple plus the number of re-solves; raises
+        :class:`InfeasibleQPError` (status ``NEXT_STATE_CHECK``) when ``h(q + u·dt)`` still
+        falls short after ``next_state_iters`` re-solves, each in a box half the size of the
+        one before (the shortfall is the second-order term, quadratic in the command).
+        """
+        c = self.config
+        checks = self._rows_to_check(ctx, values, hard, scale)
+        if not checks:
+            return (*sol, 0)
+        nv = self.robot.nu
+        t_total = sol[5]
+        lo_box, hi_box = self.u_lo, self.u_hi
+        for it in range(c.next_state_iters + 1):
+            short = self._shortfall(ctx, q, sol[0][:nv], hard, checks)
+            worst = float(short.max(initial=0.0))
+            if worst <= c.next_state_tol:
+                self.u_lo, self.u_hi = lo_box, hi_box
+                return (*sol[:5], t_total, it)
+            if it == c.next_state_iters:
+                break
+            f = 0.5 ** (it + 1)
+            self.u_lo, self.u_hi = f * lo_box, f * hi_box
+            capped = self._cap_buffer_rows(replace(hard, b=self._b_raw))
+            lo = prob.l.copy()
+            lo[: hard.m] = np.where(hard.valid, capped.b, lo[: hard.m])
+            l_box, u_box = prob.l_box.copy(), prob.u_box.copy()
+            l_box[:nv], u_box[:nv] = self.u_lo, self.u_hi
+            try:
+                sol = self._solve(replace(prob, l=lo, l_box=l_box, u_box=u_box))
+            finally:
+                self.u_lo, self.u_hi = lo_box, hi_box
+            t_total += sol[5]
+        row = hard.names[int(np.argmax(short))]
+        raise InfeasibleQPError(
+            f"next-state check: h(q + u·dt) of {row!r} below its row's target by {worst:.3g} "
+            f"after {c.next_state_iters} re-solves",
+            prob,
+            "NEXT_STATE_CHECK",
         )
 
     def speed_scale(self, ctx: StepContext, values: dict[str, BarrierValue]) -> tuple[float, str]:

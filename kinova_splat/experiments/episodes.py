@@ -64,7 +64,7 @@ from kinova_splat.cbf.nominal import NominalController
 from kinova_splat.cbf.registry import BarrierSpec, SceneInfo
 from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
 from kinova_splat.experiments.evaluation import true_clearance
-from kinova_splat.experiments.shelf import scene_planes
+from kinova_splat.experiments.shelf import mark_start_volume, scene_planes
 from kinova_splat.experiments.start_views import make_grid, shoulder_point, start_views
 from kinova_splat.sim.shelf_env import ShelfEnv
 from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
@@ -79,6 +79,9 @@ _STEP_COUNTS = (
 )
 HARD_SPECS = ("joint_limits", "self_collision", "singularity", "environment", "halfspace")
 GOAL_KINDS = ("inside", "behind", "through")
+# the occupancy voxel of an episode [m]: the start volume (spheres + start_clearance) must
+# cover margin + buffer of the unknown-space row plus √3·voxel of the two voxelisations
+KNOWN_SPACE_VOXEL = 0.02
 N_START_VIEWS = 3  # as many start frames as the shelf protocol's close views (START_OFFSETS)
 
 
@@ -229,6 +232,7 @@ def run_episode(
     unmapped_radius: float = 0.03,
     filter_overrides: dict | None = None,
     stall_steps: int = 2,
+    start_clearance: float = 0.06,
     trace: bool = False,
 ) -> dict:
     """One episode (see the module docstring); returns a flat dict of counts.
@@ -242,6 +246,9 @@ def run_episode(
     ``fallback_steps``, ``blocked_steps``, ``final_goal_error`` [m], ``wall_s``, ``cpu_s``
     (process CPU time), ``map_s`` (wall time of the mapping), ``start_views``.
     ``filter_overrides``: other :class:`FilterConfig` fields (default: today's defaults).
+    With ``unknown_space`` among ``specs`` the robot's volume at every start view and at the
+    start configuration (spheres inflated by ``start_clearance``) and the scene's
+    ``known_free`` boxes are marked known free (:func:`~.shelf.mark_start_volume`).
 
     Stalls: when the filter has braked (fallback, ``u = 0``) for ``stall_steps``
     consecutive steps without moving the plant's reference ``q_ref``, every step until
@@ -258,7 +265,7 @@ def run_episode(
     target = np.asarray(target, float).reshape(3)
     views = start_views if start_views is not None else _default_views(env)
     mapper = OnlineMapper(mapper_config or episode_mapper_config(), seed=seed)
-    grid = make_grid(env)
+    grid = make_grid(env, voxel=KNOWN_SPACE_VOXEL)
     fcfg = FilterConfig(velocity_scale=velocity_scale, **(filter_overrides or {}))
     ccfg = ControllerConfig(barriers=list(specs), filter_config=fcfg)
     ctrl = SplatCBFController(
@@ -278,14 +285,20 @@ def run_episode(
         map_s += time.perf_counter() - t
         frames += 1
 
-    for q in views:
+    known = any(sp.name == "unknown_space" for sp in specs)
+    for i, q in enumerate(views):
         env.reset(q)
+        if known:  # the robot stood here: its volume is known free
+            mark_start_volume(env, grid, start_clearance, boxes=i == 0)
         capture()
     home = robot.configuration("home")
     q0 = home + rng.normal(size=robot.nq) * start_noise
     env.reset(q0)
-    if env.contacts() or true_clearance(env) < 0.01:
+    if env.contacts() or true_clearance(env) < max(0.01, start_clearance if known else 0.0):
         env.reset(home)
+    if known:
+        mark_start_volume(env, grid, start_clearance, boxes=not views)
+        ctrl.update_map(mapper.gmap, mapper.fisher_prior)
     ctrl.start_motion()
 
     hard = [b.label for b in ctrl.hard]

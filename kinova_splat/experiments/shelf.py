@@ -99,7 +99,7 @@ class ShelfConfig:
     survey: bool = True  # start with the SURVEY_VIEWS (else only the close START_OFFSETS)
     # the robot's own volume at each start configuration, inflated by this clearance [m], is
     # known free (the scene contract of docs/scenes.md, "Known space": checked at start)
-    start_clearance: float = 0.05
+    start_clearance: float = 0.06
     slack_mode: str = "adaptive"
     xi_fixed: float = 10.0
     mapper: MapperConfig = field(default_factory=MapperConfig)
@@ -137,6 +137,32 @@ def scene_planes(env: ShelfEnv) -> list[tuple[np.ndarray, float]]:
             n = d.geom_xmat[g].reshape(3, 3)[:, 2].copy()
             out.append((n, float(n @ d.geom_xpos[g])))
     return out
+
+
+def mark_start_volume(env: ShelfEnv, grid, start_clearance: float, boxes: bool = True) -> None:
+    """Mark known free in ``grid``: the robot's volume at its current (start) configuration,
+    its spheres inflated by ``start_clearance``, and (``boxes``) the scene's declared
+    ``known_free`` boxes (docs/scenes.md, "Known space").
+
+    The inflation is a precondition of the scene (the start pose has that much clearance);
+    a start configuration that violates it raises :class:`SceneFormatError`.
+    """
+    from kinova_splat.errors import SceneFormatError
+    from kinova_splat.sim.known_space import known_free_boxes
+
+    robot = env.robot
+    clearance = true_clearance(env, distmax=start_clearance + 0.05)
+    if clearance < start_clearance:
+        raise SceneFormatError(
+            f"{Path(env.scene_path).name}: the robot's start configuration has "
+            f"{clearance:.3f} m of clearance, less than start_clearance = {start_clearance} m "
+            "(docs/scenes.md, 'Known space')"
+        )
+    robot.update(env.q_ref)
+    grid.mark_free_spheres(robot.sphere_centers(), robot.spheres.radius + start_clearance)
+    if boxes:
+        for c, half, R in known_free_boxes(env.model):
+            grid.mark_free_box(c, half, R)
 
 
 def workspace_box(env: ShelfEnv, n: int = 256, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -292,31 +318,11 @@ class ShelfRun:
 
     # ------------------------------------------------------------------ pieces
     def mark_start_volume(self) -> None:
-        """The robot's volume at its current (start) configuration, inflated by
-        ``start_clearance``, and the scene's declared ``known_free`` boxes are known free.
-
-        The inflation is a precondition of the scene (the start pose has that much clearance);
-        a scene that violates it at a start configuration raises :class:`SceneFormatError`.
-        """
-        from kinova_splat.errors import SceneFormatError
-        from kinova_splat.sim.known_space import known_free_boxes
-
-        cfg, robot = self.cfg, self.robot
-        clearance = true_clearance(self.env, distmax=cfg.start_clearance + 0.05)
-        if clearance < cfg.start_clearance:
-            raise SceneFormatError(
-                f"{Path(cfg.scene).name}: the robot's start configuration has {clearance:.3f} m "
-                f"of clearance, less than start_clearance = {cfg.start_clearance} m "
-                "(docs/scenes.md, 'Known space')"
-            )
-        robot.update(self.env.q_ref)
-        self.grid.mark_free_spheres(
-            robot.sphere_centers(), robot.spheres.radius + cfg.start_clearance
+        """:func:`mark_start_volume` of the current configuration (known-free boxes once)."""
+        mark_start_volume(
+            self.env, self.grid, self.cfg.start_clearance, boxes=not self._boxes_marked
         )
-        if not self._boxes_marked:
-            for c, half, R in known_free_boxes(self.env.model):
-                self.grid.mark_free_box(c, half, R)
-            self._boxes_marked = True
+        self._boxes_marked = True
 
     def capture(self, tag: str) -> None:
         """Render the wrist frame, record its information gain, integrate it everywhere."""

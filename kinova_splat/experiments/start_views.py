@@ -158,12 +158,15 @@ def start_views(
     width: int = 80,
     height: int = 60,
     roi_radius: float = 0.25,
-    min_clearance: float = 0.02,
+    min_clearance: float = 0.06,
     info: StartViewInfo | None = None,
 ) -> list[np.ndarray]:
     """``n`` collision-free joint configurations whose wrist frames cover the space
     between the robot and the target (the rule: see the module docstring).
 
+    A view keeps ``min_clearance`` [m] to the scene (the default, 6 cm, is the known-space
+    precondition of :func:`~kinova_splat.experiments.shelf.mark_start_volume`: the robot's
+    volume at a start view, inflated by that much, is known free).
     Deterministic for a given ``seed``.  ``info``, when given, is filled with the kept
     candidates, the picks and their gains.  The environment is left at ``home``.
     """

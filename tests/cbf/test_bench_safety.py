@@ -18,9 +18,18 @@ def test_bench_safety_quick_json(tmp_path):
         "qp_solve",
         "panda_safety_step",
         "no_env_step",
+        "safety_step_all",
+        "unknown_space_compute",
+        "free_space_speed",
     } <= names
     assert all(r["n"] >= 200 and r["median_ms"] > 0 for r in data["results"])
     assert {"per_gaussian_over_composite", "per_gaussian_env_over_composite_env"} <= set(
         data["ratios"]
     )
     assert len([r for r in suite.results if r.name == "safety_step"]) == 3
+    # the unknown-space row is a part of the whole step; the free-space figure is a share
+    # of the joint-velocity limit, next to a safe minimum h
+    assert 0 < data["ratios"]["unknown_space_share"] < 1
+    fs = suite.get("free_space_speed")
+    assert 0 < fs.extra["median_fraction"] <= 1 + 1e-9 and fs.extra["free_steps"] > 0
+    assert fs.extra["min_h"] >= -1e-6

@@ -24,17 +24,18 @@ class _Wall(Barrier):
 
     name = "wall"
 
-    def __init__(self, c, **kw):
+    def __init__(self, c, sign=1.0, drift=None, **kw):
         super().__init__(**kw)
-        self.c = c
+        self.c, self.sign, self.drift = c, sign, drift
 
     def n_rows(self):
         return 1
 
     def compute(self, ctx):
         g = np.zeros((1, ctx.robot.nu))
-        g[0, 0] = -1.0
-        return BarrierValue(np.array([self.c - ctx.robot.q[0]]), g)
+        g[0, 0] = -self.sign
+        h = np.array([self.sign * (self.c - ctx.robot.q[0])])
+        return BarrierValue(h, g, drift=None if self.drift is None else np.array([self.drift]))
 
 
 @pytest.mark.parametrize("weighting", ["identity", "operational"])
@@ -61,12 +62,39 @@ def test_active_row_is_enforced_and_reported(robot):
 
 def test_infeasible_qp_inside_the_safe_set_brakes(robot, caplog):
     q = robot.configuration("home")
-    # h = 0.05 ≥ 0 but the row asks for h ≥ buffer = 1: u₀ ≤ −9.5 rad/s, beyond the box
-    f = SafetyFilter(robot, [_Wall(q[0] + 0.05, buffer=1.0)])
+    # h = 0.05 ≥ 0 but a drift of −20 asks for u₀ ≤ −19.5 rad/s, beyond the box, and there
+    # is no buffer to drop: the brake
+    f = SafetyFilter(robot, [_Wall(q[0] + 0.05, drift=-20.0)])
     with caplog.at_level(logging.WARNING):
         res = f.solve(q, np.ones(robot.nv))
     assert res.fallback and np.all(res.u == 0) and len(f.events) == 1
-    assert "braking" in caplog.text
+    assert "braking" in caplog.text and f.relaxations == 0
+
+
+def test_a_buffer_ask_beyond_the_box_is_capped(robot):
+    """h = 0.05 inside a 1.0 buffer asks u₀ ≤ −9.5 rad/s; capped at half the box."""
+    q = robot.configuration("home")
+    f = SafetyFilter(robot, [_Wall(q[0] + 0.05, buffer=1.0)])
+    res = f.solve(q, np.ones(robot.nv))
+    assert not res.fallback and f.relaxations == 0
+    assert res.u[0] == pytest.approx(0.5 * f.u_lo[0], rel=1e-6)  # −u₀ ≥ ½ max(−u₀)
+
+
+def test_conflicting_buffers_are_dropped_not_braked(robot, caplog):
+    """Two walls on joint 0 whose buffers ask for opposite motion: each capped ask is
+    feasible alone, not together; the filter drops the buffers for the step (rows
+    ``A u ≥ −α(h)``, feasible with every h ≥ 0) instead of braking."""
+    q = robot.configuration("home")
+    walls = [
+        _Wall(q[0] + 0.05, buffer=1.0, label="upper"),
+        _Wall(q[0] - 0.05, sign=-1.0, buffer=1.0, label="lower"),
+    ]
+    f = SafetyFilter(robot, walls)
+    with caplog.at_level(logging.INFO):
+        res = f.solve(q, np.r_[1.0, np.zeros(6)])
+    assert not res.fallback and f.relaxations == 1 and "buffers of" in caplog.text
+    # the buffer-free rows: −u₀ ≥ −γ·0.05 and u₀ ≥ −γ·0.05, so u₀ = 0.5 (the nominal, clipped)
+    assert res.u[0] == pytest.approx(0.5, abs=1e-6)
 
 
 def test_infeasible_qp_outside_the_safe_set_recovers(robot, caplog):
@@ -211,3 +239,49 @@ def test_adaptive_speed_scaling_is_safe_for_one_period_in_the_far_regime(robot, 
     assert max(scales) == 1.0 and min(scales) < 1.0  # full speed away, slower when near
     with pytest.raises(UnknownNameError):
         SafetyFilter(robot, [], config=FilterConfig(speed="warp"))
+
+
+def test_next_state_check_holds_the_discrete_condition_at_full_speed(robot, shelf_map):
+    """Every command the filter returns at full speed satisfies, at q + u·dt, the discrete
+    CBF condition h⁺ ≥ h + dt·b₀ of every checked row (b₀ = −α(h), no buffer); the same
+    states without the check (and without the environment row's buffer) violate it, so the
+    test can fail."""
+    from kinova_splat.cbf import BarrierSpec, MapView, StepContext, build_barriers
+
+    def shortfalls(check: bool) -> tuple[float, int]:
+        cfg = FilterConfig(velocity_scale=1.0, next_state_check=check)
+        world = MapView(shelf_map)
+        # the environment row without its sampled-data buffer: only the check protects it
+        specs = [BarrierSpec("self_collision"), BarrierSpec("environment", {"buffer": 0.0})]
+        f = SafetyFilter(robot, build_barriers(specs, robot), config=cfg, world=world)
+        rng = np.random.default_rng(7)
+        home = robot.configuration("home")
+        env_bar = next(b for b in f.barriers if b.label == "environment")
+        worst, n, states = -np.inf, 0, 0
+        while states < 60:  # states near the shelf: 0 < h_env < 3 cm
+            q = home + rng.normal(size=7) * 0.4
+            if not 0.0 < env_bar.evaluate(robot, q, world).h[0] < 0.03:
+                continue
+            states += 1
+            u_ref = rng.choice([-1.0, 1.0], 7) * robot.v_max  # full speed, every joint
+            res = f.solve(q, u_ref)
+            if res.fallback:
+                continue
+            robot.update(q + res.u * cfg.dt)
+            ctx1 = StepContext(robot, u_ref, world, cfg.dt)
+            for b in f.barriers:
+                if not b.next_state_check:
+                    continue
+                v0, v1 = res.values[b.label], b.compute(ctx1)
+                live = v0.live_h()
+                if live.size == 0 or not np.all(live >= 0):
+                    continue
+                target = v0.h - cfg.dt * b.alpha(v0.h)
+                worst = max(worst, float(np.max(target - v1.h)))
+                n += 1
+        return worst, n
+
+    worst, n = shortfalls(True)
+    assert n >= 100 and worst <= 1e-6
+    worst_off, _ = shortfalls(False)
+    assert worst_off > 1e-4

@@ -72,8 +72,9 @@ def run_episode(env, ctrl, filt, seed):
     return out
 
 
-SPEEDS = {  # the default fixed cap (full speed with speed="adaptive" is not yet robust)
+SPEEDS = {  # the former fixed cap, and the default: full speed, slower near obstacles
     "fixed_0.3": dict(speed="fixed", velocity_scale=0.3),
+    "adaptive_1.0": dict(speed="adaptive", velocity_scale=1.0),
 }
 
 

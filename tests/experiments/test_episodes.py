@@ -131,18 +131,19 @@ def test_run_episode_schema_and_a_free_goal_is_reached(pillar):
 
 @register_barrier("episodes_test_jam")
 class Jam(Barrier):
-    """One row ``0 · u ≥ γ (buffer − h) > 0`` with ``h > 0``: every QP is infeasible inside
-    the safe set, so the filter brakes (``u = 0``) at every step."""
+    """One row ``0 · u ≥ −γh − L_f h > 0`` with ``h > 0`` (a drift ``L_f h = −1``): every QP
+    is infeasible inside the safe set, with no buffer to drop, so the filter brakes
+    (``u = 0``) at every step."""
 
     def __init__(self, robot, label=None):
-        super().__init__(buffer=0.01, label=label)
+        super().__init__(label=label)
         self.nu = robot.nu
 
     def n_rows(self):
         return 1
 
     def compute(self, ctx):
-        return BarrierValue(np.array([0.001]), np.zeros((1, self.nu)))
+        return BarrierValue(np.array([0.001]), np.zeros((1, self.nu)), drift=np.array([-1.0]))
 
 
 def test_a_braking_stall_is_counted_without_solving_it_and_counts_the_same(pillar):

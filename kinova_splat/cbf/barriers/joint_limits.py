@@ -28,6 +28,7 @@ class JointLimitBarrier(Barrier):
     """
 
     candidate_check = True
+    next_state_check = False  # linear in q: the row is exact in discrete time (γ·dt ≤ 1)
 
     def __init__(self, robot, margin: float = 0.01, alpha: ClassK | dict | None = None, label=None):
         super().__init__(alpha, label=label)
@@ -46,6 +47,10 @@ class JointLimitBarrier(Barrier):
 
     def n_rows(self) -> int:
         return 2 * self.index.size
+
+    def step_bound(self, ctx: StepContext, value: BarrierValue) -> float | None:
+        """None: the rows are linear in ``q``, exact in discrete time (no slow-down)."""
+        return None
 
     def row_names(self) -> tuple[str, ...]:
         return self._names

@@ -25,6 +25,8 @@ from kinova_splat.cbf.registry import register_barrier
 class PerGaussianBarrier(Barrier):
     """One row ``ρ_si ≥ 0`` per pair within ``activation`` [m] (variable row count)."""
 
+    next_state_check = False  # rows are re-selected every step: no row-by-row comparison
+
     def __init__(
         self,
         robot,

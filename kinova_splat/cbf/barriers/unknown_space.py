@@ -172,13 +172,13 @@ class UnknownSpaceBarrier(Barrier):
         self,
         robot,
         beta: float = 300.0,
-        margin: float = 0.01,
+        margin: float = 0.005,
         prune_tol: float = 1e-4,
         planes=(),
         outside: bool = True,
         cell: float | None = None,
         alpha: ClassK | dict | None = None,
-        buffer: float = 0.01,
+        buffer: float = 0.005,
         label: str | None = None,
     ):
         super().__init__(alpha, buffer=buffer, label=label)
