@@ -259,6 +259,7 @@ class SafetyFilter:
         self.u_lo, self.u_hi = c.velocity_scale * self._lo, c.velocity_scale * self._hi
         self._soft_barriers = [b for b in self.barriers if b.soft]
         self.events: list[FilterEvent] = []
+        self._bounds: dict[tuple[str, int], float | None] = {}  # step bounds of this step
         self.retries = 0  # solves that needed the cold retry
         self.relaxations = 0  # solves whose buffers were dropped after a failure
         self._b_safe = np.zeros(0)
@@ -314,7 +315,7 @@ class SafetyFilter:
         self._b_safe = np.concatenate(safe) if safe else np.zeros(0)
         return Constraint.stack(hard, nv), Constraint.stack(soft, nv, soft=True), values
 
-    def _cap_buffer_rows(self, hard: Constraint) -> Constraint:
+    def _cap_buffer_rows(self, hard: Constraint, lo=None, hi=None) -> Constraint:
         """Inside a row's sampled-data buffer (``0 ≤ h < buffer``) the row asks ``h`` to
         grow at ``α(buffer − h)``; cap that ask at half of what the input box allows the row
         alone (``½ max_{u ∈ box} A_i u``), never below the buffer-free ``−α(h)``, so that a
@@ -325,7 +326,9 @@ class SafetyFilter:
         if not over.any():
             return hard
         A = hard.A[over]
-        reach = np.maximum(A * self.u_hi, A * self.u_lo).sum(axis=1)
+        lo = self.u_lo if lo is None else lo
+        hi = self.u_hi if hi is None else hi
+        reach = np.maximum(A * hi, A * lo).sum(axis=1)
         b = b.copy()
         b[over] = np.maximum(bs[over], np.minimum(b[over], 0.5 * reach))
         return replace(hard, b=b)
@@ -358,6 +361,7 @@ class SafetyFilter:
         robot.update(q)
         ctx = self.context(u_ref, motion)
         hard, soft, values = self.constraints(ctx, soft_rows)
+        self._bounds = {}
         if self.config.speed == "fixed":  # the box of the constructor
             scale, limiter = self.config.velocity_scale, ""
         else:
@@ -485,7 +489,7 @@ class SafetyFilter:
             if not b.next_state_check or v.h.size == 0:
                 continue
             need = hard.valid[sl].copy()
-            lam = b.step_bound(ctx, v)
+            lam = self._step_bound(b, ctx, v)
             if lam is not None:
                 need &= dt * self._b_safe[sl] > -scale * lam
             if need.any():
@@ -526,26 +530,21 @@ class SafetyFilter:
             return (*sol, 0)
         nv = self.robot.nu
         t_total = sol[5]
-        lo_box, hi_box = self.u_lo, self.u_hi
         for it in range(c.next_state_iters + 1):
             short = self._shortfall(ctx, q, sol[0][:nv], hard, checks)
             worst = float(short.max(initial=0.0))
             if worst <= c.next_state_tol:
-                self.u_lo, self.u_hi = lo_box, hi_box
                 return (*sol[:5], t_total, it)
             if it == c.next_state_iters:
                 break
             f = 0.5 ** (it + 1)
-            self.u_lo, self.u_hi = f * lo_box, f * hi_box
-            capped = self._cap_buffer_rows(replace(hard, b=self._b_raw))
+            box_lo, box_hi = f * self.u_lo, f * self.u_hi
+            capped = self._cap_buffer_rows(replace(hard, b=self._b_raw), box_lo, box_hi)
             lo = prob.l.copy()
             lo[: hard.m] = np.where(hard.valid, capped.b, lo[: hard.m])
             l_box, u_box = prob.l_box.copy(), prob.u_box.copy()
-            l_box[:nv], u_box[:nv] = self.u_lo, self.u_hi
-            try:
-                sol = self._solve(replace(prob, l=lo, l_box=l_box, u_box=u_box))
-            finally:
-                self.u_lo, self.u_hi = lo_box, hi_box
+            l_box[:nv], u_box[:nv] = box_lo, box_hi
+            sol = self._solve(replace(prob, l=lo, l_box=l_box, u_box=u_box))
             t_total += sol[5]
         row = hard.names[int(np.argmax(short))]
         raise InfeasibleQPError(
@@ -554,6 +553,14 @@ class SafetyFilter:
             prob,
             "NEXT_STATE_CHECK",
         )
+
+    def _step_bound(self, b: Barrier, ctx: StepContext, v: BarrierValue) -> float | None:
+        """``b.step_bound`` at this step, evaluated once (speed scaling and the next-state
+        check both ask; the cache is keyed by the value object of this step)."""
+        key = (b.label, id(v))
+        if key not in self._bounds:
+            self._bounds[key] = b.step_bound(ctx, v)
+        return self._bounds[key]
 
     def speed_scale(self, ctx: StepContext, values: dict[str, BarrierValue]) -> tuple[float, str]:
         """The box scale ``s`` of this step and the label of the barrier that set it."""
@@ -565,7 +572,7 @@ class SafetyFilter:
             if b.soft:
                 continue
             v = values[b.label]
-            lam = b.step_bound(ctx, v)
+            lam = self._step_bound(b, ctx, v)
             h = v.live_h()
             h = h[np.isfinite(h)]
             if lam is None or lam <= 0 or h.size == 0:
