@@ -525,11 +525,24 @@ def _index(seq, key: str, path: str) -> int:
 
 
 # ---------------------------------------------------------------------------- files
+PRESETS = Path(__file__).parent / "presets"
+
+
+def presets() -> list[str]:
+    """Names of the packaged configuration presets (``--config NAME``)."""
+    return sorted(p.stem for p in PRESETS.glob("*.toml"))
+
+
 def read_config_file(path: str | Path) -> dict:
-    """The table of a ``.json`` or ``.toml`` file."""
+    """The table of a ``.json`` or ``.toml`` file, or of a packaged preset named without a
+    suffix (``paper``: :data:`PRESETS`/``paper.toml``) when no such file exists."""
     p = Path(path)
+    if not p.exists() and not p.suffix and (PRESETS / f"{p.name}.toml").exists():
+        p = PRESETS / f"{p.name}.toml"
     if not p.exists():
-        raise ConfigError(f"config file {str(p)!r} not found")
+        raise ConfigError(
+            f"config file {str(p)!r} not found (packaged presets: {', '.join(presets())})"
+        )
     suffix = p.suffix.lower()
     try:
         if suffix == ".json":

@@ -128,7 +128,7 @@ def test_unknown_keys_name_the_dotted_path_and_the_valid_keys():
     [
         ({"width": "80"}, "width", "int", "str '80'"),
         ({"width": 80.0}, "width", "int", "float 80.0"),
-        ({"survey": 1}, "survey", "bool", "int 1"),
+        ({"filter": {"next_state_check": 1}}, "filter.next_state_check", "bool", "int 1"),
         ({"iterations": True}, "iterations", "int", "bool True"),
         ({"mapper": {"fisher_resolution": [40.5, 30]}}, "mapper.fisher_resolution.0", "int", ""),
         ({"region_lower": 0.5}, "region_lower", "tuple", "float 0.5"),
@@ -160,7 +160,7 @@ def test_set_nested_fields_tuples_and_json_values():
             "region_lower=[0.6,-0.3,0.1]",
             "mapper.fisher_resolution.0=20",
             "barriers.splat_cbf.perception.threads=null",
-            "survey=false",
+            "filter.next_state_check=false",
             "slack_mode=hard",
             "scene=123",  # JSON reads a number, the field wants text: the raw string
         ],
@@ -169,7 +169,7 @@ def test_set_nested_fields_tuples_and_json_values():
     assert cfg.barriers["splat_cbf"][-1].params == {}
     assert new.region_lower == (0.6, -0.3, 0.1) and new.mapper.fisher_resolution == (20, 30)
     assert new.barriers["splat_cbf"][-1].params["threads"] is None
-    assert new.survey is False and new.slack_mode == "hard"
+    assert new.filter.next_state_check is False and new.slack_mode == "hard"
     assert new.scene == "123"
     assert cfg.mapper.fisher_resolution == (40, 30)
 
@@ -275,3 +275,20 @@ def test_merge_is_partial_and_files_load(tmp_path):
     (tmp_path / "broken.json").write_text("{")
     with pytest.raises(ConfigError, match="broken.json"):
         read_config_file(tmp_path / "broken.json")
+
+
+def test_paper_preset_drops_only_the_unknown_space_row(monkeypatch, tmp_path):
+    """``--config paper``: the paper's barrier lists are the defaults less unknown_space
+    (a local file of the same name would win; none here)."""
+    from kinova_splat.cbf.registry import DEFAULT_BARRIERS
+    from kinova_splat.config import merge, presets
+
+    monkeypatch.chdir(tmp_path)
+    assert "paper" in presets()
+    cfg = merge(CompareConfig(), read_config_file("paper"), fallback="protocol")
+    for name, specs in DEFAULT_BARRIERS.items():
+        want = [s.name for s in specs if s.name != "unknown_space"]
+        assert [s.name for s in cfg.protocol.barriers[name]] == want
+        assert "unknown_space" in [s.name for s in specs]
+    with pytest.raises(ConfigError, match="packaged presets: .*paper"):
+        read_config_file("no_such_preset")

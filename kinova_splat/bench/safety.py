@@ -15,8 +15,9 @@ along filtered episodes toward targets inside / behind / through the shelf):
 * ``safety_step_all``: every hard row of the default lists plus ``unknown_space`` (joint
   limits, self-collision, singularity, environment, half-space, unknown space) at 5e5
   Gaussians, the occupancy grid observed from three derived start views of the shelf with
-  the robot's start volume known free; ``unknown_space_compute``: that row's own
-  :meth:`~kinova_splat.cbf.barrier.Barrier.compute` at the same states;
+  the robot's start volume known free, at states of episodes filtered by those rows from
+  ``home`` (so the arm stays in the known-free space, as in a run); ``unknown_space_compute``:
+  that row's own :meth:`~kinova_splat.cbf.barrier.Barrier.compute` at the same states;
 * ``free_space_speed`` (a figure, not a timing): filtered episodes with a nominal asking for
   the full joint speeds (ground-truth map, the default filter: adaptive speed, next-state
   check): the median over free-space steps (true clearance ≥ 0.10 m, nominal at ≥ 99 % of
@@ -234,7 +235,7 @@ def run(quick: bool = False) -> Suite:
 ALL_ROWS = ARM_ROWS + ("environment", "halfspace", "unknown_space")
 
 
-def _all_rows(suite: Suite, env, gmap, states, n: int) -> None:
+def _all_rows(suite: Suite, env, gmap, states_in, n: int) -> None:
     """``safety_step_all`` and ``unknown_space_compute`` (see the module docstring)."""
     from kinova_splat.cbf import SceneInfo
     from kinova_splat.cbf.interface import StepContext
@@ -243,6 +244,7 @@ def _all_rows(suite: Suite, env, gmap, states, n: int) -> None:
     from kinova_splat.experiments.start_views import make_grid, start_views
 
     r = env.robot
+    ctrl = NominalController(env.model, r, velocity_scale=FilterConfig().velocity_scale)
     grid = make_grid(env, voxel=KNOWN_SPACE_VOXEL)
     for i, q in enumerate(start_views(env, n=3)):
         env.reset(q)
@@ -254,6 +256,21 @@ def _all_rows(suite: Suite, env, gmap, states, n: int) -> None:
     bars = build_barriers([BarrierSpec(x) for x in ALL_ROWS], r, scene)
     world = MapView(gmap, occupancy=grid)
     filt = SafetyFilter(r, bars, world=world)
+    # states of episodes filtered by these rows (the arm stays in the known-free space, as
+    # it does in a run), from home toward the shelf targets
+    states = []
+    k = 0
+    while len(states) < len(states_in):
+        env.reset("home")
+        target = np.asarray(TARGETS[k % len(TARGETS)])
+        k += 1
+        for _ in range(60):
+            q = env.q_ref
+            u = ctrl.compute(q, position=target)
+            states.append((q, u))
+            env.step(filt.solve(q, u).u)
+    states = states[: len(states_in)]
+    env.reset("home")
     res = _time_filter(
         filt, states, n, "safety_step_all", {"gaussians": len(gmap), "robot": r.name}
     )

@@ -123,6 +123,7 @@ class MapView:
         self.K = None if K is None else np.asarray(K, float)
         self.version = 0
         self._cache: dict[Any, Any] = {}
+        self._tags: dict[Any, Any] = {}
 
     def update(self, gmap: GaussianMap, fisher_prior=None, K=None) -> None:
         """A new map (after an integrated frame): derived structures are rebuilt on demand."""
@@ -132,10 +133,18 @@ class MapView:
             self.K = np.asarray(K, float)
         self.version += 1
         self._cache.clear()
+        self._tags.clear()
 
-    def shared(self, key, build):
-        """``build()`` once per map version and ``key`` (hashable); the cached object after."""
+    def shared(self, key, build, tag=None):
+        """``build()`` once per map version and ``key`` (hashable); the cached object after.
+        With ``tag``, only the newest key of that tag is kept (an object derived from a
+        grid that changes between map versions replaces its predecessor)."""
         if key not in self._cache:
+            if tag is not None:
+                old = self._tags.get(tag)
+                if old is not None:
+                    self._cache.pop(old, None)
+                self._tags[tag] = key
             self._cache[key] = build()
         return self._cache[key]
 

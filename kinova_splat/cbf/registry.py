@@ -18,8 +18,9 @@ first lookup; any other module (a user's, a test file) registers more by importi
 Unknown names and unknown parameters are :class:`~kinova_splat.errors.ConfigError`\\ s that
 list the valid choices.
 
->>> [s.name for s in DEFAULT_BARRIERS["splat_cbf"]]
-['joint_limits', 'self_collision', 'singularity', 'environment', 'halfspace', 'perception']
+>>> [s.name for s in DEFAULT_BARRIERS["splat_cbf"]]  # doctest: +NORMALIZE_WHITESPACE
+['joint_limits', 'self_collision', 'singularity', 'environment', 'halfspace',
+ 'unknown_space', 'perception']
 """
 
 from __future__ import annotations
@@ -153,6 +154,8 @@ SAFETY_ONLY: tuple[BarrierSpec, ...] = (
     BarrierSpec("singularity"),
     BarrierSpec("environment"),
     BarrierSpec("halfspace"),  # the scene's known planes (the floor)
+    # space no frame has seen free is an obstacle (not in the paper; drop it to reproduce it)
+    BarrierSpec("unknown_space"),
 )
 SPLAT_CBF: tuple[BarrierSpec, ...] = (*SAFETY_ONLY, BarrierSpec("perception"))
 

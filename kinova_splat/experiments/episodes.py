@@ -82,7 +82,7 @@ GOAL_KINDS = ("inside", "behind", "through")
 # the occupancy voxel of an episode [m]: the start volume (spheres + start_clearance) must
 # cover margin + buffer of the unknown-space row plus √3·voxel of the two voxelisations
 KNOWN_SPACE_VOXEL = 0.02
-N_START_VIEWS = 3  # as many start frames as the shelf protocol's close views (START_OFFSETS)
+N_START_VIEWS = 3  # few start frames: most of each scene stays unseen (the test's point)
 
 
 def hard_specs() -> list[BarrierSpec]:

@@ -2,10 +2,15 @@
 
 One run = (scene, selector, controller, seed):
 
-1. **Initial map**: the arm captures wrist frames from three survey views of the scene
-   front (``SURVEY_VIEWS``, solved by camera IK) and three close views offset from
-   ``home`` (``START_OFFSETS``), integrated by the :class:`~kinova_splat.splat.mapping.OnlineMapper`
-   and the :class:`~kinova_splat.splat.mapping.occupancy.OccupancyGrid`.
+1. **Initial map**: the arm captures wrist frames from ``n_start_views`` start views
+   derived from the robot and the scene (:func:`~kinova_splat.experiments.start_views.start_views`:
+   views of the space between the robot's shoulder and the scene's target, nothing written
+   for one shelf), integrated by the :class:`~kinova_splat.splat.mapping.OnlineMapper`
+   and the :class:`~kinova_splat.splat.mapping.occupancy.OccupancyGrid`.  With the
+   ``unknown_space`` barrier (a default hard row) the grid spans the robot's reach
+   (:func:`workspace_box`) and knows the robot's volume at every start view
+   (:func:`mark_start_volume`); everything no frame has seen free is an obstacle, so a
+   motion whose way is unseen stops short (``blocked`` steps) until frames open it.
 2. **Planning iterations** (``iterations``): candidate views are sampled around the
    target region, solved to joint configurations (camera IK), and kept if within the
    joint limits, free of self-collision and with a margin in the current map
@@ -49,6 +54,7 @@ from kinova_splat.experiments.evaluation import (
     heldout_cameras,
     true_clearance,
 )
+from kinova_splat.experiments.start_views import start_views
 from kinova_splat.nbv import (
     SelectionContext,
     ViewCandidate,
@@ -62,20 +68,18 @@ from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
 from kinova_splat.splat.mapping.occupancy import OccupancyGrid
 
 CONTROLLERS = tuple(DEFAULT_BARRIERS)  # ("safety_only", "splat_cbf")
+KNOWN_SPACE_VOXEL = 0.02  # [m] occupancy voxel when the unknown-space row is on
 
-# Initial views: survey views of the whole scene front from a distance (camera eye, look-at
-# point; solved by camera IK) so that the map knows the geometry the arm's links sweep
-# through, then close views offset from "home" (straight ahead, panned either side).
-SURVEY_VIEWS = (
-    ((0.15, 0.0, 0.75), (0.75, 0.0, 0.75)),
-    ((0.05, 0.0, 0.55), (0.75, 0.0, 0.55)),
-    ((0.30, 0.0, 0.45), (0.75, 0.0, 0.20)),
-)
-START_OFFSETS = (
-    (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    (0.3, 0.0, 0.0, 0.0, 0.0, -0.1, 0.0),
-    (-0.3, 0.0, 0.0, 0.0, 0.0, -0.1, 0.0),
-)
+_START_VIEW_CACHE: dict[tuple, list[np.ndarray]] = {}
+
+
+def derived_start_views(env: ShelfEnv, n: int, seed: int = 0) -> list[np.ndarray]:
+    """:func:`~kinova_splat.experiments.start_views.start_views` of ``env`` (``n`` views,
+    rule seed ``seed``), cached per scene file so every run of a grid starts alike."""
+    key = (str(Path(env.scene_path).resolve()), int(n), int(seed))
+    if key not in _START_VIEW_CACHE:
+        _START_VIEW_CACHE[key] = start_views(env, n=n, seed=seed)
+    return [q.copy() for q in _START_VIEW_CACHE[key]]
 
 
 @dataclass
@@ -96,10 +100,16 @@ class ShelfConfig:
     region_upper: tuple = (0.88, 0.38, 0.92)
     view_distance: tuple = (0.28, 0.45)  # [m] candidate camera–look-at distance
     candidate_margin: float = 0.03  # [m] min environment / self-collision h of a candidate
-    survey: bool = True  # start with the SURVEY_VIEWS (else only the close START_OFFSETS)
+    n_start_views: int = 6  # start frames of the initial map (derived: start_views.py)
     # the robot's own volume at each start configuration, inflated by this clearance [m], is
     # known free (the scene contract of docs/scenes.md, "Known space": checked at start)
     start_clearance: float = 0.06
+    # with the unknown-space row: a wrist frame is integrated into the occupancy grid (not
+    # the Gaussian map) every grid_every control steps of a motion, so the known-free space
+    # grows as the camera moves (0: only at the captures)
+    grid_every: int = 5
+    # a motion ends early after this many consecutive blocked steps (0: never)
+    stall_steps: int = 40
     slack_mode: str = "adaptive"
     xi_fixed: float = 10.0
     mapper: MapperConfig = field(default_factory=MapperConfig)
@@ -219,6 +229,7 @@ def generate_candidates(
     seeds = [q_now, robot.configuration("home")]
     barriers = [b for b in controller.filter.barriers if b.candidate_check]
     out: list[ViewCandidate] = []
+    unseen: list[tuple[float, ViewCandidate]] = []  # fail only the unknown-space check
     for T, target in poses:
         if len(out) >= cfg.n_candidates:
             break
@@ -226,16 +237,26 @@ def generate_candidates(
         if q is None:
             continue
         ctx = StepContext.at(robot, q, world=controller.world)
-        ok, hmin = True, {}
+        hmin = {}
         for b in barriers:
             h = b.compute(ctx).live_h()
             hmin[b.label] = float(h.min()) if h.size else float("inf")
-            ok &= hmin[b.label] > cfg.candidate_margin
-        if not ok:
+        failed = {k for k, v in hmin.items() if not v > cfg.candidate_margin}
+        if failed and failed != {"unknown_space"}:
             continue
         cam = env.wrist_camera()
         cam.T_world_cam = robot.camera_pose(q)
-        out.append(ViewCandidate(q, cam, np.asarray(target), {"h": hmin}))
+        cand = ViewCandidate(q, cam, np.asarray(target), {"h": hmin, "known": not failed})
+        if failed:
+            unseen.append((hmin["unknown_space"], cand))
+        else:
+            out.append(cand)
+    # too few views in known-free space: complete the set with the views the unknown space
+    # blocks least (the motion toward them stops where the known space ends, and the frames
+    # on the way open it); flagged info["known"] = False
+    unseen.sort(key=lambda t: -t[0])
+    need = max(cfg.views_per_iteration - len(out), 0)
+    out += [c for _, c in unseen[:need]]
     robot.update(env.q_ref)
     return out
 
@@ -261,7 +282,9 @@ class ShelfRun:
         # and the scene) and knows the robot's start volume; without it, the former grid
         self._known_space = any(s.name == "unknown_space" for s in cfg.barriers[controller])
         self.grid = (
-            OccupancyGrid(*workspace_box(self.env)) if self._known_space else OccupancyGrid()
+            OccupancyGrid(*workspace_box(self.env), voxel=KNOWN_SPACE_VOXEL)
+            if self._known_space
+            else OccupancyGrid()
         )
         self._boxes_marked = False
         self.selector = make_selector(selector, seed=seed)
@@ -277,6 +300,8 @@ class ShelfRun:
         self.steps: list[dict] = []
         self.evals: list[dict] = []
         self.frames = 0
+        self.grid_frames = 0  # wrist frames integrated into the occupancy grid only
+        self.stalled_motions = 0  # motions ended by stall_steps blocked steps in a row
         self.info_gain = 0.0  # Σ EIG of the integrated frames against the prior before each
         self.contact_steps = 0
         self.contact_kinds = {"scene": 0, "self": 0}
@@ -358,6 +383,7 @@ class ShelfRun:
         capture_at = {int(max_steps * (k + 1) / (n_transit + 2)) for k in range(n_transit)}
         self.ctrl.start_motion()  # the perception reference I_ref is the first view of the motion
         reached = False
+        stalled = 0
         for k in range(max_steps):
             q = env.q_ref
             u_ref = self.nominal.compute(q, position=T_goal[:3, 3], rotation=T_goal[:3, :3])
@@ -390,8 +416,15 @@ class ShelfRun:
             self._notify("step", q=env.q, log=self.steps[-1], result=res)
             if k in capture_at:
                 self.capture(phase + "_transit")
+            elif self._known_space and cfg.grid_every and (k + 1) % cfg.grid_every == 0:
+                self.grid.integrate(env.render_rgbd())  # known space grows as the arm moves
+                self.grid_frames += 1
             if err < cfg.goal_tolerance:
                 reached = True
+                break
+            stalled = stalled + 1 if self.steps[-1]["blocked"] else 0
+            if cfg.stall_steps and stalled >= cfg.stall_steps:
+                self.stalled_motions += 1
                 break
         if phase.startswith("view"):
             self.capture(phase + "_end")
@@ -402,29 +435,27 @@ class ShelfRun:
         t0 = time.perf_counter()
         cfg, env = self.cfg, self.env
         home = self.robot.configuration("home")
-        seeds = [home, self.robot.configuration("retract"), self.robot.configuration("vertical")]
-        starts = [
-            solve_camera_ik(self.robot, look_at_pose(np.array(e), np.array(t)), seeds)
-            for e, t in (SURVEY_VIEWS if cfg.survey else ())
-        ]
-        starts_q: list[np.ndarray] = [q for q in starts if q is not None] + [
-            home + np.asarray(o) for o in START_OFFSETS
-        ]
+        starts_q = derived_start_views(env, cfg.n_start_views)
         for q0 in starts_q:  # initial map (teleported start views)
             env.reset(q0)
             if self._known_space:
                 self.mark_start_volume()
             self.capture("start")
         env.reset(home)
+        if self._known_space:
+            self.mark_start_volume()  # the motions start at home
         self.robot.update(env.q_ref)
         self.evaluate(0)
         reached_views = 0
+        self.views_selected = self.views_unseen = 0
         for it in range(1, cfg.iterations + 1):
             cands = generate_candidates(env, self.ctrl, self.rng, cfg, env.q_ref)
             ctx = SelectionContext(gmap=self.mapper.gmap, mapper=self.mapper)
             picks = self.selector.select(cands, cfg.views_per_iteration, ctx) if cands else []
             self.candidate_poses += [c.camera.T_world_cam for c in cands]
             self.selected_poses += [cands[i].camera.T_world_cam for i in picks]
+            self.views_selected += len(picks)
+            self.views_unseen += sum(not cands[i].info.get("known", True) for i in picks)
             self._notify("views", candidates=cands, picks=picks)
             for j, i in enumerate(picks):
                 reached_views += self.move_to(cands[i].camera.T_world_cam, f"view{it}.{j}")
@@ -464,6 +495,10 @@ class ShelfRun:
             "wall_s": round(time.perf_counter() - t0, 2),
             "gaussians": len(self.mapper.gmap),
             "views_reached": int(reached_views),
+            "views_selected": int(self.views_selected),
+            "views_unseen": int(self.views_unseen),  # selected while in unknown space
+            "grid_frames": int(self.grid_frames),
+            "stalled_motions": int(self.stalled_motions),
             "task_reached": bool(reached_task),
             "time_to_task_s": time_to_task,
             "sim_time_s": round(self.t_sim, 3),

@@ -1,9 +1,9 @@
 """Start views derived from the robot and the scene: the frames an episode maps first.
 
-The shelf protocol's start views (``SURVEY_VIEWS``/``START_OFFSETS`` in
-:mod:`kinova_splat.experiments.shelf`) are camera poses written for one shelf in front of
-a robot at the origin facing +x.  :func:`start_views` derives them instead from what any
-scene declares (``robot_mount``, ``target``) and from the robot's own kinematics, so a new
+Start views written as camera poses for one shelf in front of a robot at the origin
+facing +x (as the shelf protocol had them) see what that shelf's links sweep through and
+nothing of another scene.  :func:`start_views` derives them instead from what any scene
+declares (``robot_mount``, ``target``) and from the robot's own kinematics, so a new
 scene, or a robot mounted elsewhere or turned, gets views of the space it will move
 through.
 

@@ -14,7 +14,7 @@ from kinova_splat.sim.shelf_env import ShelfEnv
 from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
 from kinova_splat.splat.mapping.occupancy import OccupancyGrid
 
-START_OFFSETS = (  # the protocol's initial views (kinova_splat.experiments.shelf)
+START_OFFSETS = (  # three close views around home (the paper's setting: start views offsets)
     (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
     (0.3, 0.0, 0.0, 0.0, 0.0, -0.1, 0.0),
     (-0.3, 0.0, 0.0, 0.0, 0.0, -0.1, 0.0),
@@ -39,9 +39,11 @@ def shelf():
 
 
 def make_controller(shelf, perception=None, **kw):
-    """Splat-CBF's default barriers with ``perception`` parameters (a dict)."""
+    """Splat-CBF's barriers as the paper has them (the defaults less the unknown-space row,
+    whose own episodes are tests/experiments/test_unknown_space_episodes.py) with
+    ``perception`` parameters (a dict)."""
     env, mapper, grid = shelf
-    specs = default_specs("splat_cbf")
+    specs = [s for s in default_specs("splat_cbf") if s.name != "unknown_space"]
     specs[-1].params.update(perception or {})
     ctrl = SplatCBFController(
         env.robot,

@@ -1,5 +1,6 @@
 """The known-free-space barrier: gradient, value and pruning bound against brute force over
-every obstacle cell, known-free sources (start volume, known_free boxes, known planes)."""
+the boundary obstacle cells, each sphere's clearance against brute force over EVERY
+obstacle cell, known-free sources (start volume, known_free boxes, known planes)."""
 
 import mujoco
 import numpy as np
@@ -37,20 +38,37 @@ def _voxel_centres(grid):
     return grid.lower + (ijk + 0.5) * grid.voxel  # [nx, ny, nz, 3]
 
 
-def _brute_cells(grid, planes=(), outside=True):
+def _brute_cells(grid, planes=(), outside=True, boundary=True):
     """Obstacle-cell centres by the definition: non-FREE voxels (+ a shell outside the box),
-    less cells whose eight corners all lie on the non-safe side of a plane."""
+    less cells whose eight corners all lie on the non-safe side of a plane; ``boundary``:
+    only those with a face neighbour (inside the padded array) that is not one of them."""
     obst = grid.state() != FREE
     lower = grid.lower
     if outside:
         obst = np.pad(obst, 1, constant_values=True)
         lower = lower - grid.voxel
-    C = lower + (np.argwhere(obst) + 0.5) * grid.voxel
+    ijk = np.argwhere(obst)
+    C = lower + (ijk + 0.5) * grid.voxel
+    keep = np.ones(len(C), bool)
     for n, d in planes:
         n = np.asarray(n, float)
         corners = C[:, None, :] + 0.5 * grid.voxel * CORNERS[None]  # [N, 8, 3]
-        C = C[~np.all(corners @ n <= d, axis=1)]
-    return C
+        keep &= ~np.all(corners @ n <= d, axis=1)
+    ijk, C = ijk[keep], C[keep]
+    if not boundary:
+        return C
+    cells = set(map(tuple, ijk))
+    shape = obst.shape
+    faces = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+    bnd = []
+    for i, c in enumerate(map(tuple, ijk)):
+        for f in faces:
+            nb = (c[0] + f[0], c[1] + f[1], c[2] + f[2])
+            inside = all(0 <= nb[a] < shape[a] for a in range(3))
+            if inside and nb not in cells:
+                bnd.append(i)
+                break
+    return C[bnd]
 
 
 def _brute(bar, robot, grid, planes=(), outside=True):
@@ -73,6 +91,14 @@ def _free_ball_grid(robot, rng, voxel=0.04, radius=0.5, p_occ=0.02, p_unknown=0.
     u = rng.uniform(size=g.shape)
     _set(g, free=ball & (u > p_occ + p_unknown), occupied=ball & (u < p_occ))
     return g
+
+
+def _free_own(grid, robot, q):
+    """Make the voxels holding the sphere centres at ``q`` free."""
+    robot.update(q)
+    own = np.zeros(grid.shape, bool)
+    own[tuple(grid.index_of(robot.sphere_centers())[0].T)] = True
+    _set(grid, free=own)
 
 
 def _configs(robot, n, seed, scale=0.2):
@@ -105,16 +131,28 @@ def test_value_and_min_rho_vs_brute_force(robot, seed):
         ref, rho, C = _brute(bar, robot, grid, FLOOR)
         eps = v.info.prune_error_bound
         assert v.info.n_cells == len(C)
-        # reported h ≤ exact h ≤ reported h + 2·bound
-        assert v.h[0] - 1e-12 <= ref <= v.h[0] + 2 * eps + 1e-12
-        # min ρ: brute-force nearest non-free cell of each sphere (a k-d tree over the cells)
         P = robot.sphere_centers()[robot.spheres.moving]
         dist, _ = cKDTree(C).query(P)
         per = dist - bar.radii - 0.5 * np.sqrt(3.0) * grid.voxel
+        # min ρ over the boundary: brute-force nearest boundary cell (a k-d tree over them)
         np.testing.assert_allclose(per, rho.min(axis=1), atol=1e-12)
-        assert abs(v.info.min_rho - per.min()) < 1e-12
+        # centres inside an obstacle cell (their voxel is one): clearance −d_b − r − ½√3v
+        ALL = _brute_cells(grid, FLOOR, boundary=False)
+        d_all, i_all = cKDTree(ALL).query(P)
+        inside = np.max(np.abs(P - ALL[i_all]), axis=1) <= 0.5 * grid.voxel
+        rho_in = -dist - bar.radii - 0.5 * np.sqrt(3.0) * grid.voxel
+        ref_all = min(ref, float(rho_in[inside].min(initial=np.inf)))
+        # reported h ≤ exact h ≤ reported h + 2·bound
+        assert v.h[0] - 1e-12 <= ref_all <= v.h[0] + 2 * eps + 1e-12
+        # the boundary loses nothing: for every centre outside the obstacle cells the
+        # nearest boundary cell is as near as the nearest obstacle cell of ANY kind
+        assert (~inside).sum() >= len(P) // 2
+        np.testing.assert_allclose(dist[~inside], d_all[~inside], atol=1e-12)
+        assert len(ALL) > 3 * len(C)
+        per_ref = np.where(inside, np.minimum(per, rho_in), per)
+        assert abs(v.info.min_rho - per_ref.min()) < 1e-12
         fin = np.isfinite(v.info.per_sphere_min)
-        np.testing.assert_allclose(v.info.per_sphere_min[fin], per[fin], atol=1e-12)
+        np.testing.assert_allclose(v.info.per_sphere_min[fin], per_ref[fin], atol=1e-12)
         assert np.all(per[~fin] > per.min() + v.info.delta - 1e-12)
 
 
@@ -127,8 +165,9 @@ def test_pruning_error_bound_on_random_grids(robot, seed):
     c = rng.uniform((-0.1, -0.2, 0.3), (0.4, 0.2, 0.7))
     ball = np.linalg.norm(X - c, axis=-1) < rng.uniform(0.3, 0.6)
     _set(grid, free=ball & (u > 0.05) | (u > 0.8), occupied=ball & (u < 0.02))
-    world = MapView(occupancy=grid)
     q = robot.configuration("home") + rng.normal(size=7) * 0.3
+    _free_own(grid, robot, q)  # the soft-min part of the row: no centre inside
+    world = MapView(occupancy=grid)
     for tol in (1e-2, 1e-4):
         bar = UnknownSpaceBarrier(robot, planes=FLOOR, prune_tol=tol)
         v = bar.evaluate(robot, q, world)
@@ -151,9 +190,9 @@ def test_start_volume_is_not_an_obstacle(robot):
     robot.update(robot.configuration("home"))
     P, r = robot.sphere_centers(), robot.spheres.radius
     bar = UnknownSpaceBarrier(robot)
-    before = _cells_set(bar.cells_of(grid), grid.voxel)
+    before = _cells_set(bar.cells_of(grid, boundary=False), grid.voxel)
     assert grid.mark_free_spheres(P, r) > 0
-    after = _cells_set(bar.cells_of(grid), grid.voxel)
+    after = _cells_set(bar.cells_of(grid, boundary=False), grid.voxel)
     X = _voxel_centres(grid).reshape(-1, 3)
     corners = X[:, None, :] + 0.5 * grid.voxel * CORNERS[None]  # [V, 8, 3]
     inside = np.zeros(len(X), bool)
@@ -182,9 +221,9 @@ def test_known_free_box_site_is_not_an_obstacle(robot):
     np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
     grid = _grid(0.03)
     bar = UnknownSpaceBarrier(robot)
-    before = _cells_set(bar.cells_of(grid), grid.voxel)
+    before = _cells_set(bar.cells_of(grid, boundary=False), grid.voxel)
     assert grid.mark_free_box(center, half, R) > 0
-    cells = _cells_set(bar.cells_of(grid), grid.voxel)
+    cells = _cells_set(bar.cells_of(grid, boundary=False), grid.voxel)
     X = _voxel_centres(grid).reshape(-1, 3)
     corners = X[:, None, :] + 0.5 * grid.voxel * CORNERS[None]
     loc = np.abs((corners - center) @ R)  # box coordinates of every corner
@@ -215,18 +254,24 @@ def test_cells_below_a_known_plane_are_not_obstacles(robot):
     grid = _grid(0.04, lower=(-0.3, -0.3, -0.19), upper=(0.3, 0.3, 0.3))  # a z layer straddles 0
     for planes in (FLOOR, [((0.3, -0.2, 1.0), 0.0537)]):
         bar = UnknownSpaceBarrier(robot, planes=planes, outside=False)
-        cells = bar.cells_of(grid)
+        cells = bar.cells_of(grid, boundary=False)
         n, d = np.asarray(planes[0][0], float), planes[0][1]
         X = _voxel_centres(grid).reshape(-1, 3)
         corners = X[:, None, :] + 0.5 * grid.voxel * CORNERS[None]
         below = np.all(corners @ n <= d, axis=1)
         assert below.any() and (~below).any()
         assert _cells_set(cells, grid.voxel) == _cells_set(X[~below], grid.voxel)
+        bnd = bar.cells_of(grid)  # the boundary: the layer above the plane, nothing below
+        assert _cells_set(bnd, grid.voxel) == _cells_set(
+            _brute_cells(grid, planes, outside=False), grid.voxel
+        )
     # by configuration the planes are the scene's
     b = build_barrier(BarrierSpec("unknown_space"), robot, SceneInfo(planes=FLOOR))
     assert isinstance(b, UnknownSpaceBarrier) and b.candidate_check
     np.testing.assert_allclose(b.normals, [[0.0, 0.0, 1.0]])
-    assert len(b.cells_of(grid)) < len(UnknownSpaceBarrier(robot).cells_of(grid))
+    assert len(b.cells_of(grid, boundary=False)) < len(
+        UnknownSpaceBarrier(robot).cells_of(grid, boundary=False)
+    )
     with pytest.raises(ConfigError, match="prune_tol"):
         build_barrier(BarrierSpec("unknown_space", {"prune_tl": 1e-3}), robot)
 
@@ -268,9 +313,10 @@ def test_no_grid_or_no_obstacle_cell_is_inactive(robot):
 def test_index_once_per_map_version_and_grid_state(robot):
     rng = np.random.default_rng(5)
     grid = _free_ball_grid(robot, rng)
+    q = robot.configuration("home")
+    _free_own(grid, robot, q)
     world = MapView(occupancy=grid)
     a, b = UnknownSpaceBarrier(robot, planes=FLOOR), UnknownSpaceBarrier(robot, planes=FLOOR)
-    q = robot.configuration("home")
     ha = a.evaluate(robot, q, world).h[0]
     b.evaluate(robot, q, world)
     assert a.index is b.index  # shared by the map view
@@ -280,7 +326,7 @@ def test_index_once_per_map_version_and_grid_state(robot):
     # a frame integrated into the grid, then the map view updated: the new state is seen
     robot.update(q)
     p = robot.sphere_centers()[-1]
-    blob = np.linalg.norm(_voxel_centres(grid) - p - [0.12, 0.0, 0.0], axis=-1) < 0.05
+    blob = np.linalg.norm(_voxel_centres(grid) - p - [0.09, 0.0, 0.0], axis=-1) < 0.05
     _set(grid, occupied=blob)
     world.update(world.gmap)
     v = a.evaluate(robot, q, world)

@@ -33,19 +33,35 @@ error bound, exactly as the composite environment barrier (the same
 
     h = −(1/β) log Σ_{s,c} exp(−β ρ_sc) − ε,     ε = (1/β) log(1 + S·N e^{−βΔ}) ≤ prune_tol
 
-so the reported ``h`` is a lower bound on the exact soft-min over ALL obstacle cells, within
-``ε`` of it (``h ≤ h_exact ≤ h + 2ε``, the second ``ε`` being the most the pruned terms can
-weigh).  No restriction of the obstacle cells is made beyond the pruning of the index:
-every obstacle cell of the grid is in the index (the kernel only visits the voxels near
-the spheres, so its cost does not grow with the unknown volume far away).
+over the *boundary* obstacle cells (below), so the reported ``h`` is a lower bound on the
+exact soft-min over those cells, within ``ε`` of it (``h ≤ h_exact ≤ h + 2ε``, the second
+``ε`` being the most the pruned terms can weigh).
+
+**Boundary cells.**  Only obstacle cells with a face neighbour that is not an obstacle
+cell are in the index: the unknown volume's interior never is.  This loses nothing for
+safety: for a sphere centre ``p`` outside every obstacle cell, the nearest obstacle centre
+can always be replaced by a face neighbour at least as near (step along the axis of the
+largest coordinate difference: ``‖p − c'‖² = ‖p − c‖² − 2v|d_k| + v² ≤ ‖p − c‖²`` since
+``|d_k| ≥ v/2``), until a boundary cell is reached; so every sphere's minimum clearance
+``min ρ`` is exactly the one over all obstacle cells, and the soft-min over fewer terms
+is still below it (``h ≤ min ρ``).  Forward invariance keeps the centres outside the
+obstacle cells (they start in known-free space).  The index shrinks from every unknown
+voxel (≈ 1e6 at 2 cm over the Gen3's reach) to the surface of the known region (≈ 1e5),
+which makes rebuilding it after a frame cheap.
 
 Spheres no input moves are left out (as the half-space barrier does).  The gradient is
 ``Σ_s g_sᵀ J_s`` with ``g_s = ∂h/∂p_s`` from the kernel (``robot.point_rows``).
 
-The index is built once per map version and grid state (``world.shared``): the controller
-integrates a frame into the grid before it calls ``world.update(...)``, so every new map
-version rebuilds it; marking known-free space bumps the grid's ``known_revision``, which
-is part of the cache key.  **Change the grid, then update the map view.**
+A sphere centre *inside* the obstacle region (a start volume not marked, a grid cell that
+turned occupied) has clearance ``−d_b − r_s − margin − ½√3·v`` (``d_b``: distance to the
+nearest boundary centre), and the row takes the smaller of that and the soft-min, with the
+gradient toward that boundary cell: the row is negative there, and the way out is
+through the nearest surface of the known region.
+
+The index is built once per grid state (``world.shared``, keyed on the grid's
+``revision``, which every integrated frame and every known-free marking bumps; only the
+newest one is kept), so the grid may be updated between map versions (the shelf protocol
+integrates wrist frames into the grid alone while the arm moves).
 
 No grid (``ctx.world.occupancy is None``) or no obstacle cell: the barrier is inactive (one
 padding row, ``valid=False``, ``h = +inf``).
@@ -70,6 +86,7 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -100,27 +117,57 @@ def _planes(planes) -> tuple[np.ndarray, np.ndarray]:
     return np.array(normals, float).reshape(-1, 3), np.array(offsets, float)
 
 
-def obstacle_cells(
-    grid, normals: np.ndarray, offsets: np.ndarray, outside: bool = True
-) -> np.ndarray:
-    """Centres [N, 3] of the obstacle cells of ``grid`` (see the module docstring).
-
-    UNKNOWN or OCCUPIED voxels (and, with ``outside``, a one-voxel shell around the box),
-    less those entirely on the non-safe side of a plane ``(normals [P, 3] unit, offsets)``.
-    """
+def obstacle_mask(grid, normals: np.ndarray, offsets: np.ndarray, outside: bool = True):
+    """(mask, lower): every obstacle cell of ``grid`` (see the module docstring) as a
+    boolean array (padded by one shell with ``outside``) and the world corner of its
+    first cell."""
     v = grid.voxel
     obst = grid.state() != FREE
     lower = np.asarray(grid.lower, float)
     if outside:
         obst = np.pad(obst, 1, constant_values=True)
         lower = lower - v
-    idx = np.argwhere(obst)
-    c = lower + (idx + 0.5) * v
     if len(normals):
         # the voxel's corner farthest along n is c + (v/2)·sign(n): below the plane iff ≤ d
-        top = c @ normals.T + 0.5 * v * np.abs(normals).sum(axis=1)[None, :]
-        c = c[~np.any(top <= offsets[None, :], axis=1)]
-    return np.ascontiguousarray(c)
+        # (separable in the three axes: one broadcast sum per plane, no cell list)
+        axes = [lower[a] + (np.arange(obst.shape[a]) + 0.5) * v for a in range(3)]
+        for n, d in zip(normals, offsets):
+            top = (
+                n[0] * axes[0][:, None, None]
+                + n[1] * axes[1][None, :, None]
+                + n[2] * axes[2][None, None, :]
+                + 0.5 * v * float(np.abs(n).sum())
+            )
+            obst &= top > d
+    return obst, lower
+
+
+def obstacle_cells(
+    grid,
+    normals: np.ndarray,
+    offsets: np.ndarray,
+    outside: bool = True,
+    boundary: bool = True,
+    mask=None,
+) -> np.ndarray:
+    """Centres [N, 3] of the *boundary* obstacle cells of ``grid`` (module docstring):
+    obstacle cells with at least one face neighbour that is not an obstacle cell (beyond
+    the array every cell counts as an obstacle).  For a point outside every obstacle cell
+    the nearest boundary centre is as near as the nearest obstacle centre of any kind.
+    ``boundary=False``: every obstacle cell.  ``mask``: a precomputed
+    :func:`obstacle_mask` result."""
+    obst, lower = mask if mask is not None else obstacle_mask(grid, normals, offsets, outside)
+    if not boundary:
+        return np.ascontiguousarray(lower + (np.argwhere(obst) + 0.5) * grid.voxel)
+    pad = np.pad(obst, 1, constant_values=True)
+    interior = obst.copy()
+    for axis in range(3):
+        for lo, hi in ((0, -2), (2, None)):
+            sl = [slice(1, -1)] * 3
+            sl[axis] = slice(lo, hi)
+            interior &= pad[tuple(sl)]
+    idx = np.argwhere(obst & ~interior)
+    return np.ascontiguousarray(lower + (idx + 0.5) * grid.voxel)
 
 
 @dataclass(frozen=True)
@@ -195,6 +242,7 @@ class UnknownSpaceBarrier(Barrier):
         self.n_spheres = int(self.radii.size)
         self._version: tuple | None = None
         self.index: GaussianGridIndex | None = None
+        self.cells: _CellIndex | None = None
         self.delta = 0.0
         self.prune_error = 0.0
 
@@ -204,34 +252,39 @@ class UnknownSpaceBarrier(Barrier):
         return cls(robot, planes=scene.resolve_planes(planes), **params)
 
     # ------------------------------------------------------------------ map updates
-    def cells_of(self, grid) -> np.ndarray:
-        """Centres [N, 3] of this barrier's obstacle cells of ``grid``."""
-        return obstacle_cells(grid, self.normals, self.offsets, self.outside)
+    def cells_of(self, grid, boundary: bool = True) -> np.ndarray:
+        """Centres [N, 3] of this barrier's obstacle cells of ``grid`` (the boundary cells
+        the index holds; ``boundary=False``: every obstacle cell)."""
+        return obstacle_cells(grid, self.normals, self.offsets, self.outside, boundary)
 
-    def index_of(self, world: MapView, grid) -> GaussianGridIndex:
-        """The index over the obstacle-cell centres (per-point offset ``½√3·v``), built once
-        per map version and grid state and shared by barriers with the same parameters."""
+    def index_of(self, world: MapView, grid) -> _CellIndex:
+        """The index over the boundary obstacle-cell centres (per-point offset ``½√3·v``)
+        and the obstacle mask, built once per map version and grid state and shared by
+        barriers with the same parameters."""
         cell = 2.0 * grid.voxel if self.cell is None else self.cell
         key = (
             "unknown_space_cells",
             id(grid),
-            getattr(grid, "known_revision", 0),
+            getattr(grid, "revision", 0),
             self.outside,
             cell,
             self.normals.tobytes(),
             self.offsets.tobytes(),
         )
 
-        def build() -> GaussianGridIndex:
-            c = self.cells_of(grid)
-            return GaussianGridIndex(c, np.full(len(c), SQRT3_2 * grid.voxel), cell=cell)
+        def build() -> _CellIndex:
+            mask = obstacle_mask(grid, self.normals, self.offsets, self.outside)
+            c = obstacle_cells(grid, self.normals, self.offsets, self.outside, mask=mask)
+            idx = GaussianGridIndex(c, np.full(len(c), SQRT3_2 * grid.voxel), cell=cell)
+            return _CellIndex(idx, c, mask[0], grid.lower, grid.voxel, int(self.outside))
 
-        return world.shared(key, build)
+        return world.shared(key, build, tag=("unknown_space_cells", id(grid)))
 
     def _refresh(self, world: MapView, grid) -> GaussianGridIndex:
-        key = (id(world), world.version, id(grid), getattr(grid, "known_revision", 0))
+        key = (id(world), world.version, id(grid), getattr(grid, "revision", 0))
         if key != self._version or self.index is None:
-            self.index = self.index_of(world, grid)
+            self.cells = self.index_of(world, grid)
+            self.index = self.cells.index
             n_terms = self.n_spheres * len(self.index)
             self.delta = prune_delta(self.beta, n_terms, self.prune_tol)
             self.prune_error = prune_bound(self.beta, n_terms, self.delta) if n_terms else 0.0
@@ -270,6 +323,23 @@ class UnknownSpaceBarrier(Barrier):
         tot = S.sum()
         h = U - np.log(tot) / self.beta - self.prune_error
         g = G / tot  # [S, 3] = ∂h/∂p_s
+        cells = self.cells
+        assert cells is not None  # set by _refresh
+        inside = cells.inside(P)
+        if inside.any():
+            # a centre inside the obstacle region (only the boundary is indexed): its
+            # clearance is minus the depth to the nearest boundary centre, less its radius
+            # and the cell ball; the gradient points out toward that cell
+            k = np.flatnonzero(inside)
+            d, c = cells.nearest(P[k])
+            rho_in = -d - self.radii[k] - SQRT3_2 * cells.voxel
+            j = int(np.argmin(rho_in))
+            if rho_in[j] < h:
+                h = float(rho_in[j])
+                g = np.zeros_like(P)
+                g[k[j]] = (c[j] - P[k[j]]) / max(d[j], 1e-12)
+            smin = smin.copy()
+            smin[k] = np.minimum(smin[k], rho_in)
         grad = robot.point_rows(self._bodies, P, g).sum(axis=0)
         info = UnknownSpaceInfo(
             float(smin.min()), smin, int(cnt.sum()), len(index), self.prune_error, self.delta
@@ -277,4 +347,32 @@ class UnknownSpaceBarrier(Barrier):
         return BarrierValue(np.array([h]), grad[None, :], np.ones(1, dtype=bool), info=info)
 
 
-__all__ = ["UnknownSpaceBarrier", "UnknownSpaceInfo", "obstacle_cells"]
+class _CellIndex:
+    """The boundary-cell index of one grid state, with the obstacle mask it came from
+    (to tell centres inside the obstacle region) and a k-d tree built on first use."""
+
+    def __init__(self, index, centres, mask, grid_lower, voxel, pad: int):
+        self.index, self.centres, self.mask = index, centres, mask
+        self.grid_lower, self.voxel, self.pad = np.asarray(grid_lower, float), float(voxel), pad
+        self._tree: Any = None
+
+    def inside(self, points: np.ndarray) -> np.ndarray:
+        """bool [N]: the point's voxel is an obstacle cell (outside the mask: True); voxels
+        indexed as the grid indexes them (``OccupancyGrid.index_of``), shifted by the pad."""
+        idx = np.floor((points - self.grid_lower) / self.voxel).astype(np.int64) + self.pad
+        ok = np.all((idx >= 0) & (idx < np.array(self.mask.shape)), axis=1)
+        out = np.ones(len(points), dtype=bool)
+        out[ok] = self.mask[tuple(idx[ok].T)]
+        return out
+
+    def nearest(self, points: np.ndarray):
+        """(distance [N], centre [N, 3]) of the nearest boundary cell centre."""
+        from scipy.spatial import cKDTree
+
+        if self._tree is None:
+            self._tree = cKDTree(self.centres)
+        d, i = self._tree.query(points)
+        return d, self.centres[i]
+
+
+__all__ = ["UnknownSpaceBarrier", "UnknownSpaceInfo", "obstacle_cells", "obstacle_mask"]

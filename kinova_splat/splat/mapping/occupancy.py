@@ -5,9 +5,17 @@ predicted path to the *frontier*: the boundary between space the camera has seen
 be free and space it has never observed.  :class:`OccupancyGrid` keeps that knowledge
 as a voxel grid over a workspace box, updated from every integrated RGB-D frame:
 
-* each valid depth pixel (optionally every ``stride``-th) casts a ray from the camera
-  centre; voxels the ray crosses before the measured surface get ``log_odds += l_free``
-  (``l_free < 0``), the voxel holding the surface point gets ``log_odds += l_occ``;
+* **free** evidence is projective (no gaps between rays): a voxel gets
+  ``log_odds += l_free`` (``l_free < 0``) when the whole voxel (its bounding ball, radius
+  ``½√3·voxel``) lies in front of the camera and nearer than the measured depth of every
+  pixel its projection can touch (the minimum of the depth image over a window at least
+  as large as the ball's projected radius; pixels without a return count as depth 0, so a
+  voxel beside a hole or the image border is not cleared).  Free space is therefore never
+  claimed where a ray did not reach, and a ray bundle that diverges with distance leaves
+  no unknown holes in observed space (ray casting per pixel did: at 2 cm voxels a 40×30
+  ray set left 1–2 % of the voxels inside observed free space unknown);
+* **occupied** evidence: the voxel holding the surface point of each valid depth pixel
+  (every ``stride``-th) gets ``log_odds += l_occ``;
 * a voxel is **unknown** while no ray touched it, **occupied** when its log-odds is
   positive and **free** when negative; log-odds are clamped to ``±clamp``;
 * **frontier** voxels are free voxels with at least one unknown face neighbour (voxels
@@ -66,6 +74,7 @@ class OccupancyGrid:
             int(stride),
         )
         self._tree: Any = None  # cKDTree, False (computed, empty) or None (stale)
+        self.revision = 0  # bumped by every change (a frame, marked known-free space)
         self._frontier: np.ndarray = np.zeros((0, 3))
 
     # ------------------------------------------------------------------ indexing
@@ -103,7 +112,7 @@ class OccupancyGrid:
 
     # ------------------------------------------------------------------ updates
     def integrate(self, frame: RGBDFrame) -> None:
-        """Ray-cast one posed depth image into the grid."""
+        """Update the grid from one posed depth image (see the module docstring)."""
         cam = frame.camera
         depth = np.asarray(frame.depth, dtype=np.float64)
         sub = np.zeros_like(depth)
@@ -111,27 +120,64 @@ class OccupancyGrid:
         ends = cam.backproject(sub)
         if len(ends) == 0:
             return
-        origin = cam.position
-        vec = ends - origin
-        length = np.linalg.norm(vec, axis=1)
-        step = 0.5 * self.voxel
-        n_steps = np.maximum((length - self.voxel) / step, 0).astype(np.int64)
-        # free samples along each ray, up to one voxel short of the surface
-        ray_id = np.repeat(np.arange(len(ends)), n_steps)
-        start = np.cumsum(n_steps) - n_steps
-        k = np.arange(len(ray_id)) - np.repeat(start, n_steps)
-        t = ((k + 0.5) * step) / length[ray_id]
-        fidx, f_in = self.index_of(origin + vec[ray_id] * t[:, None])
         oidx, o_in = self.index_of(ends)
-        flat = self.log_odds.reshape(-1)
-        touched = self.touched.reshape(-1)
         occ = np.unique(np.ravel_multi_index(tuple(oidx[o_in].T), self.shape))
         # a voxel holding a surface point of this frame is not also cleared by it
-        free = np.setdiff1d(np.ravel_multi_index(tuple(fidx[f_in].T), self.shape), occ)
+        free = np.setdiff1d(self._free_evidence(cam, depth), occ)
+        flat = self.log_odds.reshape(-1)
+        touched = self.touched.reshape(-1)
         for lin, delta in ((free, self.l_free), (occ, self.l_occ)):
             flat[lin] = np.clip(flat[lin] + delta, -self.clamp, self.clamp)
             touched[lin] = True
         self._tree = None
+        self.revision += 1
+
+    # half-widths [px] of the minimum-depth windows (the largest bounds the near range)
+    _WINDOWS = (0, 1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48)
+
+    def _free_evidence(self, cam, depth: np.ndarray) -> np.ndarray:
+        """Flat indices of the voxels that lie wholly in front of the measured surface."""
+        from scipy.ndimage import minimum_filter
+
+        d = np.where(np.isfinite(depth) & (depth > 0), depth, 0.0)
+        valid = cam.backproject(d)
+        if len(valid) == 0:
+            return np.zeros(0, dtype=np.int64)
+        pts = np.vstack([valid, cam.position[None]])
+        i0 = np.maximum(np.floor((pts.min(0) - self.lower) / self.voxel).astype(np.int64), 0)
+        i1 = np.minimum(
+            np.floor((pts.max(0) - self.lower) / self.voxel).astype(np.int64),
+            np.array(self.shape) - 1,
+        )
+        if np.any(i1 < i0):
+            return np.zeros(0, dtype=np.int64)
+        axes = [np.arange(a, b + 1) for a, b in zip(i0, i1)]
+        ijk = np.stack(np.meshgrid(*axes, indexing="ij"), -1).reshape(-1, 3)
+        R, t = cam.T_world_cam[:3, :3], cam.T_world_cam[:3, 3]
+        pc = (self.centers(ijk) - t) @ R  # camera frame
+        r = 0.5 * np.sqrt(3.0) * self.voxel
+        z = pc[:, 2]
+        front = z > r + 1e-9
+        ijk, pc, z = ijk[front], pc[front], z[front]
+        K = cam.K
+        tx, ty = pc[:, 0] / z, pc[:, 1] / z
+        u = K[0, 0] * tx + K[0, 2]
+        v = K[1, 1] * ty + K[1, 2]
+        # projected radius of the voxel's ball (bound of |Δ(x/z)| for |Δp| <= r)
+        rho = max(K[0, 0], K[1, 1]) * r * np.sqrt(1.0 + tx**2 + ty**2) / (z - r)
+        H, W = d.shape
+        pu, pv = np.floor(u).astype(np.int64), np.floor(v).astype(np.int64)
+        ok = (pu >= 0) & (pu < W) & (pv >= 0) & (pv < H) & (rho <= self._WINDOWS[-1])
+        ijk, z, rho, pu, pv = ijk[ok], z[ok], rho[ok], pu[ok], pv[ok]
+        level = np.searchsorted(np.asarray(self._WINDOWS), np.ceil(rho))
+        free = np.zeros(len(z), dtype=bool)
+        for li in np.unique(level):
+            w = self._WINDOWS[li]
+            dmin = d if w == 0 else minimum_filter(d, size=2 * w + 1, mode="constant", cval=0.0)
+            sel = level == li
+            dm = dmin[pv[sel], pu[sel]]
+            free[sel] = (dm > 0) & (z[sel] + r < dm)
+        return np.ravel_multi_index(tuple(ijk[free].T), self.shape)
 
     # ------------------------------------------------------------------ frontier
     def frontier(self) -> np.ndarray:
@@ -184,7 +230,7 @@ class OccupancyGrid:
         self.log_odds[sel] = -self.clamp
         self.touched[sel] = True
         self._tree = None
-        self.known_revision = getattr(self, "known_revision", 0) + 1
+        self.revision += 1
         return int(len(idx))
 
     def mark_free_spheres(self, centers, radii, cover: str = "inside") -> int:

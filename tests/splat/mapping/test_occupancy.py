@@ -28,13 +28,48 @@ def test_frontier_distance_shrinks_towards_unobserved_space():
     assert len(F) > 0
     st = g.state_at(F)
     assert np.all(st == FREE)
-    # walking sideways out of the viewing cone approaches the frontier
-    path = np.stack([np.full(5, 0.3), np.linspace(0.0, 0.15, 5), np.zeros(5)], axis=1)
+    # walking sideways toward the edge of the viewing cone approaches the frontier
+    path = np.stack([np.full(5, 0.3), np.linspace(0.0, 0.11, 5), np.zeros(5)], axis=1)
+    assert np.all(g.state_at(path) == FREE)
     d = g.distance_to_frontier(path)
     assert np.all(np.diff(d) < 0)
     # a second view of the same wall does not create frontier behind the wall
     g.integrate(_wall_frame(0.6))
     assert np.all(g.state_at(np.array([[0.8, 0.0, 0.0]])) == UNKNOWN)
+
+
+def test_projective_free_space_has_no_holes_and_stays_in_front_of_every_surface():
+    """Free evidence is the voxels wholly in front of the measured depth: a coarse ray
+    stride leaves no unknown voxels inside the cone, and no voxel that reaches behind the
+    surface anywhere in its pixel footprint (a step in the depth image) is cleared."""
+    g = OccupancyGrid(lower=(-0.1, -0.5, -0.5), upper=(1.0, 0.5, 0.5), voxel=0.02, stride=8)
+    f = _wall_frame(0.6)
+    h, w = f.depth.shape
+    f.depth[:, w // 2 :] = 0.4  # a nearer surface on one half of the image
+    g.integrate(f)
+    s = g.state()
+    centres = _all_centres(g)
+    pc = (centres - f.camera.T_world_cam[:3, 3]) @ f.camera.T_world_cam[:3, :3]
+    z = pc[:, 2]
+    K = f.camera.K
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u, v = K[0, 0] * pc[:, 0] / z + K[0, 2], K[1, 1] * pc[:, 1] / z + K[1, 2]
+    free = s.reshape(-1) == FREE
+    # every free voxel: wholly in front, and in front of the nearer surface if its ball
+    # can project onto that half (brute force over the voxel's corners)
+    corners = centres[free][:, None, :] + 0.5 * g.voxel * np.array(
+        [[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]
+    )
+    pcc = (corners - f.camera.T_world_cam[:3, 3]) @ f.camera.T_world_cam[:3, :3]
+    assert np.all(pcc[..., 2] > 0)
+    uc = K[0, 0] * pcc[..., 0] / pcc[..., 2] + K[0, 2]
+    inside = (uc >= 0) & (uc < w)
+    assert np.all(inside)
+    dz = np.where(uc >= w // 2, 0.4, 0.6)
+    assert np.all(pcc[..., 2] < dz + 1e-9)
+    # deep inside the cone, in front of the nearer surface: free everywhere (no holes)
+    core = (z > 0.2) & (z < 0.36) & (np.abs(u - w / 2) < w / 4) & (np.abs(v - h / 2) < h / 4)
+    assert core.sum() > 100 and np.all(s.reshape(-1)[core] == FREE)
 
 
 def test_invalid_depth_marks_nothing():
@@ -59,7 +94,7 @@ def test_mark_free_spheres_marks_exactly_the_covered_voxels():
     r = np.array([0.12, 0.08, 0.3])
     for cover in ("inside", "center"):
         g = OccupancyGrid(lower=(-0.3, -0.3, 0.0), upper=(0.4, 0.3, 0.6), voxel=0.03)
-        rev = getattr(g, "known_revision", 0)
+        rev = g.revision
         n = g.mark_free_spheres(P, r, cover=cover)
         X = _all_centres(g)
         if cover == "inside":
@@ -72,7 +107,7 @@ def test_mark_free_spheres_marks_exactly_the_covered_voxels():
         assert want.sum() > 10 and n >= want.sum()
         np.testing.assert_array_equal(st == FREE, want)
         assert np.all(st[~want] == UNKNOWN)
-        assert g.known_revision > rev
+        assert g.revision > rev
     import pytest
 
     from kinova_splat.errors import KinovaSplatError
