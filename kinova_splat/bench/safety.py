@@ -258,7 +258,7 @@ def _all_rows(suite: Suite, env, gmap, states_in, n: int) -> None:
     filt = SafetyFilter(r, bars, world=world)
     # states of episodes filtered by these rows (the arm stays in the known-free space, as
     # it does in a run), from home toward the shelf targets
-    states = []
+    states: list[tuple[np.ndarray, np.ndarray]] = []
     k = 0
     while len(states) < len(states_in):
         env.reset("home")
