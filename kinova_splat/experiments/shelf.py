@@ -12,8 +12,10 @@ One run = (scene, selector, controller, seed):
    (:func:`mark_start_volume`); everything no frame has seen free is an obstacle, so a
    motion whose way is unseen stops short (``blocked`` steps) until frames open it.
 2. **Planning iterations** (``iterations``): candidate views are sampled around the
-   target region, solved to joint configurations (camera IK), and kept if within the
-   joint limits, free of self-collision and with a margin in the current map
+   target region, solved to joint configurations (camera IK), approached in a kinematic
+   rollout of the hard filter over the current map (:func:`approach_rollout`; the
+   candidate is where the rollout ends, so it has a feasible filtered approach), and kept
+   if free of self-collision, with a margin in the current map and in known-free space
    (:func:`generate_candidates`); the selector picks ``views_per_iteration`` of them.
    The arm moves to each under the chosen controller — ``safety_only`` (every hard
    barrier) or ``splat_cbf`` (the same plus the soft perception row) — from a mink
@@ -110,6 +112,11 @@ class ShelfConfig:
     grid_every: int = 5
     # a motion ends early after this many consecutive blocked steps (0: never)
     stall_steps: int = 40
+    # candidates from a filtered approach: each sampled view is approached in a kinematic
+    # rollout of the hard filter over the current map (q += u*dt, no frames); the candidate
+    # is where the rollout ends (so every candidate has a feasible filtered approach)
+    approach_rollout: bool = True
+    rollout_steps: int = 100  # at most (and at most max_steps_per_view)
     slack_mode: str = "adaptive"
     xi_fixed: float = 10.0
     mapper: MapperConfig = field(default_factory=MapperConfig)
@@ -213,10 +220,46 @@ def quick_config(scene: str | Path = DEFAULT_SCENE) -> ShelfConfig:
     return cfg
 
 
+def approach_rollout(filt, nominal, robot, q0, T_goal, max_steps: int, tol: float, stall=10):
+    """Kinematic rollout of the filtered approach toward the camera pose ``T_goal``:
+    ``q ← q + u·dt`` with ``u`` the filter's command for the nominal's, until the camera is
+    within ``tol`` [m], ``max_steps`` steps, or ``stall`` steps without 1 mm of progress.
+    Returns (final q, final camera position error [m], reached)."""
+    q = np.array(q0, float)
+    errs: list[float] = []
+    for k in range(max_steps):
+        u_ref = nominal.compute(q, position=T_goal[:3, 3], rotation=T_goal[:3, :3])
+        res = filt.solve(q, u_ref)
+        q = robot.check_q(q + res.u * filt.config.dt)
+        robot.update(q)
+        err = float(np.linalg.norm(robot.camera_pose(q)[:3, 3] - T_goal[:3, 3]))
+        errs.append(err)
+        if err < tol:
+            return q, err, True
+        if k >= stall and errs[k - stall] - err < 1e-3:
+            break
+    return q, (errs[-1] if errs else float("inf")), False
+
+
+def _distinct(T_a: np.ndarray, T_b: np.ndarray, dist: float, angle: float = 0.17) -> bool:
+    """Two camera poses differ by more than ``dist`` [m] or ``angle`` [rad] of optical axis."""
+    cos = float(np.clip(T_a[:3, 2] @ T_b[:3, 2], -1.0, 1.0))
+    return bool(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3]) > dist or np.arccos(cos) > angle)
+
+
 def generate_candidates(
-    env: ShelfEnv, controller: SplatCBFController, rng, cfg: ShelfConfig, q_now
+    env: ShelfEnv,
+    controller: SplatCBFController,
+    rng,
+    cfg: ShelfConfig,
+    q_now,
+    rollout: tuple | None = None,
 ):
-    """Reachable, collision-free candidate views (see the module docstring)."""
+    """Reachable, collision-free candidate views (see the module docstring).
+
+    ``rollout`` = (hard filter, nominal) enables :func:`approach_rollout` candidates
+    (``cfg.approach_rollout``): the candidate is the end of the filtered approach toward
+    the sampled view, kept when its camera pose differs from the current one."""
     robot = env.robot
     poses = sample_view_poses(
         rng,
@@ -230,23 +273,38 @@ def generate_candidates(
     barriers = [b for b in controller.filter.barriers if b.candidate_check]
     out: list[ViewCandidate] = []
     unseen: list[tuple[float, ViewCandidate]] = []  # fail only the unknown-space check
+    T_now = robot.camera_pose(q_now)
     for T, target in poses:
         if len(out) >= cfg.n_candidates:
             break
         q = solve_camera_ik(robot, T, seeds)
         if q is None:
             continue
+        info: dict = {}
+        if rollout is not None:
+            filt, nominal = rollout
+            steps = min(cfg.rollout_steps, cfg.max_steps_per_view)
+            q, err, reached = approach_rollout(
+                filt, nominal, robot, q_now, T, steps, cfg.goal_tolerance
+            )
+            T_end = robot.camera_pose(q)
+            if not _distinct(T_end, T_now, cfg.goal_tolerance) or any(
+                not _distinct(T_end, c.camera.T_world_cam, cfg.goal_tolerance) for c in out
+            ):
+                continue  # the approach goes nowhere new
+            info = {"rollout_error": err, "rollout_reached": reached}
         ctx = StepContext.at(robot, q, world=controller.world)
         hmin = {}
         for b in barriers:
             h = b.compute(ctx).live_h()
             hmin[b.label] = float(h.min()) if h.size else float("inf")
-        failed = {k for k, v in hmin.items() if not v > cfg.candidate_margin}
+        margin = {"unknown_space": 0.0} if rollout is not None else {}
+        failed = {k for k, v in hmin.items() if not v > margin.get(k, cfg.candidate_margin)}
         if failed and failed != {"unknown_space"}:
             continue
         cam = env.wrist_camera()
         cam.T_world_cam = robot.camera_pose(q)
-        cand = ViewCandidate(q, cam, np.asarray(target), {"h": hmin, "known": not failed})
+        cand = ViewCandidate(q, cam, np.asarray(target), {"h": hmin, "known": not failed, **info})
         if failed:
             unseen.append((hmin["unknown_space"], cand))
         else:
@@ -349,6 +407,18 @@ class ShelfRun:
         )
         self._boxes_marked = True
 
+    def _rollout(self):
+        """(hard filter, nominal) of the approach rollouts, or None (``approach_rollout``)."""
+        if not self.cfg.approach_rollout:
+            return None
+        if getattr(self, "_rollout_parts", None) is None:
+            from kinova_splat.cbf.filter import SafetyFilter
+
+            filt = SafetyFilter(self.robot, self.ctrl.hard, None, self.cfg.filter, self.ctrl.world)
+            nominal = NominalController(self.env.model, self.robot, dt=self.env.control_dt)
+            self._rollout_parts = (filt, nominal)
+        return self._rollout_parts
+
     def capture(self, tag: str) -> None:
         """Render the wrist frame, record its information gain, integrate it everywhere."""
         from kinova_splat.splat.info.fisher import eig
@@ -449,7 +519,9 @@ class ShelfRun:
         reached_views = 0
         self.views_selected = self.views_unseen = 0
         for it in range(1, cfg.iterations + 1):
-            cands = generate_candidates(env, self.ctrl, self.rng, cfg, env.q_ref)
+            cands = generate_candidates(
+                env, self.ctrl, self.rng, cfg, env.q_ref, rollout=self._rollout()
+            )
             ctx = SelectionContext(gmap=self.mapper.gmap, mapper=self.mapper)
             picks = self.selector.select(cands, cfg.views_per_iteration, ctx) if cands else []
             self.candidate_poses += [c.camera.T_world_cam for c in cands]

@@ -1,0 +1,48 @@
+"""Candidate views with a feasible filtered approach (shelf protocol, unknown-space row on):
+every candidate is in known-free space, and the simulated, filtered motion reaches it."""
+
+import numpy as np
+import pytest
+
+from kinova_splat.cbf.interface import StepContext
+from kinova_splat.experiments.shelf import (
+    ShelfRun,
+    derived_start_views,
+    generate_candidates,
+    quick_config,
+)
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.mark.parametrize("scene", ["scenes/shelf.xml", "scenes/test/pillar.xml"])
+def test_rollout_candidates_are_known_free_and_reached(scene):
+    cfg = quick_config(scene)
+    run = ShelfRun("random", "safety_only", 0, cfg)
+    env = run.env
+    for q0 in derived_start_views(env, cfg.n_start_views):
+        env.reset(q0)
+        run.mark_start_volume()
+        run.capture("start")
+    env.reset("home")
+    run.mark_start_volume()
+    q_now = env.q_ref.copy()
+    cands = generate_candidates(
+        env, run.ctrl, np.random.default_rng(0), cfg, q_now, rollout=run._rollout()
+    )
+    assert len(cands) >= cfg.views_per_iteration
+    unknown = run.ctrl.barrier("unknown_space")
+    for c in cands:
+        assert c.info["known"]
+        h = unknown.compute(StepContext.at(run.robot, c.q, world=run.ctrl.world)).live_h()
+        assert h.min() > 0.0
+    # the same candidates without the rollout: none is in known-free space (the reason for it)
+    plain = generate_candidates(env, run.ctrl, np.random.default_rng(0), cfg, q_now)
+    assert not any(c.info["known"] for c in plain)
+    # the filtered motion in the simulator reaches (nearly) every one of them
+    reached = 0
+    for c in cands[: cfg.views_per_iteration]:
+        env.reset(q_now)
+        reached += run.move_to(c.camera.T_world_cam, "view1.0")
+    assert reached == cfg.views_per_iteration
+    assert run.contact_steps == 0
