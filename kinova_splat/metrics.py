@@ -73,3 +73,14 @@ def depth_rmse(pred, gt) -> float:
     if not valid.any():
         return float("nan")
     return float(np.sqrt(np.mean((p[valid] - g[valid]) ** 2)))
+
+
+def depth_median_error(pred, gt) -> float:
+    """Median absolute depth error [m] over the pixels valid in both images (``nan`` if
+    none).  Unlike :func:`depth_rmse` it is not dominated by the few silhouette pixels
+    where a splat's rendered depth blends a near and a far surface."""
+    p, g = _pair("depth_median_error", pred, gt)
+    valid = np.isfinite(p) & np.isfinite(g) & (p > 0) & (g > 0)
+    if not valid.any():
+        return float("nan")
+    return float(np.median(np.abs(p[valid] - g[valid])))

@@ -3,7 +3,7 @@ import pytest
 from skimage.metrics import structural_similarity
 
 from kinova_splat.errors import ShapeError
-from kinova_splat.metrics import depth_rmse, psnr, ssim
+from kinova_splat.metrics import depth_median_error, depth_rmse, psnr, ssim
 
 
 def test_psnr_identical_is_inf():
@@ -43,7 +43,16 @@ def test_depth_rmse_ignores_invalid():
     assert np.isnan(depth_rmse(np.zeros((2, 2)), np.ones((2, 2))))
 
 
-@pytest.mark.parametrize("fn", [psnr, ssim, depth_rmse])
+def test_depth_median_error_ignores_invalid_and_outliers():
+    gt = np.array([[1.0, 2.0, 0.0, 1.0], [np.nan, 3.0, 4.0, 1.0]])
+    pred = np.array([[1.5, 2.0, 9.0, 1.1], [5.0, np.inf, -1.0, 3.0]])
+    # valid in both: errors 0.5, 0, 0.1, 2.0 -> median 0.3 (the 2 m outlier does not count)
+    assert depth_median_error(pred, gt) == pytest.approx(0.3)
+    assert depth_rmse(pred, gt) > 1.0
+    assert np.isnan(depth_median_error(np.zeros((2, 2)), np.ones((2, 2))))
+
+
+@pytest.mark.parametrize("fn", [psnr, ssim, depth_rmse, depth_median_error])
 def test_shape_mismatch(fn):
     with pytest.raises(ShapeError):
         fn(np.zeros((8, 8, 3)), np.zeros((8, 9, 3)))

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from kinova_splat.camera import Camera, intrinsics_from_fovy
-from kinova_splat.metrics import depth_rmse, psnr, ssim
+from kinova_splat.metrics import depth_median_error, depth_rmse, psnr, ssim
 from kinova_splat.nbv.candidates import look_at_pose
 from kinova_splat.sim.shelf_env import ShelfEnv
 from kinova_splat.splat.gaussian_map import GaussianMap
@@ -59,8 +59,9 @@ def ground_truth_views(env: ShelfEnv, cameras: list[Camera]):
 
 
 def evaluate_map(gmap: GaussianMap, gt_frames) -> dict[str, float]:
-    """Mean PSNR, SSIM and depth RMSE of the map's renders against ground-truth frames."""
-    p, s, d = [], [], []
+    """Mean PSNR, SSIM, depth RMSE and median absolute depth error of the map's renders
+    against ground-truth frames."""
+    p, s, d, dm = [], [], [], []
     for f in gt_frames:
         out = render(gmap, f.camera)
         rgb = np.clip(out.rgb, 0.0, 1.0)
@@ -68,11 +69,14 @@ def evaluate_map(gmap: GaussianMap, gt_frames) -> dict[str, float]:
         p.append(psnr(rgb, gt))
         s.append(ssim(rgb, gt))
         d.append(depth_rmse(out.depth, f.depth))
+        dm.append(depth_median_error(out.depth, f.depth))
     depth = np.asarray(d, float)
+    med = np.asarray(dm, float)
     return {
         "psnr": float(np.mean(p)),
         "ssim": float(np.mean(s)),
         "depth_rmse": float(np.nanmean(depth)) if np.isfinite(depth).any() else float("nan"),
+        "depth_median": float(np.nanmean(med)) if np.isfinite(med).any() else float("nan"),
     }
 
 

@@ -34,6 +34,7 @@ TABLE_METRICS = [
     ("psnr", "PSNR [dB] ↑", 2),
     ("ssim", "SSIM ↑", 3),
     ("depth_rmse", "Depth RMSE [m] ↓", 3),
+    ("depth_median", "Depth median error [m] ↓", 4),
     ("min_h_env_map", "min h_env (map) [m] ↑", 3),
     ("min_clearance_true", "min clearance (true) [m] ↑", 3),
     ("contacts", "contacts ↓", 0),

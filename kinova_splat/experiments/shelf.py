@@ -556,6 +556,7 @@ class ShelfRun:
             "psnr": final["psnr"],
             "ssim": final["ssim"],
             "depth_rmse": final["depth_rmse"],
+            "depth_median": final["depth_median"],
             "min_h_env_map": float(min(h_env)) if h_env else float("nan"),
             "min_clearance_true": float(self.min_clearance),
             "contacts": int(self.contact_steps),

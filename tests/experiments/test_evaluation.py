@@ -35,6 +35,7 @@ def test_ground_truth_map_scores_far_better_than_an_empty_map(env):
     out = render(gt, cams[0])
     valid = (out.depth > 0) & (frames[0].depth > 0)
     assert np.median(np.abs(out.depth - frames[0].depth)[valid]) < 5e-3
+    assert good["depth_median"] < 5e-3 < good["depth_rmse"]  # what the report now shows
     assert np.isnan(bad["depth_rmse"])  # no valid rendered depth at all
 
 
