@@ -524,6 +524,9 @@ class ShelfRun:
             )
             ctx = SelectionContext(gmap=self.mapper.gmap, mapper=self.mapper)
             picks = self.selector.select(cands, cfg.views_per_iteration, ctx) if cands else []
+            if getattr(self.selector, "recompute_prior", False):
+                # the prior was recomputed in place: the map view's derived data are stale
+                self.ctrl.update_map(self.mapper.gmap, self.mapper.fisher_prior)
             self.candidate_poses += [c.camera.T_world_cam for c in cands]
             self.selected_poses += [cands[i].camera.T_world_cam for i in picks]
             self.views_selected += len(picks)
@@ -588,4 +591,5 @@ class ShelfRun:
             "xi_max": float(max(xi)) if xi else float("nan"),
             "eig_mean": float(np.mean(eigs)) if eigs else float("nan"),
             "info_gain_total": float(self.info_gain),
+            "fisher_prior_s": float(getattr(self.selector, "prior_time_s", 0.0)),
         }

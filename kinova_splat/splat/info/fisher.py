@@ -182,6 +182,12 @@ class FisherPrior:
         """Keep only the selected rows (after pruning)."""
         self.H = self.H[mask_or_index]
 
+    def reset(self, n: int) -> None:
+        """Zero information for ``n`` Gaussians (before recomputing it from the views)."""
+        self.H = np.zeros((int(n), n_columns(self.params)))
+        self.pixels = None
+        self.n_views = 0
+
     def copy(self) -> FisherPrior:
         out = FisherPrior(0, self.params, self.lam, self.pixels)
         out.H, out.n_views = self.H.copy(), self.n_views

@@ -160,6 +160,7 @@ class OnlineMapper:
         self._adam = _Adam(0)
         self._keyframes: deque[_View] = deque(maxlen=max(self.config.keyframe_window, 1))
         self.n_frames = 0
+        self.cameras: list = []  # the camera of every integrated frame, in order
 
     # ------------------------------------------------------------------ public
     def integrate(self, frame: RGBDFrame) -> dict:
@@ -179,6 +180,7 @@ class OnlineMapper:
                 loss = step_loss
         pruned = self._prune()
         self._observe(view)
+        self.cameras.append(view.camera)
         if cfg.keyframe_window > 0:
             self._keyframes.append(view)
         self.n_frames += 1
@@ -358,6 +360,15 @@ class OnlineMapper:
         out = render(sub, cam)
         vis = visible_gaussians(sub.means, cam, out.depth, tol=cfg.visibility_tol)
         self.stats.add(idx[vis], g.means, cam.position)
+        self._add_fisher(cam, idx, sub, out)
+
+    def _add_fisher(self, cam, idx=None, sub=None, out=None) -> None:
+        """Add the view's ``H_obs`` of the current map to :attr:`fisher_prior`."""
+        cfg, g = self.config, self.gmap
+        if idx is None:
+            idx = in_view(g, cam)
+            sub = g.subset(idx)
+        assert sub is not None
         res = cfg.fisher_resolution
         fcam = cam if res is None else cam.scaled(*res)
         H = np.zeros((len(g), self.fisher_prior.H.shape[1]))
@@ -367,9 +378,21 @@ class OnlineMapper:
             weight_rgb=cfg.fisher_weight_rgb,
             weight_depth=cfg.fisher_weight_depth,
             params=self.fisher_prior.params,
-            forward=out if fcam is cam else None,
+            forward=out if (out is not None and fcam is cam) else None,
         )
         self.fisher_prior.add(H, fcam.width * fcam.height)
+
+    def recompute_fisher_prior(self) -> float:
+        """Recompute :attr:`fisher_prior` on the current map from every integrated view
+        (FisherRF's prior: the information the views hold about the map as it is now, not
+        as it was when each view was integrated).  The object is updated in place (its
+        holders see the new values); returns the wall time [s]."""
+        t0 = time.perf_counter()
+        self.fisher_prior.reset(len(self.gmap))
+        if len(self.gmap):
+            for cam in self.cameras:
+                self._add_fisher(cam)
+        return time.perf_counter() - t0
 
 
 def in_view(gmap: GaussianMap, camera, guard: float = 3.0) -> np.ndarray:
