@@ -219,6 +219,18 @@ class FilterEvent:
     h_min: float
 
 
+@dataclass
+class _StepRecord:
+    """Per-solve state shared by the stages of one :meth:`SafetyFilter.solve`:
+    ``b_safe`` (the hard rows' bounds without their buffers, ``−α(h)``), ``b_raw`` (the
+    hard rows' bounds before buffer capping) and ``bounds`` (each barrier's step bound,
+    evaluated once: speed scaling and the next-state check both ask)."""
+
+    b_safe: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    b_raw: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    bounds: dict[tuple[str, int], float | None] = field(default_factory=dict)
+
+
 class SafetyFilter:
     """CBF-QP safety filter of a robot (see the module docstring).
 
@@ -259,11 +271,9 @@ class SafetyFilter:
         self.u_lo, self.u_hi = c.velocity_scale * self._lo, c.velocity_scale * self._hi
         self._soft_barriers = [b for b in self.barriers if b.soft]
         self.events: list[FilterEvent] = []
-        self._bounds: dict[tuple[str, int], float | None] = {}  # step bounds of this step
         self.retries = 0  # solves that needed the cold retry
         self.relaxations = 0  # solves whose buffers were dropped after a failure
-        self._b_safe = np.zeros(0)
-        self._b_raw = np.zeros(0)  # the hard rows' b before capping (this step)
+        self._step = _StepRecord()  # what one solve derives and later stages read
         self._qp: Any = None
         self._dims: tuple[int, int] | None = None
         self.last_problem: QPProblem | None = None
@@ -312,7 +322,7 @@ class SafetyFilter:
         if self.slack.hard:
             safe += [c.b for c in soft]
             hard, soft = hard + soft, []
-        self._b_safe = np.concatenate(safe) if safe else np.zeros(0)
+        self._step.b_safe = np.concatenate(safe) if safe else np.zeros(0)
         return Constraint.stack(hard, nv), Constraint.stack(soft, nv, soft=True), values
 
     def _cap_buffer_rows(self, hard: Constraint, lo=None, hi=None) -> Constraint:
@@ -320,8 +330,8 @@ class SafetyFilter:
         grow at ``α(buffer − h)``; cap that ask at half of what the input box allows the row
         alone (``½ max_{u ∈ box} A_i u``), never below the buffer-free ``−α(h)``, so that a
         row with a small gradient cannot make the QP infeasible by itself."""
-        b, bs = hard.b, self._b_safe
-        self._b_raw = b
+        b, bs = hard.b, self._step.b_safe
+        self._step.b_raw = b
         over = hard.valid & (b > bs) & (b > 0)
         if not over.any():
             return hard
@@ -360,8 +370,8 @@ class SafetyFilter:
             )
         robot.update(q)
         ctx = self.context(u_ref, motion)
+        self._step = _StepRecord()
         hard, soft, values = self.constraints(ctx, soft_rows)
-        self._bounds = {}
         if self.config.speed == "fixed":  # the box of the constructor
             scale, limiter = self.config.velocity_scale, ""
         else:
@@ -440,12 +450,12 @@ class SafetyFilter:
         ``A u ≥ −α(h)``; with every ``h ≥ 0`` the brake ``u = 0`` satisfies all of them for a
         velocity-controlled robot, so the problem is feasible), logged; unchanged when no
         row carries a buffer above its buffer-free bound."""
-        bs = self._b_safe
+        bs = self._step.b_safe
         over = hard.valid & (hard.b > bs)
         if not over.any():
             return prob, hard
         b = np.where(over, bs, hard.b)
-        self._b_raw = b
+        self._step.b_raw = b
         lo = prob.l.copy()
         lo[: hard.m] = np.where(hard.valid, b, lo[: hard.m])
         log.info(
@@ -491,7 +501,7 @@ class SafetyFilter:
             need = hard.valid[sl].copy()
             lam = self._step_bound(b, ctx, v)
             if lam is not None:
-                need &= dt * self._b_safe[sl] > -scale * lam
+                need &= dt * self._step.b_safe[sl] > -scale * lam
             if need.any():
                 out.append((b, sl, need))
         return out
@@ -509,7 +519,7 @@ class SafetyFilter:
                 # the discrete CBF condition of h ≥ 0: the row less its sampled-data buffer
                 # (which stays as robustness to the plant's tracking lag)
                 h0 = np.where(need, hard.h[sl], 0.0)
-                target = h0 + dt * self._b_safe[sl]
+                target = h0 + dt * self._step.b_safe[sl]
                 gap = np.where(need & live1, target - v1.h, 0.0)
                 short[sl] = np.maximum(gap, 0.0)
         finally:
@@ -539,7 +549,7 @@ class SafetyFilter:
                 break
             f = 0.5 ** (it + 1)
             box_lo, box_hi = f * self.u_lo, f * self.u_hi
-            capped = self._cap_buffer_rows(replace(hard, b=self._b_raw), box_lo, box_hi)
+            capped = self._cap_buffer_rows(replace(hard, b=self._step.b_raw), box_lo, box_hi)
             lo = prob.l.copy()
             lo[: hard.m] = np.where(hard.valid, capped.b, lo[: hard.m])
             l_box, u_box = prob.l_box.copy(), prob.u_box.copy()
@@ -558,9 +568,9 @@ class SafetyFilter:
         """``b.step_bound`` at this step, evaluated once (speed scaling and the next-state
         check both ask; the cache is keyed by the value object of this step)."""
         key = (b.label, id(v))
-        if key not in self._bounds:
-            self._bounds[key] = b.step_bound(ctx, v)
-        return self._bounds[key]
+        if key not in self._step.bounds:
+            self._step.bounds[key] = b.step_bound(ctx, v)
+        return self._step.bounds[key]
 
     def speed_scale(self, ctx: StepContext, values: dict[str, BarrierValue]) -> tuple[float, str]:
         """The box scale ``s`` of this step and the label of the barrier that set it."""
