@@ -65,6 +65,8 @@
       <geom name="mug_handle" type="box" pos="0 -0.055 0" size="0.008 0.012 0.03" rgba="0.10 0.75 0.65 1"/>
     </body>
     <site name="target" pos="0.72 -0.08 0.56" size="0.015" rgba="1 1 0 0.5" group="5"/>
+    <!-- the look-at region of the candidate views (docs/scenes.md; hidden: group 5) -->
+    <site name="view_region" type="box" pos="0.75 0 0.52" size="0.13 0.38 0.4" rgba="0 0 1 0.1" group="5"/>
     <body name="ball" pos="0.72 0.25 0.16">
       <geom name="ball" type="sphere" size="0.06" rgba="0.20 0.70 0.15 1"/>
     </body>

@@ -298,7 +298,8 @@ def run_compare(
             viewer.close()
     if failure is not None and not load_results(out / "results.jsonl"):
         raise failure
-    report = write_report(out, title="kinova_splat: NBV selectors × controllers on the shelf")
+    scene = Path(cc.protocol.scene).stem
+    report = write_report(out, title=f"kinova_splat: NBV selectors × controllers on {scene}")
     if scene_html:
         _scene_page(out, report)
     print(f"compare finished in {time.perf_counter() - t0:.1f} s -> {report}")

@@ -98,8 +98,9 @@ class ShelfConfig:
     goal_tolerance: float = 0.03  # [m] camera position error that ends a motion
     task_standoff: float = 0.3  # [m] camera–target distance of the final task pose
     heldout_views: int = 6
-    region_lower: tuple = (0.62, -0.38, 0.12)  # look-at region of the candidates [m]
-    region_upper: tuple = (0.88, 0.38, 0.92)
+    # look-at region of the candidates [m]; None: from the scene (candidate_region)
+    region_lower: tuple | None = None
+    region_upper: tuple | None = None
     view_distance: tuple = (0.28, 0.45)  # [m] candidate camera–look-at distance
     candidate_margin: float = 0.03  # [m] min environment / self-collision h of a candidate
     n_start_views: int = 6  # start frames of the initial map (derived: start_views.py)
@@ -182,6 +183,45 @@ def mark_start_volume(env: ShelfEnv, grid, start_clearance: float, boxes: bool =
             grid.mark_free_box(c, half, R)
 
 
+REGION_SITE = "view_region"
+REGION_RADIUS = 0.4  # [m] geometry within this distance of the target forms the region
+
+
+def candidate_region(env: ShelfEnv) -> tuple[np.ndarray, np.ndarray]:
+    """(lower, upper) [3] of the look-at region of the candidate views, from the scene:
+    the world bounding box of a box site named ``view_region`` when the scene has one
+    (docs/scenes.md), else the bounding box of the scene geometry (non-plane geoms) whose
+    bounding box comes within ``REGION_RADIUS`` of the target, clipped to the target's
+    ``± REGION_RADIUS`` cube (the target ± 0.15 m when no geometry is near)."""
+    import mujoco
+
+    m, d = env.model, env.data
+    mujoco.mj_kinematics(m, d)
+    sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, REGION_SITE)
+    corners = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
+    if sid >= 0:
+        from kinova_splat.errors import SceneFormatError
+
+        if m.site_type[sid] != mujoco.mjtGeom.mjGEOM_BOX:
+            raise SceneFormatError(f"site {REGION_SITE!r} must have type='box'")
+        pts = d.site_xpos[sid] + (corners * m.site_size[sid]) @ d.site_xmat[sid].reshape(3, 3).T
+        return pts.min(axis=0), pts.max(axis=0)
+    t = np.asarray(env.target, float)
+    lo_all, hi_all = np.full(3, np.inf), np.full(3, -np.inf)
+    for g in env.scene_geoms:
+        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE:
+            continue
+        c_loc, h_loc = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
+        R = d.geom_xmat[g].reshape(3, 3)
+        pts = d.geom_xpos[g] + (c_loc + corners * h_loc) @ R.T
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        if np.linalg.norm(np.clip(t, lo, hi) - t) <= REGION_RADIUS:
+            lo_all, hi_all = np.minimum(lo_all, lo), np.maximum(hi_all, hi)
+    if not np.all(np.isfinite(lo_all)):
+        return t - 0.15, t + 0.15
+    return np.maximum(lo_all, t - REGION_RADIUS), np.minimum(hi_all, t + REGION_RADIUS)
+
+
 def workspace_box(env: ShelfEnv, n: int = 256, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """(lower, upper) [3] of the box the robot can reach: its base ± the largest distance of
     a collision sphere's surface from the base over ``n`` seeded random configurations (+5 %),
@@ -261,11 +301,20 @@ def generate_candidates(
     (``cfg.approach_rollout``): the candidate is the end of the filtered approach toward
     the sampled view, kept when its camera pose differs from the current one."""
     robot = env.robot
+    lo, hi = candidate_region(env)
+    lo = lo if cfg.region_lower is None else np.asarray(cfg.region_lower, float)
+    hi = hi if cfg.region_upper is None else np.asarray(cfg.region_upper, float)
+    # views look into the region from the robot's side: the approach direction is the
+    # horizontal direction from the robot's base to the region's centre
+    away = 0.5 * (lo + hi) - robot.T_world_base[:3, 3]
+    away[2] = 0.0
+    approach = away / np.linalg.norm(away) if np.linalg.norm(away) > 1e-6 else (1.0, 0.0, 0.0)
     poses = sample_view_poses(
         rng,
-        cfg.n_candidates * 3,
-        cfg.region_lower,
-        cfg.region_upper,
+        cfg.n_candidates * (6 if rollout is not None else 3),  # rollouts drop repeats
+        lo,
+        hi,
+        approach=approach,
         d_min=cfg.view_distance[0],
         d_max=cfg.view_distance[1],
     )

@@ -46,3 +46,31 @@ def test_rollout_candidates_are_known_free_and_reached(scene):
         reached += run.move_to(c.camera.T_world_cam, "view1.0")
     assert reached == cfg.views_per_iteration
     assert run.contact_steps == 0
+
+
+def test_candidate_region_from_the_scene_site_or_its_geometry():
+    import mujoco
+
+    from kinova_splat.experiments.shelf import REGION_RADIUS, candidate_region
+    from kinova_splat.sim.shelf_env import ShelfEnv
+
+    shelf = ShelfEnv("scenes/shelf.xml", width=80, height=60)
+    lo, hi = candidate_region(shelf)  # the shelf declares a view_region box site
+    np.testing.assert_allclose(lo, [0.62, -0.38, 0.12], atol=1e-9)
+    np.testing.assert_allclose(hi, [0.88, 0.38, 0.92], atol=1e-9)
+    env = ShelfEnv("scenes/test/corner.xml", width=80, height=60)  # no site: its geometry
+    assert mujoco.mj_name2id(env.model, mujoco.mjtObj.mjOBJ_SITE, "view_region") < 0
+    lo, hi = candidate_region(env)
+    t = env.target
+    assert np.all(lo <= t) and np.all(t <= hi)
+    assert np.all(lo >= t - REGION_RADIUS - 1e-9) and np.all(hi <= t + REGION_RADIUS + 1e-9)
+    # every geom point sampled inside the clipped cube near the target lies in the region
+    m, d = env.model, env.data
+    mujoco.mj_kinematics(m, d)
+    near = [
+        d.geom_xpos[g]
+        for g in env.scene_geoms
+        if m.geom_type[g] != mujoco.mjtGeom.mjGEOM_PLANE
+        and np.all(np.abs(d.geom_xpos[g] - t) <= REGION_RADIUS)
+    ]
+    assert near and all(np.all(p >= lo - 1e-9) and np.all(p <= hi + 1e-9) for p in near)
