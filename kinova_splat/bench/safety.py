@@ -86,17 +86,20 @@ def _map_of_size(env, n: int):
     return gmap
 
 
-def _gen3_states(env, n: int, seed: int = 0):
-    """``n`` (q, u_ref) pairs along filtered episodes in the shelf."""
+def _gen3_states(env, n: int, seed: int = 0, filt=None, noise: float = 0.05):
+    """``n`` (q, u_ref) pairs along filtered episodes in the shelf: from ``home`` (plus
+    ``noise`` rad of seeded joint noise) toward the targets, through ``filt`` (default:
+    the arm rows and the environment barrier over a ground-truth map)."""
     r = env.robot
-    gmap = sample_scene_gaussians(env.model, env.scene_geoms, density=2000.0)
-    filt = safety_filter(r, gmap)
+    if filt is None:
+        gmap = sample_scene_gaussians(env.model, env.scene_geoms, density=2000.0)
+        filt = safety_filter(r, gmap)
     ctrl = NominalController(env.model, r, velocity_scale=FilterConfig().velocity_scale)
     rng = np.random.default_rng(seed)
     out: list[tuple[np.ndarray, np.ndarray]] = []
     k = 0
     while len(out) < n:
-        env.reset(r.configuration("home") + rng.normal(size=r.nq) * 0.05)
+        env.reset(r.configuration("home") + rng.normal(size=r.nq) * noise)
         target = np.asarray(TARGETS[k % len(TARGETS)])
         k += 1
         for _ in range(60):
@@ -104,6 +107,7 @@ def _gen3_states(env, n: int, seed: int = 0):
             u = ctrl.compute(q, position=target)
             out.append((q, u))
             env.step(filt.solve(q, u).u)
+    env.reset("home")
     return out[:n]
 
 
@@ -244,7 +248,6 @@ def _all_rows(suite: Suite, env, gmap, states_in, n: int) -> None:
     from kinova_splat.experiments.start_views import make_grid, start_views
 
     r = env.robot
-    ctrl = NominalController(env.model, r, velocity_scale=FilterConfig().velocity_scale)
     grid = make_grid(env, voxel=KNOWN_SPACE_VOXEL)
     for i, q in enumerate(start_views(env, n=3)):
         env.reset(q)
@@ -256,21 +259,9 @@ def _all_rows(suite: Suite, env, gmap, states_in, n: int) -> None:
     bars = build_barriers([BarrierSpec(x) for x in ALL_ROWS], r, scene)
     world = MapView(gmap, occupancy=grid)
     filt = SafetyFilter(r, bars, world=world)
-    # states of episodes filtered by these rows (the arm stays in the known-free space, as
-    # it does in a run), from home toward the shelf targets
-    states: list[tuple[np.ndarray, np.ndarray]] = []
-    k = 0
-    while len(states) < len(states_in):
-        env.reset("home")
-        target = np.asarray(TARGETS[k % len(TARGETS)])
-        k += 1
-        for _ in range(60):
-            q = env.q_ref
-            u = ctrl.compute(q, position=target)
-            states.append((q, u))
-            env.step(filt.solve(q, u).u)
-    states = states[: len(states_in)]
-    env.reset("home")
+    # states of episodes filtered by these rows from exactly home (the arm stays in the
+    # known-free space, as it does in a run)
+    states = _gen3_states(env, len(states_in), filt=filt, noise=0.0)
     res = _time_filter(
         filt, states, n, "safety_step_all", {"gaussians": len(gmap), "robot": r.name}
     )
