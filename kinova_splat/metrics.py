@@ -84,3 +84,28 @@ def depth_median_error(pred, gt) -> float:
     if not valid.any():
         return float("nan")
     return float(np.median(np.abs(p[valid] - g[valid])))
+
+
+def _depth_errors(name: str, pred, gt) -> tuple[np.ndarray, np.ndarray]:
+    """|pred − gt| over the pixels valid in both, and the mask of valid ground truth."""
+    p, g = _pair(name, pred, gt)
+    gt_valid = np.isfinite(g) & (g > 0)
+    both = gt_valid & np.isfinite(p) & (p > 0)
+    return np.abs(p[both] - g[both]), gt_valid
+
+
+def depth_inlier_rmse(pred, gt, threshold: float = 0.05) -> float:
+    """Depth RMSE [m] over the pixels valid in both images whose error is below
+    ``threshold`` [m] (``nan`` if none): the accuracy of what the map got right, apart from
+    the silhouette pixels that dominate :func:`depth_rmse`."""
+    err, _ = _depth_errors("depth_inlier_rmse", pred, gt)
+    err = err[err < threshold]
+    return float(np.sqrt(np.mean(err**2))) if err.size else float("nan")
+
+
+def depth_completeness(pred, gt, threshold: float = 0.05) -> float:
+    """Share of the ground truth's valid depth pixels that the map renders within
+    ``threshold`` [m] (``nan`` when the ground truth has none)."""
+    err, gt_valid = _depth_errors("depth_completeness", pred, gt)
+    n = int(gt_valid.sum())
+    return float(np.sum(err < threshold) / n) if n else float("nan")

@@ -61,7 +61,13 @@ reports a lower bound on its exact value, whose jumps as terms cross the cut are
 (``dt·b₀ ≤ −s·Λ_b``) and rows that are exact in discrete time (joint limits) are not
 evaluated again, so the check costs nothing far from obstacles.  A command that falls short
 is solved again in a box half the size (the shortfall is quadratic in ``u``), up to
-``next_state_iters`` times; then the fallback below (status ``NEXT_STATE_CHECK``).
+``next_state_iters`` times.  If a gap remains, the command with the smallest gap whose
+next state keeps every checked ``h ≥ 0`` is taken (logged, ``short_accepted``): a gap that
+does not shrink with the box — a kink where a soft-min's nearest cell changes, a pruned
+term crossing its cut — had the arm braked at one state for 33 steps in a row (1e-6 short
+at every box size), while the safe set itself is kept at the model's next state.  Only
+when no re-solve keeps ``h(q⁺) ≥ 0``: the fallback below (status
+``NEXT_STATE_CHECK``).
 
 Measured (``tests/cbf/test_forward_invariance.py``, ground-truth shelf, nominal asking for
 the full joint speeds): without the check ``min h = −0.019`` (seeds 0–3); with it, and with
@@ -273,6 +279,7 @@ class SafetyFilter:
         self.events: list[FilterEvent] = []
         self.retries = 0  # solves that needed the cold retry
         self.relaxations = 0  # solves whose buffers were dropped after a failure
+        self.short_accepted = 0  # next-state checks passed on h(q⁺) ≥ 0 alone (see docstring)
         self._step = _StepRecord()  # what one solve derives and later stages read
         self._qp: Any = None
         self._dims: tuple[int, int] | None = None
@@ -295,9 +302,9 @@ class SafetyFilter:
         return 0.5 * (P + P.T) + 1e-9 * np.eye(nv)
 
     # ------------------------------------------------------------------ rows
-    def context(self, u_ref, motion: int = 0) -> StepContext:
+    def context(self, u_ref, motion: int = 0, perceive: bool = True, goal=None) -> StepContext:
         """The step context at the robot's current state."""
-        return StepContext(self.robot, u_ref, self.world, self.config.dt, motion)
+        return StepContext(self.robot, u_ref, self.world, self.config.dt, motion, perceive, goal)
 
     def constraints(
         self, ctx: StepContext, extra_soft: Constraint | None = None
@@ -309,6 +316,8 @@ class SafetyFilter:
         values: dict[str, BarrierValue] = {}
         safe: list[np.ndarray] = []  # per hard barrier: its rows' b without the buffer
         for b in self.barriers:
+            if b.soft and not ctx.perceive:
+                continue  # no frame will be integrated: no perception row this step
             rows, v = b.rows(ctx)
             (soft if b.soft else hard).append(rows)
             values[b.label] = v
@@ -351,12 +360,16 @@ class SafetyFilter:
         soft_rows: Constraint | None = None,
         frontier_distance: float | None = None,
         motion: int = 0,
+        perceive: bool = True,
+        goal=None,
     ) -> FilterResult:
         """Filter ``u_ref`` [nu] at state ``q``; see the module docstring for the fallback.
 
         ``soft_rows``: extra soft rows for this step; ``frontier_distance``: override of the
         slack weight's cue (default: from the soft barriers' diagnostics); ``motion``: the
-        controller's motion counter (:attr:`StepContext.motion`).
+        controller's motion counter (:attr:`StepContext.motion`); ``perceive``: False leaves
+        the soft barriers out of this step (:attr:`StepContext.perceive`); ``goal``: the
+        motion's goal camera pose (:attr:`StepContext.goal`).
         """
         t0 = time.perf_counter()
         robot = self.robot
@@ -369,7 +382,7 @@ class SafetyFilter:
                 soft_rows.A, soft_rows.b, soft_rows.h, soft_rows.names, True, robot.nu
             )
         robot.update(q)
-        ctx = self.context(u_ref, motion)
+        ctx = self.context(u_ref, motion, perceive, goal)
         self._step = _StepRecord()
         hard, soft, values = self.constraints(ctx, soft_rows)
         if self.config.speed == "fixed":  # the box of the constructor
@@ -381,9 +394,9 @@ class SafetyFilter:
             frontier_distance = np.inf
         elif frontier_distance is None:
             cues = [
-                getattr(v.info, "frontier_distance", np.inf)
-                for b, v in zip(self.barriers, values.values())
-                if b.soft
+                getattr(values[b.label].info, "frontier_distance", np.inf)
+                for b in self._soft_barriers
+                if b.label in values
             ]
             frontier_distance = float(min(cues, default=np.inf))
         xi = self.slack.weight(frontier_distance) if soft.m else 0.0
@@ -506,10 +519,12 @@ class SafetyFilter:
                 out.append((b, sl, need))
         return out
 
-    def _shortfall(self, ctx, q, u, hard: Constraint, checks) -> np.ndarray:
-        """Per hard row, ``max(0, h + dt·b − h(q + u·dt))`` over the rows of ``checks``."""
+    def _shortfall(self, ctx, q, u, hard: Constraint, checks) -> tuple[np.ndarray, float]:
+        """Per hard row, ``max(0, h + dt·b − h(q + u·dt))`` over the rows of ``checks``, and
+        the smallest checked ``h(q + u·dt)`` (inf: none)."""
         robot, dt = self.robot, self.config.dt
         short = np.zeros(hard.m)
+        h_next = np.inf
         robot.update(q + dt * u)
         try:
             ctx1 = StepContext(robot, ctx.u_ref, ctx.world, dt, ctx.motion)
@@ -522,9 +537,12 @@ class SafetyFilter:
                 target = h0 + dt * self._step.b_safe[sl]
                 gap = np.where(need & live1, target - v1.h, 0.0)
                 short[sl] = np.maximum(gap, 0.0)
+                checked = v1.h[need & live1]
+                if checked.size:
+                    h_next = min(h_next, float(checked.min()))
         finally:
             robot.update(q)
-        return short
+        return short, h_next
 
     def _next_state(self, ctx, q, prob: QPProblem, hard: Constraint, values, scale, sol):
         """The next-state check of a solved command (see the module docstring).
@@ -540,11 +558,14 @@ class SafetyFilter:
             return (*sol, 0)
         nv = self.robot.nu
         t_total = sol[5]
+        best = None  # (worst shortfall, sol) of the commands whose h(q⁺) stays ≥ 0
         for it in range(c.next_state_iters + 1):
-            short = self._shortfall(ctx, q, sol[0][:nv], hard, checks)
+            short, h_next = self._shortfall(ctx, q, sol[0][:nv], hard, checks)
             worst = float(short.max(initial=0.0))
             if worst <= c.next_state_tol:
                 return (*sol[:5], t_total, it)
+            if h_next >= 0.0 and (best is None or worst < best[0]):
+                best = (worst, sol)
             if it == c.next_state_iters:
                 break
             f = 0.5 ** (it + 1)
@@ -554,9 +575,27 @@ class SafetyFilter:
             lo[: hard.m] = np.where(hard.valid, capped.b, lo[: hard.m])
             l_box, u_box = prob.l_box.copy(), prob.u_box.copy()
             l_box[:nv], u_box[:nv] = box_lo, box_hi
-            sol = self._solve(replace(prob, l=lo, l_box=l_box, u_box=u_box))
+            shrunk = replace(prob, l=lo, l_box=l_box, u_box=u_box)
+            try:
+                sol = self._solve(shrunk)
+            except InfeasibleQPError as exc:  # as in solve(): a cold retry before giving up
+                sol = self._retry(shrunk, exc)
             t_total += sol[5]
         row = hard.names[int(np.argmax(short))]
+        if best is not None:
+            # a gap that does not shrink with the box (a kink where a soft-min's nearest
+            # cell changes, a pruned term crossing its cut) would otherwise brake the arm at
+            # the same state step after step: the command whose next state keeps every
+            # checked h ≥ 0 with the smallest gap is taken, and logged
+            self.short_accepted += 1
+            log.info(
+                "next-state check: %r short of its row's target by %.3g after %d re-solves; "
+                "taken (every checked h(q + u·dt) ≥ 0)",
+                row,
+                best[0],
+                c.next_state_iters,
+            )
+            return (*best[1][:5], t_total, c.next_state_iters)
         raise InfeasibleQPError(
             f"next-state check: h(q + u·dt) of {row!r} below its row's target by {worst:.3g} "
             f"after {c.next_state_iters} re-solves",

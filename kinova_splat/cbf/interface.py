@@ -169,7 +169,10 @@ class StepContext:
     ``robot`` (updated at the current state), ``u_ref`` [nu] (the reference command the
     filter is asked to make safe), ``world`` (the :class:`MapView`), ``dt`` [s] (the control
     period the command is held for), ``motion`` (a counter the controller increments when a
-    new motion toward a new goal begins: barriers with per-motion state key it on this).
+    new motion toward a new goal begins: barriers with per-motion state key it on this),
+    ``perceive`` (False when no frame of this motion will be integrated into the map: the
+    filter then leaves the soft perception rows out, since information the map will never
+    receive is not worth a deviation from the nominal).
     """
 
     robot: RobotState
@@ -177,6 +180,8 @@ class StepContext:
     world: MapView = field(default_factory=MapView)
     dt: float = 0.02
     motion: int = 0
+    perceive: bool = True
+    goal: np.ndarray | None = None
 
     @classmethod
     def at(cls, robot, q, u_ref=None, world: MapView | None = None, **kw) -> StepContext:

@@ -44,6 +44,11 @@ from kinova_splat.cbf.registry import BarrierSpec, SceneInfo, build_barriers, de
 from kinova_splat.cbf.slack import SlackWeight
 from kinova_splat.splat.gaussian_map import GaussianMap
 
+# the perception log fields of a step without the perception row (perceive=False)
+_NAN_PERCEPTION = dict.fromkeys(
+    ("masked", "h_p", "eig", "eig_ref", "in_view", "perception_ms"), np.nan
+)
+
 
 @dataclass
 class ControllerConfig:
@@ -78,6 +83,7 @@ class SplatCBFController:
         self.hard = [b for b in barriers if not b.soft]
         self.soft = [b for b in barriers if b.soft]
         self.motion = 0
+        self.goal: np.ndarray | None = None
 
     @property
     def barriers(self):
@@ -91,13 +97,17 @@ class SplatCBFController:
         """The current map and its Fisher prior (call after every integrated frame)."""
         self.world.update(gmap, fisher_prior, K)
 
-    def start_motion(self) -> None:
-        """A new motion begins (per-motion barrier state, e.g. ``I_ref``, is reset)."""
+    def start_motion(self, goal=None) -> None:
+        """A new motion begins, toward the camera pose ``goal`` [4, 4] if it has one
+        (per-motion barrier state is keyed on the motion counter)."""
         self.motion += 1
+        self.goal = None if goal is None else np.asarray(goal, float)
 
-    def step(self, q, u_ref) -> tuple[FilterResult, dict]:
+    def step(self, q, u_ref, perceive: bool = True) -> tuple[FilterResult, dict]:
+        """One filtered step; ``perceive=False`` (no frame of this motion will be integrated)
+        leaves the soft rows out (their log fields are then NaN, ``perceive`` = 0)."""
         t0 = time.perf_counter()
-        res = self.filter.solve(q, u_ref, motion=self.motion)
+        res = self.filter.solve(q, u_ref, motion=self.motion, perceive=perceive, goal=self.goal)
         log: dict = {}
         for b in self.hard:
             h = res.values[b.label].live_h()
@@ -108,9 +118,11 @@ class SplatCBFController:
             for n, h in zip(res.names[:n_hard], res.h[:n_hard]):
                 log[f"h[{n}]"] = float(h)
         for b in self.soft:
-            info = res.values[b.label].info
-            if info is not None:
-                log.update(info.log())
+            value = res.values.get(b.label)
+            if value is not None and value.info is not None:
+                log.update(value.info.log())
+            elif value is None:
+                log.update(_NAN_PERCEPTION)
         if self.soft:
             name = self.soft[0].row_names()[0]
             i_p = res.names.index(name) if name in res.names else None
@@ -132,6 +144,7 @@ class SplatCBFController:
             solve_ms=res.solve_ms,
             step_ms=(time.perf_counter() - t0) * 1e3,
             fallback=int(res.fallback),
+            perceive=int(perceive),
             h_min=float(np.nanmin(hs)) if np.isfinite(hs).any() else float("nan"),
         )
         return res, log

@@ -15,6 +15,12 @@ are listed in ``failures.jsonl`` (with their tracebacks); the others are kept, a
 
 ``run_id = <selector>_<controller>_<seed>``.
 
+Paired runs.  Before the runs, the goal plan of every (selector, seed) is computed once
+(:func:`run_plans`, on the same workers) and written to ``plans/<selector>_<seed>.json``;
+every controller of that (selector, seed) then follows it (same goals, same frame
+budget; see :class:`~kinova_splat.experiments.shelf.GoalPlan`).  ``resume`` reuses the
+plans written.
+
 The runs of a grid go one after another in this process, to ``workers`` local processes,
 or to a Dask cluster (:mod:`kinova_splat.experiments.parallel`); only this process writes
 the files, each run's as soon as it finishes.
@@ -39,6 +45,7 @@ from kinova_splat.config import to_dict
 from kinova_splat.errors import ConfigError, UnknownNameError
 from kinova_splat.experiments.parallel import (
     Job,
+    PlanOutput,
     RunFailure,
     RunOutput,
     RunsFailedError,
@@ -80,12 +87,16 @@ class SlackMode:
         return self.mode if self.xi is None else f"{self.mode}{self.xi}"
 
 
+# the paper's fixed weights (0.05–2.0) and the adaptive range's ends and middle (1, 10, 100)
 ABLATION_MODES = (
     ("adaptive", None),
     ("fixed", 0.05),
     ("fixed", 0.25),
     ("fixed", 0.5),
+    ("fixed", 1.0),
     ("fixed", 2.0),
+    ("fixed", 10.0),
+    ("fixed", 100.0),
     ("hard", None),
 )
 
@@ -216,6 +227,46 @@ def _run_grid(out, jobs, resume, viz, workers, cluster, start_method) -> list[di
     return rows
 
 
+def run_plans(
+    out: Path,
+    pairs: list[tuple[str, int, ShelfConfig]],
+    resume: bool = False,
+    workers: int = 1,
+    cluster=None,
+) -> dict[tuple[str, int], dict]:
+    """The goal plan of every (selector, seed, protocol) in ``pairs``, computed on the
+    workers, written to ``plans/<selector>_<seed>.json`` as each finishes (read back
+    instead when ``resume`` and the file exists).  Returns ``{(selector, seed): plan}``
+    without the plans that failed (logged)."""
+    folder = Path(out) / "plans"
+    folder.mkdir(parents=True, exist_ok=True)
+    plans: dict[tuple[str, int], dict] = {}
+    todo = []
+    for sel, seed, cfg in pairs:
+        path = folder / f"{sel}_{seed}.json"
+        if resume and path.exists():
+            plans[(sel, int(seed))] = json.loads(path.read_text())
+            continue
+        if workers > 1 or cluster is not None:
+            cfg = replace(cfg, scene=str(Path(cfg.scene).resolve()))
+        todo.append(Job(sel, cfg.planner, int(seed), "", cfg, kind="plan"))
+    failed: list[RunFailure] = []
+
+    def on_result(res: PlanOutput) -> None:
+        (folder / f"{res.selector}_{res.seed}.json").write_text(json.dumps(res.plan) + "\n")
+        plans[(res.selector, int(res.seed))] = res.plan
+
+    def on_failure(f: RunFailure) -> None:
+        log.error("plan %s failed on %s: %s\n%s", f.run_id, f.worker, f.error, f.traceback)
+        failed.append(f)
+
+    with tqdm(total=len(todo), desc="goal plans", unit="plan") as bar:
+        run_jobs(todo, on_result, on_failure, workers=workers, cluster=cluster, bar=bar)
+    # a failed plan is not fatal here: its runs plan for themselves and, if the cause
+    # persists, fail as runs (failures.jsonl, RunsFailedError after the grid)
+    return plans
+
+
 def _check_scene(protocol: ShelfConfig) -> None:
     if not Path(protocol.scene).is_file():
         raise ConfigError(
@@ -274,8 +325,20 @@ def run_compare(
     _write_config(out, cc)
     t0 = time.perf_counter()
     sel_names: list[str] = list(cc.selectors or [])
+    client, own_client = connect(cluster) if cluster is not None else (None, False)
+    try:
+        plans = run_plans(
+            out,
+            [(s, seed, cc.protocol) for seed in cc.seeds for s in sel_names],
+            resume=resume,
+            workers=workers,
+            cluster=client,
+        )
+    finally:
+        if own_client and client is not None:
+            client.close()
     jobs = [
-        Job(s, c, seed, "", cc.protocol)
+        Job(s, c, seed, "", cc.protocol, plans.get((s, int(seed))))
         for seed in cc.seeds
         for s in sel_names
         for c in cc.controllers
@@ -348,11 +411,20 @@ def run_ablation(
     _check_names([ac.selector], ["splat_cbf"])
     _check_scene(ac.protocol)
     base = ac.protocol
+    _write_config(out, ac)
+    client, own_client = connect(cluster) if cluster is not None else (None, False)
+    try:  # every slack mode of a seed follows the same goals
+        plans = run_plans(out, [(ac.selector, s, base) for s in ac.seeds], resume, workers, client)
+    finally:
+        if own_client and client is not None:
+            client.close()
     jobs = []
     for m in ac.modes:
         cfg = replace(base, slack_mode=m.mode, xi_fixed=m.xi if m.xi is not None else base.xi_fixed)
-        jobs += [Job(ac.selector, "splat_cbf", seed, m.tag, cfg) for seed in ac.seeds]
-    _write_config(out, ac)
+        jobs += [
+            Job(ac.selector, "splat_cbf", seed, m.tag, cfg, plans.get((ac.selector, int(seed))))
+            for seed in ac.seeds
+        ]
     failure = None
     try:
         run_grid(out, jobs, resume=resume, workers=workers, cluster=cluster)
@@ -365,6 +437,8 @@ def run_ablation(
         ("task_reached", "task reached (share)", 2),
         ("time_to_task_s", "time to task [s] ↓ (runs that reached it)", 2),
         ("info_gain_total", "cumulative info gain ↑", 1),
+        ("info_gain_per_frame", "EIG per motion frame ↑", 0),
+        ("views_reached", "views reached", 1),
         ("delta_p_share", "share δ_p > 0", 2),
         ("psnr", "PSNR [dB] ↑", 2),
         ("min_h_env_map", "min h_env [m]", 3),

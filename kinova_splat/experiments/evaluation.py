@@ -17,7 +17,14 @@ import mujoco
 import numpy as np
 
 from kinova_splat.camera import Camera, intrinsics_from_fovy
-from kinova_splat.metrics import depth_median_error, depth_rmse, psnr, ssim
+from kinova_splat.metrics import (
+    depth_completeness,
+    depth_inlier_rmse,
+    depth_median_error,
+    depth_rmse,
+    psnr,
+    ssim,
+)
 from kinova_splat.nbv.candidates import look_at_pose
 from kinova_splat.sim.shelf_env import ShelfEnv
 from kinova_splat.splat.gaussian_map import GaussianMap
@@ -31,20 +38,40 @@ def heldout_cameras(
     width: int | None = None,
     height: int | None = None,
     fovy: float = 50.0,
-    region_lower=(0.62, -0.35, 0.12),
-    region_upper=(0.88, 0.35, 0.9),
+    region_lower=None,
+    region_upper=None,
 ) -> list[Camera]:
-    """``n`` fixed external cameras, 0.40–0.55 m in front of the region, looking into it."""
+    """``n`` fixed external cameras 0.40–0.55 m from points of the scene's candidate region
+    (:func:`~kinova_splat.experiments.region.candidate_region`, or ``region_lower/upper``),
+    looking into it from the robot's side (the horizontal direction from the robot's base to
+    the region's centre, turned by up to ±0.35 rad of azimuth and ±0.25 rad of elevation)."""
+    if region_lower is None or region_upper is None:
+        from kinova_splat.experiments.region import candidate_region
+
+        lo_s, hi_s = candidate_region(env)
+        region_lower = lo_s if region_lower is None else region_lower
+        region_upper = hi_s if region_upper is None else region_upper
     rng = np.random.default_rng(seed)
-    lo, hi = np.asarray(region_lower), np.asarray(region_upper)
+    lo, hi = np.asarray(region_lower, float), np.asarray(region_upper, float)
+    fwd = 0.5 * (lo + hi) - env.robot.T_world_base[:3, 3]
+    fwd[2] = 0.0
+    fwd = fwd / np.linalg.norm(fwd) if np.linalg.norm(fwd) > 1e-6 else np.array([1.0, 0, 0])
+    side = np.cross([0.0, 0.0, 1.0], fwd)
     w, h = width or env.width, height or env.height
     cams = []
     for k in range(n):
-        target = lo + (hi - lo) * np.array([0.3, (k + 0.5) / n, rng.uniform(0.2, 0.8)])
+        # spread along the region's side axis, random in depth and height
+        u = rng.uniform(0.2, 0.8, 3)
+        target = lo + (hi - lo) * u
+        centre = 0.5 * (lo + hi)
+        half_side = 0.5 * float(np.abs(hi - lo) @ np.abs(side))
+        target = target + side * (((k + 0.5) / n - 0.5) * 2 * half_side - (target - centre) @ side)
         az = rng.uniform(-0.35, 0.35)
         el = rng.uniform(-0.25, 0.25)
         d = rng.uniform(0.4, 0.55)
-        direction = np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
+        direction = np.cos(el) * (np.cos(az) * fwd + np.sin(az) * side) + np.sin(el) * np.array(
+            [0.0, 0.0, 1.0]
+        )
         cams.append(
             Camera(
                 intrinsics_from_fovy(fovy, w, h), w, h, look_at_pose(target - d * direction, target)
@@ -59,9 +86,10 @@ def ground_truth_views(env: ShelfEnv, cameras: list[Camera]):
 
 
 def evaluate_map(gmap: GaussianMap, gt_frames) -> dict[str, float]:
-    """Mean PSNR, SSIM, depth RMSE and median absolute depth error of the map's renders
-    against ground-truth frames."""
-    p, s, d, dm = [], [], [], []
+    """Mean PSNR, SSIM, depth RMSE, median absolute depth error, inlier depth RMSE
+    (|error| < 5 cm) and depth completeness (share of ground-truth pixels within 5 cm) of
+    the map's renders against ground-truth frames."""
+    p, s, d, dm, di, dc = [], [], [], [], [], []
     for f in gt_frames:
         out = render(gmap, f.camera)
         rgb = np.clip(out.rgb, 0.0, 1.0)
@@ -70,13 +98,22 @@ def evaluate_map(gmap: GaussianMap, gt_frames) -> dict[str, float]:
         s.append(ssim(rgb, gt))
         d.append(depth_rmse(out.depth, f.depth))
         dm.append(depth_median_error(out.depth, f.depth))
+        di.append(depth_inlier_rmse(out.depth, f.depth))
+        dc.append(depth_completeness(out.depth, f.depth))
     depth = np.asarray(d, float)
     med = np.asarray(dm, float)
+
+    def nanmean(v):
+        a = np.asarray(v, float)
+        return float(np.nanmean(a)) if np.isfinite(a).any() else float("nan")
+
     return {
         "psnr": float(np.mean(p)),
         "ssim": float(np.mean(s)),
         "depth_rmse": float(np.nanmean(depth)) if np.isfinite(depth).any() else float("nan"),
         "depth_median": float(np.nanmean(med)) if np.isfinite(med).any() else float("nan"),
+        "depth_inlier_rmse": nanmean(di),
+        "completeness": nanmean(dc),
     }
 
 

@@ -9,8 +9,9 @@ and per-evaluation logs, the run log and the final map) or, when the run raised,
 :class:`RunFailure` carrying the worker-side traceback.
 
 Three ways to run (the rows and files are the same, apart from the timing fields
-``wall_s``, ``qp_solve_ms_median`` and the ``solve_ms`` / ``step_ms`` columns of the step
-logs; only the order in which runs finish, and so the order of ``results.jsonl``, differs):
+``wall_s``, ``qp_solve_ms_median``, ``plan_s``, ``fisher_prior_s`` and the ``solve_ms`` /
+``step_ms`` columns of the step logs; only the order in which runs finish, and so the order
+of ``results.jsonl``, differs):
 
 * ``workers=1`` (default): one after another in this process (a live viewer may watch).
 * ``workers=N``: a :class:`concurrent.futures.ProcessPoolExecutor` of N processes started
@@ -89,19 +90,39 @@ class RunsFailedError(KinovaSplatError, RuntimeError):
 
 @dataclass
 class Job:
-    """One run of a grid: ``ShelfRun(selector, controller, seed, config)`` tagged ``tag``."""
+    """One run of a grid: ``ShelfRun(selector, controller, seed, config)`` tagged ``tag``.
+
+    ``plan``: the goal plan the run follows (``GoalPlan.to_dict()``; None: the run plans
+    its own, :func:`~kinova_splat.experiments.shelf.plan_goals`).  ``kind="plan"``: the job
+    only computes the goal plan of (selector, seed) and returns it (:class:`PlanOutput`).
+    """
 
     selector: str
     controller: str
     seed: int
     tag: str
     config: Any  # a ShelfConfig (or any dataclass ShelfRun accepts)
+    plan: dict | None = None
+    kind: str = "run"
 
     @property
     def run_id(self) -> str:
+        if self.kind == "plan":
+            return f"plan_{self.selector}_{self.seed}"
         return f"{self.selector}_{self.controller}_{self.seed}" + (
             f"_{self.tag}" if self.tag else ""
         )
+
+
+@dataclass
+class PlanOutput:
+    """What a finished plan job sends back: the goal plan as plain data."""
+
+    run_id: str
+    selector: str
+    seed: int
+    plan: dict
+    worker: str = ""
 
 
 @dataclass
@@ -148,13 +169,21 @@ def _worker_name() -> str:
     return f"{socket.gethostname()}:{os.getpid()}"
 
 
-def execute(job: Job, observers: Iterable = (), progress: Callable | None = None) -> RunOutput:
-    """Run ``job`` here and return its :class:`RunOutput` (exceptions propagate)."""
-    from kinova_splat.experiments.shelf import ShelfRun
+def execute(
+    job: Job, observers: Iterable = (), progress: Callable | None = None
+) -> RunOutput | PlanOutput:
+    """Run ``job`` here and return its :class:`RunOutput` (a plan job: its
+    :class:`PlanOutput`); exceptions propagate."""
+    from kinova_splat.experiments.shelf import GoalPlan, ShelfRun, plan_goals
 
+    if job.kind == "plan":
+        plan = plan_goals(job.selector, job.seed, job.config)
+        return PlanOutput(job.run_id, job.selector, job.seed, plan.to_dict(), _worker_name())
     run = ShelfRun(job.selector, job.controller, job.seed, job.config)
     run.observers.extend(observers)
-    row = run.run(progress=progress)
+    row = run.run(
+        progress=progress, plan=None if job.plan is None else GoalPlan.from_dict(job.plan)
+    )
     row["run_id"] = job.run_id
     row["tag"] = job.tag
     return RunOutput(
@@ -182,6 +211,8 @@ def to_payload(job: Job) -> dict:
         "tag": job.tag,
         "config_type": f"{cls.__module__}:{cls.__qualname__}",
         "config": fields_dict(cfg),
+        "plan": job.plan,
+        "kind": job.kind,
     }
 
 
@@ -198,10 +229,12 @@ def from_payload(payload: dict) -> Job:
         payload["seed"],
         payload["tag"],
         from_dict(cls, payload["config"]),
+        payload.get("plan"),
+        payload.get("kind", "run"),
     )
 
 
-def run_payload(payload: dict) -> RunOutput | RunFailure:
+def run_payload(payload: dict) -> RunOutput | PlanOutput | RunFailure:
     """The worker's entry point: rebuild the job, run it, never raise."""
     job = None
     try:
@@ -227,7 +260,7 @@ def _init_worker(numba_threads: int | None) -> None:
 # ---------------------------------------------------------------------------- runner
 def run_jobs(
     jobs: list[Job],
-    on_result: Callable[[RunOutput], None],
+    on_result: Callable[[Any], None],
     on_failure: Callable[[RunFailure], None],
     workers: int = 1,
     cluster=None,
@@ -419,6 +452,7 @@ def describe_target(workers: int = 1, cluster=None) -> str:
 
 __all__ = [
     "Job",
+    "PlanOutput",
     "RunFailure",
     "RunOutput",
     "RunsFailedError",

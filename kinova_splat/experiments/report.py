@@ -35,6 +35,8 @@ TABLE_METRICS = [
     ("ssim", "SSIM ↑", 3),
     ("depth_rmse", "Depth RMSE [m] ↓", 3),
     ("depth_median", "Depth median error [m] ↓", 4),
+    ("depth_inlier_rmse", "Depth inlier RMSE [m] ↓", 4),
+    ("completeness", "completeness ↑", 3),
     ("min_h_env_map", "min h_env (map) [m] ↑", 3),
     ("min_clearance_true", "min clearance (true) [m] ↑", 3),
     ("contacts", "contacts ↓", 0),
@@ -210,6 +212,136 @@ def plot_trajectories(run_dir: Path, out: Path, rows: list[dict] | None = None) 
     return out
 
 
+PROTOCOL_METRICS = [
+    ("views_reached", "views reached", 1),
+    ("views_selected", "views selected", 1),
+    ("task_reached", "task reached (share)", 2),
+    ("blocked_steps", "blocked steps", 0),
+    ("info_gain_per_frame", "EIG per motion frame ↑", 0),
+    ("path_gain_per_frame", "EIG along the path per frame ↑", 0),
+    ("delta_p_share", "share δ_p > 0", 2),
+    ("xi_min", "ξ min", 1),
+    ("xi_max", "ξ max", 1),
+]
+
+# Paired differences Splat-CBF − Safety-Only (the sign a better Splat-CBF gives: +1 / −1)
+PAIRED_METRICS = [
+    ("psnr", "PSNR [dB]", 3, +1),
+    ("ssim", "SSIM", 4, +1),
+    ("depth_rmse", "Depth RMSE [m]", 4, -1),
+    ("depth_median", "Depth median [m]", 4, -1),
+    ("depth_inlier_rmse", "Depth inlier RMSE [m]", 4, -1),
+    ("completeness", "completeness", 4, +1),
+    ("info_gain_per_frame", "EIG per motion frame", 0, +1),
+    ("path_gain_per_frame", "EIG along the path per frame", 0, +1),
+    ("min_h_env_map", "min h_env [m]", 4, +1),
+    ("views_reached", "views reached", 2, +1),
+]
+
+# The paper's Kinova table (Table "armkinova": Isaac Sim shelf, its published values)
+PAPER_KINOVA = {
+    ("random", "safety_only"): dict(
+        psnr=15.78, ssim=0.649, depth_rmse=0.413, min_h_env_map=0.126, qp=0.94
+    ),
+    ("random", "splat_cbf"): dict(
+        psnr=16.85, ssim=0.682, depth_rmse=0.381, min_h_env_map=0.136, qp=1.13
+    ),
+    ("cover", "safety_only"): dict(
+        psnr=17.08, ssim=0.712, depth_rmse=0.376, min_h_env_map=0.089, qp=0.91
+    ),
+    ("cover", "splat_cbf"): dict(
+        psnr=17.96, ssim=0.737, depth_rmse=0.355, min_h_env_map=0.138, qp=1.15
+    ),
+    ("fisherrf", "safety_only"): dict(
+        psnr=16.69, ssim=0.667, depth_rmse=0.401, min_h_env_map=0.077, qp=0.96
+    ),
+    ("fisherrf", "splat_cbf"): dict(
+        psnr=16.87, ssim=0.681, depth_rmse=0.393, min_h_env_map=0.132, qp=1.18
+    ),
+}
+
+
+def paired_differences(
+    rows: list[dict], metric: str, a: str = "splat_cbf", b: str = "safety_only"
+) -> dict[str, dict]:
+    """Per selector: the differences ``a − b`` of ``metric`` over the seeds both ran
+    (paired by seed), their mean, the 95% CI half-width (paired Student t), and the
+    two-sided Wilcoxon signed-rank p-value (NaN below 2 pairs; 1 when every difference
+    is 0)."""
+    by: dict[tuple, float] = {}
+    for r in rows:
+        v = r.get(metric)
+        if v is None or not np.isfinite(float(v)):
+            continue
+        by[(r.get("selector"), r.get("controller"), r.get("seed"))] = float(v)
+    out: dict[str, dict] = {}
+    for sel in sorted({k[0] for k in by}, key=str):
+        seeds = sorted(
+            {k[2] for k in by if k[0] == sel and (sel, a, k[2]) in by and (sel, b, k[2]) in by}
+        )
+        d = np.array([by[(sel, a, s)] - by[(sel, b, s)] for s in seeds])
+        mean, half = mean_ci(d)
+        p = math.nan
+        if len(d) >= 2:
+            p = 1.0 if np.all(d == 0) else float(sstats.wilcoxon(d).pvalue)
+        out[sel] = {"n": len(d), "mean": mean, "half": half, "p": p, "diffs": d.tolist()}
+    return out
+
+
+def paired_table(rows: list[dict], metrics=PAIRED_METRICS) -> str:
+    """Markdown: per selector and metric, Splat-CBF − Safety-Only (mean ± 95% CI, paired
+    t), the Wilcoxon p-value and the pairs; "better" when the CI excludes 0 on the good
+    side, "worse" on the other, "–" otherwise."""
+    lines = [
+        "| selector | metric | pairs | Splat-CBF − Safety-Only | Wilcoxon p | verdict |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, label, digits, sign in metrics:
+        for sel, r in paired_differences(rows, name).items():
+            if r["n"] == 0:
+                continue
+            lo = r["mean"] - r["half"] if np.isfinite(r["half"]) else math.nan
+            hi = r["mean"] + r["half"] if np.isfinite(r["half"]) else math.nan
+            verdict = "–"
+            if np.isfinite(lo) and (sign * lo > 0 if sign > 0 else sign * hi > 0):
+                verdict = "better"
+            elif np.isfinite(lo) and (sign * hi < 0 if sign > 0 else sign * lo < 0):
+                verdict = "worse"
+            p = "–" if math.isnan(r["p"]) else f"{r['p']:.3g}"
+            lines.append(
+                f"| {sel} | {label} | {r['n']} | {_fmt(r['mean'], r['half'], digits)} "
+                f"| {p} | {verdict} |"
+            )
+    return "\n".join(lines)
+
+
+def paper_table(rows: list[dict]) -> str:
+    """Markdown: the paper's Kinova values beside ours (means over seeds), and whether the
+    direction of Splat-CBF − Safety-Only agrees per selector and metric."""
+    metrics = [("psnr", "PSNR", +1), ("ssim", "SSIM", +1), ("depth_rmse", "Depth RMSE", -1)]
+    metrics += [("min_h_env_map", "min h_env", +1)]
+    ours: dict[tuple, float] = {}
+    for key, rs in group(rows).items():
+        for m, _, _ in metrics:
+            ours[tuple(key) + (m,)] = mean_ci([r.get(m) for r in rs])[0]
+    lines = [
+        "| selector | metric | paper Safety-Only | paper Splat-CBF | ours Safety-Only "
+        "| ours Splat-CBF | direction agrees |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for sel in ("random", "cover", "fisherrf"):
+        if (sel, "safety_only", "psnr") not in ours or (sel, "splat_cbf", "psnr") not in ours:
+            continue
+        for m, label, _ in metrics:
+            pa, pb = PAPER_KINOVA[(sel, "safety_only")][m], PAPER_KINOVA[(sel, "splat_cbf")][m]
+            oa, ob = ours[(sel, "safety_only", m)], ours[(sel, "splat_cbf", m)]
+            agree = (
+                "–" if not np.isfinite(ob - oa) else ("yes" if (pb - pa) * (ob - oa) > 0 else "no")
+            )
+            lines.append(f"| {sel} | {label} | {pa} | {pb} | {oa:.3f} | {ob:.3f} | {agree} |")
+    return "\n".join(lines)
+
+
 def write_report(run_dir: str | Path, title: str = "kinova_splat comparison") -> Path:
     """Write ``report.md`` and its plots into ``run_dir``; returns the report path."""
     run_dir = Path(run_dir)
@@ -227,7 +359,28 @@ def write_report(run_dir: str | Path, title: str = "kinova_splat comparison") ->
     }
     lines = [f"# {title}", "", f"{len(rows)} runs; mean ± 95% CI over seeds (Student t).", ""]
     lines += [markdown_table(rows), ""]
+    lines += ["## Protocol", "", markdown_table(rows, PROTOCOL_METRICS), ""]
+    controllers = {r.get("controller") for r in rows}
+    if {"splat_cbf", "safety_only"} <= controllers:
+        lines += [
+            "## Paired differences",
+            "",
+            "Both controllers of a (selector, seed) visit the same goals with the same frame "
+            "budget (the goal plan); each pair's difference counts once.  Mean ± 95% CI "
+            "(paired Student t) and the two-sided Wilcoxon signed-rank p-value.",
+            "",
+            paired_table(rows),
+            "",
+            "## The paper's Kinova table beside ours",
+            "",
+            "Paper: Isaac Sim shelf, Immediate3DGS mapping (its Table of the Kinova "
+            "evaluation); ours: this run's scene and mapper, means over seeds.",
+            "",
+            paper_table(rows),
+            "",
+        ]
     extra = [("steps", "steps", 0), ("frames", "frames", 0), ("wall_s", "wall [s]", 1)]
+    extra += [("plan_s", "goal plan [s]", 1), ("fisher_prior_s", "FisherRF prior [s]", 2)]
     lines += ["## Effort", "", markdown_table(rows, extra), ""]
     for name, p in plots.items():
         if p is not None:

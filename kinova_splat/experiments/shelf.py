@@ -56,6 +56,7 @@ from kinova_splat.experiments.evaluation import (
     heldout_cameras,
     true_clearance,
 )
+from kinova_splat.experiments.region import candidate_region
 from kinova_splat.experiments.start_views import start_views
 from kinova_splat.nbv import (
     SelectionContext,
@@ -93,8 +94,12 @@ class ShelfConfig:
     views_per_iteration: int = 3
     transit_frames: int = 2
     n_candidates: int = 24
-    max_steps_per_view: int = 150  # control steps (control_dt = 0.02 s)
-    max_steps_task: int = 500  # control steps of the final motion to the task pose
+    # motion budget by path length and time: a motion toward a goal d metres away may take
+    # motion_time_base + d / motion_speed seconds (never more than the step caps below)
+    motion_time_base: float = 1.0  # [s]
+    motion_speed: float = 0.1  # [m/s] the slowest mean camera speed a motion is granted
+    max_steps_per_view: int = 400  # cap [control steps] of a view motion (control_dt 0.02 s)
+    max_steps_task: int = 500  # cap [control steps] of the final motion to the task pose
     goal_tolerance: float = 0.03  # [m] camera position error that ends a motion
     task_standoff: float = 0.3  # [m] camera–target distance of the final task pose
     heldout_views: int = 6
@@ -117,7 +122,9 @@ class ShelfConfig:
     # rollout of the hard filter over the current map (q += u*dt, no frames); the candidate
     # is where the rollout ends (so every candidate has a feasible filtered approach)
     approach_rollout: bool = True
-    rollout_steps: int = 100  # at most (and at most max_steps_per_view)
+    rollout_steps: int = 100  # at most (and at most the motion's budget)
+    # the controller the goal plan's candidate checks and rollouts use (its hard rows)
+    planner: str = "safety_only"
     slack_mode: str = "adaptive"
     xi_fixed: float = 10.0
     mapper: MapperConfig = field(default_factory=MapperConfig)
@@ -183,45 +190,6 @@ def mark_start_volume(env: ShelfEnv, grid, start_clearance: float, boxes: bool =
             grid.mark_free_box(c, half, R)
 
 
-REGION_SITE = "view_region"
-REGION_RADIUS = 0.4  # [m] geometry within this distance of the target forms the region
-
-
-def candidate_region(env: ShelfEnv) -> tuple[np.ndarray, np.ndarray]:
-    """(lower, upper) [3] of the look-at region of the candidate views, from the scene:
-    the world bounding box of a box site named ``view_region`` when the scene has one
-    (docs/scenes.md), else the bounding box of the scene geometry (non-plane geoms) whose
-    bounding box comes within ``REGION_RADIUS`` of the target, clipped to the target's
-    ``± REGION_RADIUS`` cube (the target ± 0.15 m when no geometry is near)."""
-    import mujoco
-
-    m, d = env.model, env.data
-    mujoco.mj_kinematics(m, d)
-    sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, REGION_SITE)
-    corners = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], float)
-    if sid >= 0:
-        from kinova_splat.errors import SceneFormatError
-
-        if m.site_type[sid] != mujoco.mjtGeom.mjGEOM_BOX:
-            raise SceneFormatError(f"site {REGION_SITE!r} must have type='box'")
-        pts = d.site_xpos[sid] + (corners * m.site_size[sid]) @ d.site_xmat[sid].reshape(3, 3).T
-        return pts.min(axis=0), pts.max(axis=0)
-    t = np.asarray(env.target, float)
-    lo_all, hi_all = np.full(3, np.inf), np.full(3, -np.inf)
-    for g in env.scene_geoms:
-        if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_PLANE:
-            continue
-        c_loc, h_loc = m.geom_aabb[g, :3], m.geom_aabb[g, 3:]
-        R = d.geom_xmat[g].reshape(3, 3)
-        pts = d.geom_xpos[g] + (c_loc + corners * h_loc) @ R.T
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
-        if np.linalg.norm(np.clip(t, lo, hi) - t) <= REGION_RADIUS:
-            lo_all, hi_all = np.minimum(lo_all, lo), np.maximum(hi_all, hi)
-    if not np.all(np.isfinite(lo_all)):
-        return t - 0.15, t + 0.15
-    return np.maximum(lo_all, t - REGION_RADIUS), np.minimum(hi_all, t + REGION_RADIUS)
-
-
 def workspace_box(env: ShelfEnv, n: int = 256, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """(lower, upper) [3] of the box the robot can reach: its base ± the largest distance of
     a collision sphere's surface from the base over ``n`` seeded random configurations (+5 %),
@@ -252,7 +220,7 @@ def quick_config(scene: str | Path = DEFAULT_SCENE) -> ShelfConfig:
         height=60,
         iterations=1,
         n_candidates=8,
-        max_steps_per_view=100,
+        max_steps_per_view=150,
         max_steps_task=200,
         heldout_views=3,
     )
@@ -332,7 +300,8 @@ def generate_candidates(
         info: dict = {}
         if rollout is not None:
             filt, nominal = rollout
-            steps = min(cfg.rollout_steps, cfg.max_steps_per_view)
+            d = float(np.linalg.norm(T[:3, 3] - T_now[:3, 3]))
+            steps = min(cfg.rollout_steps, motion_budget(cfg, d, "view"))
             q, err, reached = approach_rollout(
                 filt, nominal, robot, q_now, T, steps, cfg.goal_tolerance
             )
@@ -368,6 +337,100 @@ def generate_candidates(
     return out
 
 
+def motion_budget(cfg: ShelfConfig, distance: float, phase: str) -> int:
+    """Control steps granted to a motion whose goal is ``distance`` m away: the time
+    ``motion_time_base + distance / motion_speed`` at the control period (0.02 s), capped at
+    ``max_steps_task`` (task pose) or ``max_steps_per_view`` (views)."""
+    cap = cfg.max_steps_task if phase == "task" else cfg.max_steps_per_view
+    seconds = cfg.motion_time_base + max(float(distance), 0.0) / cfg.motion_speed
+    return int(min(cap, max(1, np.ceil(seconds / CONTROL_DT))))
+
+
+CONTROL_DT = 0.02  # [s] the control period of ShelfEnv (checked in ShelfRun)
+
+
+@dataclass
+class GoalPlan:
+    """The goal sequence of one (scene, selector, seed), the same for every controller.
+
+    Pairing.  Candidate views depend on the arm's state and on the map, so two controllers
+    that selected their own views would, after the first iteration, be sent to different
+    goals and the comparison would mix the selector's luck with the controller.  The plan
+    fixes the goals from a *common map*: the start-view map, then, after each iteration,
+    the frames an ideal execution takes at the selected views (teleported, no motion),
+    with the candidates' filtered approach rollouts over that map (:func:`plan_goals`).
+    Every controller of the (selector, seed) then visits the same goals in the same order
+    with the same frame budget; only how it moves (and what it sees on the way) differs.
+    Fixing goals from a common map was chosen over replaying one controller's goals so
+    that neither controller's map decides the other's goals (symmetric pairs).
+    """
+
+    goals: list[list[np.ndarray]]  # per iteration: the camera poses [4, 4] to visit
+    candidates: list[list[np.ndarray]]  # per iteration: every candidate's camera pose
+    unseen: int = 0  # goals selected outside known-free space (no feasible approach found)
+    prior_time_s: float = 0.0  # FisherRF's prior recomputations while planning
+    wall_s: float = 0.0
+
+    def to_dict(self) -> dict:
+        return {
+            "goals": [[np.asarray(T).tolist() for T in it] for it in self.goals],
+            "candidates": [[np.asarray(T).tolist() for T in it] for it in self.candidates],
+            "unseen": int(self.unseen),
+            "prior_time_s": float(self.prior_time_s),
+            "wall_s": float(self.wall_s),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> GoalPlan:
+        return cls(
+            [[np.asarray(T, float) for T in it] for it in d["goals"]],
+            [[np.asarray(T, float) for T in it] for it in d.get("candidates", [])],
+            int(d.get("unseen", 0)),
+            float(d.get("prior_time_s", 0.0)),
+            float(d.get("wall_s", 0.0)),
+        )
+
+    @property
+    def n_goals(self) -> int:
+        return sum(len(it) for it in self.goals)
+
+
+_PLAN_CACHE: dict[str, GoalPlan] = {}
+
+
+def _plan_key(selector: str, seed: int, cfg: ShelfConfig) -> str:
+    import json
+
+    from kinova_splat.config import fields_dict
+
+    # the plan does not depend on the slack weight or on the other controllers' rows
+    d = fields_dict(cfg)
+    for k in ("slack_mode", "xi_fixed"):
+        d.pop(k, None)
+    d["barriers"] = {cfg.planner: d.get("barriers", {}).get(cfg.planner)}
+    return json.dumps([selector, int(seed), d], sort_keys=True, default=str)
+
+
+def plan_goals(selector: str, seed: int, cfg: ShelfConfig | None = None) -> GoalPlan:
+    """The :class:`GoalPlan` of (scene, ``selector``, ``seed``) under ``cfg`` (cached per
+    process: the controllers of a pair that run here plan once)."""
+    cfg = cfg or ShelfConfig()
+    key = _plan_key(selector, seed, cfg)
+    if key not in _PLAN_CACHE:
+        _PLAN_CACHE[key] = ShelfRun(selector, cfg.planner, seed, cfg).plan()
+    return _PLAN_CACHE[key]
+
+
+PATH_RADIUS = 0.25  # [m] Gaussians this near a motion's start–goal segment are "along its path"
+
+
+def _near_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray, r: float) -> np.ndarray:
+    """Bool [N]: the points lie within ``r`` of the segment ``[a, b]``."""
+    ab = b - a
+    t = np.clip((points - a) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return np.linalg.norm(points - (a + t[:, None] * ab), axis=1) <= r
+
+
 class ShelfRun:
     """One (selector, controller, seed) run of the protocol; :meth:`run` returns its row."""
 
@@ -383,6 +446,8 @@ class ShelfRun:
         self.rng = np.random.default_rng(seed)
         cfg = self.cfg
         self.env = ShelfEnv(cfg.scene, width=cfg.width, height=cfg.height)
+        if abs(self.env.control_dt - CONTROL_DT) > 1e-12:  # motion_budget assumes it
+            raise UnknownNameError(f"the shelf protocol needs control_dt = {CONTROL_DT} s")
         self.robot = self.env.robot
         self.mapper = OnlineMapper(cfg.mapper, seed=seed)
         # with the unknown-space row the grid spans the robot's reach (derived from the robot
@@ -410,6 +475,9 @@ class ShelfRun:
         self.grid_frames = 0  # wrist frames integrated into the occupancy grid only
         self.stalled_motions = 0  # motions ended by stall_steps blocked steps in a row
         self.info_gain = 0.0  # Σ EIG of the integrated frames against the prior before each
+        self.frame_gains: list[tuple[str, float]] = []  # (tag, damped EIG) per captured frame
+        self.path_gains: list[tuple[str, float]] = []  # (tag, its part along the motion's path)
+        self._segment: tuple[np.ndarray, np.ndarray] | None = None  # of the current motion
         self.contact_steps = 0
         self.contact_kinds = {"scene": 0, "self": 0}
         self.min_clearance = np.inf
@@ -469,14 +537,31 @@ class ShelfRun:
         return self._rollout_parts
 
     def capture(self, tag: str) -> None:
-        """Render the wrist frame, record its information gain, integrate it everywhere."""
-        from kinova_splat.splat.info.fisher import eig
+        """Render the wrist frame, record its information gain, integrate it everywhere.
+
+        The gain is the frame's EIG over every parameter against the prior before it, with
+        the damped λ of :func:`~kinova_splat.splat.info.fisher.damped_lambda` (a
+        never-observed parameter weighs 10 typical observations, not FisherRF's 1/λ = 1e6,
+        which made the sum a count of barely-seen Gaussians).  During a view motion the
+        part of it over the Gaussians within ``PATH_RADIUS`` of the straight segment from
+        the motion's start camera to its goal (the same region for every controller of a
+        pair) is recorded too: the information *along the path*."""
+        from kinova_splat.splat.info.fisher import damped_lambda, observed_fisher
 
         frame = self.env.render_rgbd()
-        if len(self.mapper.gmap):
-            self.info_gain += eig(
-                self.mapper.gmap, self.mapper.fisher_prior, frame.camera, resolution=(80, 60)
-            )
+        gmap = self.mapper.gmap
+        if len(gmap):
+            prior = self.mapper.fisher_prior
+            cam = frame.camera.scaled(80, 60)
+            H = observed_fisher(gmap, cam, params=prior.params)
+            G = prior.scale_for(cam.width * cam.height) * H / (prior.H + damped_lambda(prior))
+            per_gaussian = G.sum(axis=1)
+            gain = float(per_gaussian.sum())
+            self.info_gain += gain
+            self.frame_gains.append((tag, gain))
+            if self._segment is not None:
+                near = _near_segment(gmap.means, *self._segment, PATH_RADIUS)
+                self.path_gains.append((tag, float(per_gaussian[near].sum())))
         self.mapper.integrate(frame)
         self.grid.integrate(frame)
         self.ctrl.update_map(self.mapper.gmap, self.mapper.fisher_prior)
@@ -495,18 +580,32 @@ class ShelfRun:
         return row
 
     def move_to(self, T_goal: np.ndarray, phase: str) -> bool:
-        """Drive the camera toward ``T_goal`` under the controller; capture transit frames."""
+        """Drive the camera toward ``T_goal`` under the controller (see the module docstring).
+
+        Budget: :func:`motion_budget` of the start distance.  A view motion captures
+        ``transit_frames`` frames when the camera has covered the fractions ``k/(n+1)`` of
+        its start distance to the goal (progress ``1 − error/start error``), the ones not yet
+        taken when the motion ends (reached, stalled or out of time) at its end, then the end
+        frame: every view motion integrates ``transit_frames + 1`` frames whatever the
+        controller.  The task motion integrates none, so it runs without the perception row
+        (``perceive=False``).
+        """
         cfg, env = self.cfg, self.env
-        n_transit = cfg.transit_frames if phase.startswith("view") else 0
-        max_steps = cfg.max_steps_task if phase == "task" else cfg.max_steps_per_view
-        capture_at = {int(max_steps * (k + 1) / (n_transit + 2)) for k in range(n_transit)}
-        self.ctrl.start_motion()  # the perception reference I_ref is the first view of the motion
+        view = phase.startswith("view")
+        n_transit = cfg.transit_frames if view else 0
+        cam0 = self.robot.camera_pose(env.q_ref)
+        d0 = float(np.linalg.norm(cam0[:3, 3] - T_goal[:3, 3]))
+        max_steps = motion_budget(cfg, d0, phase)
+        fractions = [(k + 1) / (n_transit + 1) for k in range(n_transit)]
+        taken = 0
+        self._segment = (cam0[:3, 3].copy(), T_goal[:3, 3].copy()) if view else None
+        self.ctrl.start_motion(T_goal if view else None)
         reached = False
         stalled = 0
-        for k in range(max_steps):
+        for _ in range(max_steps):
             q = env.q_ref
             u_ref = self.nominal.compute(q, position=T_goal[:3, 3], rotation=T_goal[:3, :3])
-            res, log = self.ctrl.step(q, u_ref)
+            res, log = self.ctrl.step(q, u_ref, perceive=view)
             env.step(res.u)
             self.t_sim += env.control_dt
             self.q_log.append(env.q)
@@ -533,11 +632,16 @@ class ShelfRun:
                 }
             )
             self._notify("step", q=env.q, log=self.steps[-1], result=res)
-            if k in capture_at:
+            progress = 1.0 - err / d0 if d0 > 1e-9 else 1.0
+            captured = False
+            while taken < n_transit and progress >= fractions[taken]:
                 self.capture(phase + "_transit")
-            elif self._known_space and cfg.grid_every and (k + 1) % cfg.grid_every == 0:
-                self.grid.integrate(env.render_rgbd())  # known space grows as the arm moves
-                self.grid_frames += 1
+                taken += 1
+                captured = True
+            if not captured and self._known_space and cfg.grid_every:
+                if len(self.steps) % cfg.grid_every == 0:
+                    self.grid.integrate(env.render_rgbd())  # known space grows as the arm moves
+                    self.grid_frames += 1
             if err < cfg.goal_tolerance:
                 reached = True
                 break
@@ -545,44 +649,104 @@ class ShelfRun:
             if cfg.stall_steps and stalled >= cfg.stall_steps:
                 self.stalled_motions += 1
                 break
-        if phase.startswith("view"):
+        if view:
+            while taken < n_transit:  # the budget's frames not yet taken, where it ended
+                self.capture(phase + "_transit")
+                taken += 1
             self.capture(phase + "_end")
+        self._segment = None
         return reached
 
-    # ------------------------------------------------------------------ protocol
-    def run(self, progress=None) -> dict:
-        t0 = time.perf_counter()
-        cfg, env = self.cfg, self.env
-        home = self.robot.configuration("home")
-        starts_q = derived_start_views(env, cfg.n_start_views)
-        for q0 in starts_q:  # initial map (teleported start views)
+    def _views_event(self, candidate_poses, goals) -> dict:
+        """The ``views`` event of an observer: candidates (objects with ``.camera``) and
+        the indices of the goals among them."""
+        from types import SimpleNamespace
+
+        def cam(T):
+            c = self.env.wrist_camera()
+            c.T_world_cam = np.asarray(T, float)
+            return SimpleNamespace(camera=c)
+
+        poses = [np.asarray(T) for T in candidate_poses]
+        picks = []
+        for T in goals:
+            hit = [i for i, P in enumerate(poses) if np.allclose(P, T)]
+            if not hit:
+                poses.append(np.asarray(T))
+                hit = [len(poses) - 1]
+            picks.append(hit[0])
+        return {"candidates": [cam(T) for T in poses], "picks": picks}
+
+    # ------------------------------------------------------------------ goal plan
+    def initial_map(self) -> None:
+        """Capture the start views (teleported) and return the arm to home."""
+        env = self.env
+        for q0 in derived_start_views(env, self.cfg.n_start_views):
             env.reset(q0)
             if self._known_space:
                 self.mark_start_volume()
             self.capture("start")
-        env.reset(home)
+        env.reset(self.robot.configuration("home"))
         if self._known_space:
             self.mark_start_volume()  # the motions start at home
         self.robot.update(env.q_ref)
-        self.evaluate(0)
-        reached_views = 0
-        self.views_selected = self.views_unseen = 0
-        for it in range(1, cfg.iterations + 1):
-            cands = generate_candidates(
-                env, self.ctrl, self.rng, cfg, env.q_ref, rollout=self._rollout()
-            )
+
+    def plan(self) -> GoalPlan:
+        """The :class:`GoalPlan` from this (fresh) run's map: start views, then per
+        iteration candidates (from the planned state, with approach rollouts over the plan's
+        map), the selector's picks, and a frame at each pick (teleported).  Uses up the run:
+        call it on a run made for planning (:func:`plan_goals`)."""
+        t0 = time.perf_counter()
+        cfg, env = self.cfg, self.env
+        self.initial_map()
+        q_now = env.q_ref
+        goals: list[list[np.ndarray]] = []
+        candidates: list[list[np.ndarray]] = []
+        unseen = 0
+        for _ in range(cfg.iterations):
+            cands = generate_candidates(env, self.ctrl, self.rng, cfg, q_now, self._rollout())
             ctx = SelectionContext(gmap=self.mapper.gmap, mapper=self.mapper)
             picks = self.selector.select(cands, cfg.views_per_iteration, ctx) if cands else []
             if getattr(self.selector, "recompute_prior", False):
-                # the prior was recomputed in place: the map view's derived data are stale
                 self.ctrl.update_map(self.mapper.gmap, self.mapper.fisher_prior)
-            self.candidate_poses += [c.camera.T_world_cam for c in cands]
-            self.selected_poses += [cands[i].camera.T_world_cam for i in picks]
-            self.views_selected += len(picks)
-            self.views_unseen += sum(not cands[i].info.get("known", True) for i in picks)
-            self._notify("views", candidates=cands, picks=picks)
-            for j, i in enumerate(picks):
-                reached_views += self.move_to(cands[i].camera.T_world_cam, f"view{it}.{j}")
+            candidates.append([c.camera.T_world_cam.copy() for c in cands])
+            goals.append([cands[i].camera.T_world_cam.copy() for i in picks])
+            unseen += sum(not cands[i].info.get("known", True) for i in picks)
+            for i in picks:  # the frames an ideal execution takes at the goals
+                env.reset(cands[i].q)
+                self.capture("plan")
+            if picks:
+                q_now = cands[picks[-1]].q
+        env.reset(self.robot.configuration("home"))
+        return GoalPlan(
+            goals,
+            candidates,
+            unseen,
+            float(getattr(self.selector, "prior_time_s", 0.0)),
+            round(time.perf_counter() - t0, 2),
+        )
+
+    # ------------------------------------------------------------------ protocol
+    def run(self, progress=None, plan: GoalPlan | None = None) -> dict:
+        """The protocol; goals from ``plan`` (default: :func:`plan_goals` of this run's
+        selector, seed and configuration, the same for every controller)."""
+        t0 = time.perf_counter()
+        cfg, env = self.cfg, self.env
+        if plan is None:
+            plan = plan_goals(self.selector_name, self.seed, cfg)
+        self.plan_used = plan
+        self.initial_map()
+        self.evaluate(0)
+        reached_views = 0
+        self.views_selected = plan.n_goals
+        self.views_unseen = plan.unseen
+        for it, goals in enumerate(plan.goals, start=1):
+            self.candidate_poses += list(plan.candidates[it - 1]) if plan.candidates else []
+            self.selected_poses += list(goals)
+            if self.observers:
+                self._notify("views", **self._views_event(plan.candidates[it - 1], goals))
+            for j, T in enumerate(goals):
+                reached_views += self.move_to(T, f"view{it}.{j}")
                 if progress is not None:
                     progress(f"iter {it} view {j}")
             self.evaluate(it)
@@ -591,15 +755,18 @@ class ShelfRun:
         t_task = self.t_sim
         reached_task = self.move_to(look_at_pose(eye, target), "task")
         time_to_task = self.t_sim - t_task if reached_task else float("nan")
-        final = self.evaluate(cfg.iterations + 1)
+        final = self.evaluate(len(plan.goals) + 1)
         self._notify("end")
         h_env = [
             s["h_environment"] for s in self.steps if np.isfinite(s.get("h_environment", np.nan))
         ]
         solve = [s["solve_ms"] for s in self.steps]
         eigs = [s["eig"] for s in self.steps if "eig" in s and np.isfinite(s["eig"])]
-        delta = [s["delta_p"] for s in self.steps if "h_p" in s]
-        xi = [s["xi"] for s in self.steps if "h_p" in s]
+        perceiving = [s for s in self.steps if "h_p" in s and s.get("perceive", 1)]
+        delta = [s["delta_p"] for s in perceiving]
+        xi = [s["xi"] for s in perceiving]
+        # the damped EIG of the frames of the motions (not the start views)
+        transit = [g for tag, g in self.frame_gains if tag.startswith("view")]
         return {
             "scene": Path(cfg.scene).name,
             "selector": self.selector_name,
@@ -609,6 +776,8 @@ class ShelfRun:
             "ssim": final["ssim"],
             "depth_rmse": final["depth_rmse"],
             "depth_median": final["depth_median"],
+            "depth_inlier_rmse": final["depth_inlier_rmse"],
+            "completeness": final["completeness"],
             "min_h_env_map": float(min(h_env)) if h_env else float("nan"),
             "min_clearance_true": float(self.min_clearance),
             "contacts": int(self.contact_steps),
@@ -640,5 +809,10 @@ class ShelfRun:
             "xi_max": float(max(xi)) if xi else float("nan"),
             "eig_mean": float(np.mean(eigs)) if eigs else float("nan"),
             "info_gain_total": float(self.info_gain),
-            "fisher_prior_s": float(getattr(self.selector, "prior_time_s", 0.0)),
+            "info_gain_per_frame": float(np.mean(transit)) if transit else float("nan"),
+            "path_gain_per_frame": float(np.mean([g for _, g in self.path_gains]))
+            if self.path_gains
+            else float("nan"),
+            "fisher_prior_s": float(plan.prior_time_s),
+            "plan_s": float(plan.wall_s),
         }

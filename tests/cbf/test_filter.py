@@ -285,3 +285,32 @@ def test_next_state_check_holds_the_discrete_condition_at_full_speed(robot, shel
     assert n >= 100 and worst <= 1e-6
     worst_off, _ = shortfalls(False)
     assert worst_off > 1e-4
+
+
+class _WantU1(Barrier):
+    """A soft row that asks for u₁ ≥ 0.5 (h = −0.05, ∂h/∂q₁ = 1, α(h) = 10 h)."""
+
+    name = "want_u1"
+
+    def n_rows(self):
+        return 1
+
+    def compute(self, ctx):
+        g = np.zeros((1, ctx.robot.nu))
+        g[0, 1] = 1.0
+        return BarrierValue(np.array([-0.05]), g)
+
+
+def test_soft_barriers_are_left_out_when_no_frame_will_be_integrated(robot):
+    from kinova_splat.cbf.barrier import LinearClassK
+
+    q = robot.configuration("home")
+    soft = _WantU1(alpha=LinearClassK(10.0), soft=True)
+    f = SafetyFilter(robot, [soft], slack=SlackWeight(mode="fixed", xi_fixed=10.0))
+    u_ref = np.zeros(robot.nv)
+    on = f.solve(q, u_ref)
+    assert "want_u1" in on.values and on.slack.size == 1
+    assert on.u[1] > 0.1  # the row pulls (δ* and u₁ share the ask of 0.5)
+    off = f.solve(q, u_ref, perceive=False)
+    assert "want_u1" not in off.values and off.slack.size == 0
+    np.testing.assert_allclose(off.u, u_ref, atol=1e-9)

@@ -116,7 +116,7 @@ def test_support_window_render_equals_full_render(robot, barrier_factory, shelf_
 
 
 def test_relative_damping_and_threshold(robot, barrier_factory, world):
-    b = barrier_factory()
+    b = barrier_factory(info_threshold_mode="motion")
     q = robot.configuration("home")
     v1 = b.compute(ctx(robot, q, world))
     med = np.median(b.prior_color[b.prior_color > 0])
@@ -142,6 +142,81 @@ def test_relative_damping_and_threshold(robot, barrier_factory, world):
     assert va.h[0] == pytest.approx(va.info.eig - 5.0)
     with pytest.raises(UnknownNameError):
         PerceptionBarrier(robot, PerceptionConfig(info_threshold_mode="max"))
+
+
+def test_run_threshold_is_never_reset(robot, barrier_factory, world):
+    b = barrier_factory(info_threshold_mode="run")
+    q = robot.configuration("home")
+    v1 = b.compute(ctx(robot, q, world))
+    ref = b.reference
+    assert ref == pytest.approx(max(v1.info.eig, 1.0))
+    updated = MapView(world.gmap, world.fisher_prior)
+    updated.update(world.gmap, world.fisher_prior)
+    for k, (qk, w) in enumerate([(q + 0.05, world), (q - 0.05, updated), (q, updated)]):
+        v = b.compute(ctx(robot, qk, w, motion=k + 1))  # new motions, a map update
+        assert v.info.eig_ref == ref
+        assert v.h[0] == pytest.approx(v.info.eig / ref - b.config.info_ratio)
+
+
+def test_goal_threshold_is_satisfied_at_the_goal_and_asks_elsewhere(robot, barrier_factory, world):
+    b = barrier_factory(info_threshold_mode="goal")
+    home = robot.configuration("home")
+    goal = robot.camera_pose(home)
+    # at the goal view the ask has faded: h_p = EIG/EIG_goal = 1, a motion can rest there
+    v = b.compute(StepContext.at(robot, home, U_TOWARD, world, goal=goal))
+    assert v.info.eig > 0
+    assert v.h[0] == pytest.approx(1.0, rel=1e-9)
+    # beyond goal_radius: κ times the goal view's EIG over this step's mask
+    q = home + np.array([0.4, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3])
+    assert np.linalg.norm(robot.camera_pose(q)[:3, 3] - goal[:3, 3]) > b.config.goal_radius
+    v2 = b.compute(StepContext.at(robot, q, U_TOWARD, world, goal=goal))
+    goal_eig, _ = b.eig(goal)
+    assert v2.info.eig_ref == pytest.approx(max(goal_eig, 1.0), rel=1e-9)
+    assert v2.h[0] == pytest.approx(v2.info.eig / v2.info.eig_ref - b.config.info_ratio)
+
+
+def test_goal_fade_gradient_matches_finite_differences(robot, barrier_factory):
+    b = barrier_factory(info_threshold_mode="goal")
+    home = robot.configuration("home")
+    goal = robot.camera_pose(home + 0.02)  # about 4 cm away: inside the fade
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        q = home + rng.uniform(-0.01, 0.01, 7)
+        robot.update(q)
+        k, g = b._goal_fade(robot, robot.camera_pose(q), goal)
+        assert 0 < k < b.config.info_ratio
+        fd = np.zeros(7)
+        for i in range(7):
+            dq = np.zeros(7)
+            dq[i] = 1e-6
+            robot.update(q + dq)
+            kp, _ = b._goal_fade(robot, robot.camera_pose(q + dq), goal)
+            robot.update(q - dq)
+            km, _ = b._goal_fade(robot, robot.camera_pose(q - dq), goal)
+            fd[i] = (kp - km) / 2e-6
+        np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-8)
+
+
+def test_frontier_distance_is_the_free_run_ahead_of_the_motion(robot, barrier_factory):
+    from kinova_splat.cbf.barriers.perception import MaskResult
+    from kinova_splat.splat.mapping.occupancy import OccupancyGrid
+
+    grid = OccupancyGrid((-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), voxel=0.02)
+    grid.mark_free_box((0.0, 0.0, 0.0), (0.5, 0.1, 0.1))  # free for x in [-0.5, 0.5]
+    b = barrier_factory()
+    T = np.eye(4)  # optical axis +z
+    path = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.2, 0.0, 0.0]])
+    m = MaskResult(np.zeros(0, dtype=np.int64), path, np.full(3, 0.1), np.zeros(3), path)
+    d = b.frontier_distance(grid, m, T)
+    assert d == pytest.approx(0.5, abs=0.021)  # along +x to the box end; the side is ignored
+    # no motion: along the optical axis (+z), the box ends at 0.1
+    still = np.zeros((3, 3))
+    m0 = MaskResult(np.zeros(0, dtype=np.int64), still, np.full(3, 0.1), np.zeros(3), still)
+    assert b.frontier_distance(grid, m0, T) == pytest.approx(0.1, abs=0.021)  # one voxel
+    # the paper's form: the nearest frontier voxel to the path (≈ the box's side, 0.1 m)
+    p = barrier_factory(frontier_mode="path")
+    assert p.frontier_distance(grid, m, T) < 0.11
+    assert b.frontier_distance(None, m, T) == np.inf
 
 
 @pytest.mark.parametrize("mode", ["relative", "absolute"])

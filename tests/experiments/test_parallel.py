@@ -30,7 +30,7 @@ TINY_SETS = [
 ]
 TINY = ["--quick", *[a for s in TINY_SETS for a in ("--set", s)]]
 GRID = [*TINY, "--selectors", "random,cover", "--controllers", "safety_only", "--seeds", "0"]
-TIMING = {"wall_s", "qp_solve_ms_median"}  # row fields that measure time
+TIMING = {"wall_s", "qp_solve_ms_median", "plan_s", "fisher_prior_s"}  # fields that measure time
 STEP_TIMING = {"solve_ms", "step_ms"}  # columns of steps/*.csv that measure time
 
 

@@ -51,7 +51,7 @@ def test_rollout_candidates_are_known_free_and_reached(scene):
 def test_candidate_region_from_the_scene_site_or_its_geometry():
     import mujoco
 
-    from kinova_splat.experiments.shelf import REGION_RADIUS, candidate_region
+    from kinova_splat.experiments.region import REGION_RADIUS, candidate_region
     from kinova_splat.sim.shelf_env import ShelfEnv
 
     shelf = ShelfEnv("scenes/shelf.xml", width=80, height=60)

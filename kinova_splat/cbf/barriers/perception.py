@@ -45,21 +45,31 @@ Two documented changes, neither altering the paper's semantics ``h_p = I − I_c
   prior entries)``, per parameter group (colour, opacity).  A never-observed Gaussian
   then counts as ``1/damping_rel`` (= 10) typical observations, and EIG is in units of
   "typical observations' worth of information".  ``damping_rel = 0`` gives FisherRF's λ.
-* ``info_threshold_mode = "relative"`` (default): ``I_c = κ · I_ref`` with ``κ =
-  info_ratio`` and ``I_ref`` the EIG of the view at the first step after the latest
-  map update (a new ``MapView.version``) or the start of a new motion (a new
-  ``StepContext.motion``), floored at ``ref_floor``, and the row is divided by the
-  positive constant ``I_ref``::
+* ``info_threshold_mode`` fixes the threshold ``I_c`` and the scale of the row::
 
-      h_p = EIG / I_ref − κ          (same zero set as EIG − κ I_ref)
+      h_p = EIG / I_ref − κ          (same zero set as EIG − κ I_ref,  κ = info_ratio)
 
-  so that ``h_p`` is dimensionless and the slack weight ``ξ`` (in units of ``h_p⁻²``)
-  means the same on every map.  The reference is reset on every map update because the
-  prior changes the scale of EIG: the view just integrated is, by construction, less
-  informative afterwards.  ``κ < 1`` starts every segment inside the safe set (the
-  barrier then only slows the loss of path-relevant information), ``κ > 1`` asks for
-  more information than the current view holds (a persistent, slack-arbitrated pull).
-  ``"absolute"``: ``h_p = EIG − info_threshold`` in EIG units (the paper's form).
+  with ``I_ref`` a positive constant (floored at ``ref_floor``), so that ``h_p`` is
+  dimensionless and the slack weight ``ξ`` (in units of ``h_p⁻²``) means the same on every
+  map.  ``"run"`` (default): ``I_ref`` is the EIG of the first controlled view of the run
+  and is **never reset**: ``I_c = κ I_ref`` is the paper's fixed threshold, with its value
+  taken from the run's own first view instead of a number written for one scene.  As the
+  map improves, views hold less information, ``h_p`` falls below 0 and the row asks for
+  views that hold more (slack-arbitrated by ``ξ``).  ``"motion"`` (formerly
+  ``"relative"``, kept as an alias): ``I_ref`` is reset at every map update and at the start
+  of every motion, so every segment starts satisfied (``κ < 1``) and the row only slows the
+  loss of the current view's information; it never asks for new information (measured
+  against ``"run"`` in docs/protocol.md).  ``"absolute"``: ``h_p = EIG − info_threshold``
+  in EIG units (the paper's form with a hand-set number).
+
+Frontier cue.  ``d_k`` (the slack weight's frontier distance) is the distance *ahead of
+the motion* to the frontier: the arc length along the predicted camera path, continued
+beyond its end along its last direction (along the optical axis when the camera does not
+move) up to ``frontier_range`` metres in all, to the first point whose occupancy voxel is
+not known free (inf: none within the range).  The paper's ``min_τ d_front(p̄_τ)`` over
+*all* frontier voxels (``frontier_mode = "path"``) is ≈ 1–2 cm at every step for a wrist
+camera, which always sits at the edge of its own observed cone, with the frontier right
+beside and behind it: ξ then stayed near ξ_max throughout (ξ ≈ 84 at every step).
 
 Cost per step: the view's *support* — the image window (at the barrier resolution)
 covering the projected masked Gaussians with a ``cull_guard``-σ band, and the Gaussians of
@@ -107,9 +117,11 @@ from kinova_splat.cbf.interface import MapView, StepContext
 from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.errors import ConfigError, KinovaSplatError, UnknownNameError
 from kinova_splat.splat.gaussian_map import GaussianMap
+from kinova_splat.splat.info.fisher import relative_damping
 from kinova_splat.splat.render import NEAR
 
 GEN3_WRIST_FOVY = 41.83792730009236  # [deg] the Gen3 wrist camera (robots/kinova_gen3/gen3.xml)
+THRESHOLD_MODES = ("goal", "run", "motion", "relative", "absolute")
 
 
 @dataclass
@@ -125,8 +137,9 @@ class PerceptionConfig:
     min_lookahead: float = 0.15  # [m] predicted camera travel the rollout is stretched to
     max_stretch: float = 50.0  # cap on that stretch factor s
     view_lookahead: tuple[float, ...] = (0.15, 0.3)  # [m] mask balls ahead of the camera
-    info_threshold_mode: str = "relative"  # "relative" (h = EIG/I_ref − κ) | "absolute"
-    info_ratio: float = 0.8  # κ of the relative mode
+    info_threshold_mode: str = "goal"  # goal | run | motion (alias relative) | absolute
+    info_ratio: float = 0.8  # κ of the "goal", "run" and "motion" modes
+    goal_radius: float = 0.1  # [m] "goal" mode: κ fades linearly to 0 within this of the goal
     info_threshold: float = 0.0  # I_c of the absolute mode (EIG units)
     ref_floor: float = 1.0  # floor of I_ref (EIG units)
     resolution: tuple[int, int] = (40, 30)  # EIG render size (W, H)
@@ -141,6 +154,8 @@ class PerceptionConfig:
     cull_guard: float = 3.5  # σ band of the support window / frustum cull
     precision: str = "float32"  # raster precision of the EIG
     threads: int | None = 1  # numba threads of the EIG kernels (None: numba's setting)
+    frontier_mode: str = "ahead"  # d_k: free run ahead of the motion | "path" (the paper's)
+    frontier_range: float = 1.0  # [m] how far ahead d_k looks (along path + extension)
 
 
 @dataclass
@@ -271,16 +286,6 @@ def _numba_threads(n: int | None):
         numba.set_num_threads(old)
 
 
-def _relative_damping(H: np.ndarray, rel: float, floor: float) -> float:
-    if rel <= 0 or H.size == 0:
-        return floor
-    flat = H.ravel()
-    if flat.size > 200_000:  # a deterministic stride sample is plenty for a median
-        flat = flat[:: flat.size // 100_000]
-    pos = flat[flat > 0]
-    return max(floor, rel * float(np.median(pos))) if pos.size else floor
-
-
 @dataclass(frozen=True)
 class PerceptionInfo(Diagnostics):
     """Diagnostics of one :meth:`PerceptionBarrier.compute`."""
@@ -312,11 +317,12 @@ class PerceptionBarrier(Barrier):
     """Soft barrier ``h_p`` of the camera view over the trajectory mask (module docstring).
 
     Everything comes from the step context: the map and the mapper's Fisher prior
-    (``ctx.world``; the prior's appearance columns are re-read and ``I_ref`` reset when the
-    map view's version changes), the nominal command (the trajectory mask) and the motion
-    counter (``I_ref`` is reset when a new motion begins).  The frontier distance ``d_k`` of
-    the adaptive slack weight is measured from the predicted camera path to the frontier of
-    ``ctx.world.occupancy`` and returned in :class:`PerceptionInfo`.  The ``"fd"`` gradient
+    (``ctx.world``; the prior's appearance columns are re-read when the map view's version
+    changes), the nominal command (the trajectory mask) and the motion counter (in the
+    ``"motion"`` threshold mode ``I_ref`` is reset on a new map and a new motion; in the
+    default ``"run"`` mode it is set once).  The frontier distance ``d_k`` of the adaptive
+    slack weight (:meth:`frontier_distance`, from ``ctx.world.occupancy``) is returned in
+    :class:`PerceptionInfo`.  The ``"fd"`` gradient
     needs a robot whose ``camera_pose(q)`` takes a configuration (an arm).
 
     Parameters: the fields of :class:`PerceptionConfig` (as keyword arguments or ``config``).
@@ -346,11 +352,17 @@ class PerceptionBarrier(Barrier):
         c = self.config
         if c.gradient not in ("analytic", "fd"):
             raise UnknownNameError(f"unknown gradient mode {c.gradient!r}; use 'analytic' or 'fd'")
-        if c.info_threshold_mode not in ("relative", "absolute"):
+        if c.info_threshold_mode not in THRESHOLD_MODES:
             raise UnknownNameError(
                 f"unknown info_threshold_mode {c.info_threshold_mode!r}; "
-                "use 'relative' or 'absolute'"
+                f"use one of {list(THRESHOLD_MODES)}"
             )
+        if c.frontier_mode not in ("ahead", "path"):
+            raise UnknownNameError(
+                f"unknown frontier_mode {c.frontier_mode!r}; use 'ahead' or 'path'"
+            )
+        # "relative" is the former name of "motion"
+        self._per_motion = c.info_threshold_mode in ("motion", "relative")
         self.mask = TrajectoryMask(self.config)
         self.gmap = GaussianMap.empty()
         self.prior_color = np.zeros((0, 3))
@@ -367,17 +379,19 @@ class PerceptionBarrier(Barrier):
 
     # ------------------------------------------------------------------ inputs
     def _refresh(self, ctx: StepContext) -> None:
-        """Re-read the map and the prior after a map update; reset ``I_ref`` on a new map or
-        a new motion."""
+        """Re-read the map and the prior after a map update; in the ``"motion"`` mode reset
+        ``I_ref`` on a new map or a new motion."""
         world = ctx.world
         key = (id(world), world.version)
         if key != self._version:
             self._set_map(world)
             self._version = key
-            self.reference = None
+            if self._per_motion:
+                self.reference = None
         if ctx.motion != self._motion:
             self._motion = ctx.motion
-            self.reference = None
+            if self._per_motion:
+                self.reference = None
 
     def _set_map(self, world: MapView) -> None:
         from kinova_splat.splat.info.fisher import param_columns
@@ -400,8 +414,8 @@ class PerceptionBarrier(Barrier):
         self.gmap = gmap
         self.prior_color, self.prior_opacity = color, opacity
         self._sigma = world.max_sigma()
-        self.lam_color = _relative_damping(color, c.damping_rel, c.damping)
-        self.lam_opacity = _relative_damping(opacity, c.damping_rel, c.damping)
+        self.lam_color = relative_damping(color, c.damping_rel, c.damping)
+        self.lam_opacity = relative_damping(opacity, c.damping_rel, c.damping)
         if world.K is not None:
             self.K = world.K
 
@@ -495,14 +509,60 @@ class PerceptionBarrier(Barrier):
             return c.info_threshold
         return c.info_ratio * self.reference if self.reference is not None else np.nan
 
+    def _goal_fade(self, robot, T_world_cam, goal) -> tuple[float, np.ndarray]:
+        """``κ·s`` and its gradient [nu] over the joints, ``s = min(1, ‖p − p_goal‖ / r)``
+        (``r = goal_radius``, ``p`` the camera position): the ask fades at the goal."""
+        c = self.config
+        if c.goal_radius <= 0:
+            return c.info_ratio, np.zeros(robot.nu)
+        e = T_world_cam[:3, 3] - np.asarray(goal)[:3, 3]
+        dist = float(np.linalg.norm(e))
+        if dist >= c.goal_radius:
+            return c.info_ratio, np.zeros(robot.nu)
+        s = dist / c.goal_radius
+        if dist < 1e-12:
+            return 0.0, np.zeros(robot.nu)
+        J = robot.camera_jacobian(reference="world")[:3]  # ∂p/∂q
+        return c.info_ratio * s, c.info_ratio * (e / (dist * c.goal_radius)) @ J
+
+    def reset(self) -> None:
+        """Forget ``I_ref`` (a new run: the next view sets it again)."""
+        self.reference = None
+
+    def frontier_distance(self, occ, m: MaskResult, T_world_cam) -> float:
+        """``d_k`` of the slack weight (module docstring, "Frontier cue"); inf without a grid
+        or with known-free space all along the look-ahead."""
+        if occ is None:
+            return float("inf")
+        path = np.asarray(m.path, float)
+        if self.config.frontier_mode == "path":
+            return float(np.min(occ.distance_to_frontier(path)))
+        rng = self.config.frontier_range
+        seg = np.diff(path, axis=0)
+        length = np.linalg.norm(seg, axis=1)
+        keep = length > 1e-9
+        seg, length = seg[keep], length[keep]
+        direction = seg[-1] / length[-1] if len(seg) else T_world_cam[:3, 2]
+        used = float(length.sum())
+        if used < rng:  # continue along the last direction
+            seg = np.vstack([seg, direction * (rng - used)])
+            length = np.append(length, rng - used)
+        start = np.vstack([path[:1], path[:1] + np.cumsum(seg, axis=0)[:-1]])
+        arc0 = np.concatenate([[0.0], np.cumsum(length)[:-1]])
+        step = 0.5 * occ.voxel
+        s_all = np.arange(0.0, min(rng, float(length.sum())) + 1e-12, step)
+        k = np.clip(np.searchsorted(arc0, s_all, side="right") - 1, 0, len(seg) - 1)
+        pts = start[k] + seg[k] * ((s_all - arc0[k]) / length[k])[:, None]
+        bad = np.flatnonzero(~occ.free_at(pts))
+        return float(s_all[bad[0]]) if len(bad) else float("inf")
+
     def compute(self, ctx: StepContext) -> BarrierValue:
         t0 = time.perf_counter()
         c = self.config
         robot = ctx.robot
         m = self.select(ctx)
-        occ = ctx.world.occupancy
-        d_k = float(np.min(occ.distance_to_frontier(m.path))) if occ is not None else np.inf
         T = robot.camera_pose()
+        d_k = self.frontier_distance(ctx.world.occupancy, m, T)
         sup = self.support(T)
         if sup is None:
             eig, grad = 0.0, np.zeros(robot.nu)
@@ -523,10 +583,16 @@ class PerceptionBarrier(Barrier):
         if c.info_threshold_mode == "absolute":
             h = eig - c.info_threshold
         else:
-            if self.reference is None:
+            kappa, dkappa = c.info_ratio, np.zeros(robot.nu)
+            if c.info_threshold_mode == "goal" and ctx.goal is not None:
+                # the goal view's EIG over this step's mask (held fixed during the step)
+                goal_eig, _ = self.eig(ctx.goal)
+                self.reference = max(float(goal_eig), c.ref_floor)
+                kappa, dkappa = self._goal_fade(robot, T, ctx.goal)
+            elif self.reference is None:
                 self.reference = max(float(eig), c.ref_floor)
-            h = eig / self.reference - c.info_ratio
-            grad = grad / self.reference
+            h = eig / self.reference - kappa
+            grad = grad / self.reference - dkappa
         info = PerceptionInfo(
             h=float(h),
             eig=float(eig),

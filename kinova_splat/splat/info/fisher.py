@@ -217,12 +217,35 @@ def _check_prior(gmap: GaussianMap, prior: FisherPrior) -> None:
         raise ShapeError(f"prior has {len(prior)} rows but the map has {len(gmap)} Gaussians")
 
 
+def relative_damping(H: np.ndarray, rel: float, floor: float) -> float:
+    """``λ = max(floor, rel · median of the positive entries of H)`` (``floor`` when
+    ``rel ≤ 0`` or nothing is positive): a never-observed parameter then weighs ``1/rel``
+    typical observations instead of ``1/λ_FisherRF``."""
+    if rel <= 0 or H.size == 0:
+        return floor
+    flat = H.ravel()
+    if flat.size > 200_000:  # a deterministic stride sample is plenty for a median
+        flat = flat[:: flat.size // 100_000]
+    pos = flat[flat > 0]
+    return max(floor, rel * float(np.median(pos))) if pos.size else floor
+
+
+def damped_lambda(prior: FisherPrior, rel: float = 0.1) -> np.ndarray:
+    """Per-column λ [P] of ``prior``: :func:`relative_damping` of each parameter group's
+    columns (means, scales, opacity, colours), floored at ``prior.lam``."""
+    lam = np.full(prior.H.shape[1], prior.lam)
+    for sl in param_columns(prior.params).values():
+        lam[sl] = relative_damping(prior.H[:, sl], rel, prior.lam)
+    return lam
+
+
 def eig(
     gmap: GaussianMap,
     prior: FisherPrior,
     camera: Camera,
     subset=None,
     *,
+    lam: float | np.ndarray | None = None,
     resolution: tuple[int, int] | None = None,
     weight_rgb: float = 1.0,
     weight_depth: float = 1.0,
@@ -231,7 +254,9 @@ def eig(
     """Expected information gain ``Σ_{j∈subset} H_obs[j] / (H_prior[j] + λ)`` of a view.
 
     ``resolution`` (w, h): render the view at that size (e.g. (80, 60) in the perception
-    barrier); the observation is rescaled to the prior's reference pixel count.
+    barrier); the observation is rescaled to the prior's reference pixel count.  ``lam``:
+    the regulariser (a scalar or one per column, e.g. :func:`damped_lambda`; default
+    ``prior.lam``).
     """
     _check_prior(gmap, prior)
     cam = _camera_at(camera, resolution)
@@ -245,7 +270,8 @@ def eig(
     )
     rows = _rows(subset, len(gmap))
     scale = prior.scale_for(cam.width * cam.height)
-    return float(scale * np.sum(H[rows] / (prior.H[rows] + prior.lam)))
+    lam_ = prior.lam if lam is None else np.asarray(lam, float)
+    return float(scale * np.sum(H[rows] / (prior.H[rows] + lam_)))
 
 
 def eig_batch(

@@ -206,6 +206,14 @@ class OccupancyGrid:
         d, _ = self._tree.query(p)
         return d
 
+    def free_at(self, points: np.ndarray) -> np.ndarray:
+        """Bool [N]: the voxel holding each point is known free (False outside the box)."""
+        idx, inside = self.index_of(as_array("points", points, (None, 3)))
+        out = np.zeros(len(idx), dtype=bool)
+        ii = tuple(idx[inside].T)
+        out[inside] = self.touched[ii] & (self.log_odds[ii] < 0)
+        return out
+
     # ------------------------------------------------------------------ known free space
     # Space known to be free without observation (the robot's own start volume, volumes a
     # scene declares).  Marked voxels get the most-free log-odds ``−clamp`` and count as

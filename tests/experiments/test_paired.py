@@ -1,0 +1,89 @@
+"""Paired runs of the shelf protocol: one goal plan, the same goals and frame budget for
+both controllers, and the perception row only where frames are integrated."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from kinova_splat.experiments.shelf import GoalPlan, ShelfRun, plan_goals, quick_config
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    c = quick_config()
+    c.heldout_views = 2
+    return c
+
+
+@pytest.fixture(scope="module")
+def pair(cfg):
+    plan = plan_goals("fisherrf", 0, cfg)
+    runs = {}
+    for name in ("safety_only", "splat_cbf"):
+        r = ShelfRun("fisherrf", name, 0, cfg)
+        row = r.run(plan=plan)
+        runs[name] = (r, row)
+    return plan, runs
+
+
+def test_plan_is_deterministic_serialisable_and_cached(cfg, pair):
+    plan, _ = pair
+    assert plan_goals("fisherrf", 0, cfg) is plan  # cached per process
+    back = GoalPlan.from_dict(plan.to_dict())
+    assert back.n_goals == plan.n_goals == cfg.views_per_iteration * cfg.iterations
+    for a, b in zip(itertools.chain(*plan.goals), itertools.chain(*back.goals)):
+        np.testing.assert_array_equal(a, b)
+    # a fresh planner (no cache) gives the same goals: the plan depends on (scene, selector,
+    # seed, protocol) only, not on which controller asks
+    fresh = ShelfRun("fisherrf", cfg.planner, 0, cfg).plan()
+    for a, b in zip(itertools.chain(*plan.goals), itertools.chain(*fresh.goals)):
+        np.testing.assert_allclose(a, b, atol=1e-12)
+
+
+def test_goals_and_frame_budgets_are_equal_across_controllers(cfg, pair):
+    plan, runs = pair
+    (a, ra), (b, rb) = runs["safety_only"], runs["splat_cbf"]
+    assert len(a.selected_poses) == len(b.selected_poses) == plan.n_goals
+    for Ta, Tb in zip(a.selected_poses, b.selected_poses):
+        np.testing.assert_array_equal(Ta, Tb)
+    assert (
+        ra["frames"] == rb["frames"] == cfg.n_start_views + plan.n_goals * (cfg.transit_frames + 1)
+    )
+    # every view motion integrates transit_frames + 1 frames, whatever happened on the way
+    for run in (a, b):
+        tags = [t for t, _ in run.frame_gains if t.startswith("view")]
+        per_motion = {k: len(list(g)) for k, g in itertools.groupby(t.split("_")[0] for t in tags)}
+        assert set(per_motion.values()) == {cfg.transit_frames + 1}, per_motion
+
+
+def test_views_are_reached_by_both_controllers(pair):
+    _, runs = pair
+    for name, (_, row) in runs.items():
+        assert row["views_reached"] >= 0.9 * row["views_selected"], (name, row["views_reached"])
+        assert row["contacts"] == 0
+
+
+def test_perception_row_only_while_frames_are_integrated(pair):
+    _, runs = pair
+    run, _ = runs["splat_cbf"]
+    task = [s for s in run.steps if s["phase"] == "task"]
+    views = [s for s in run.steps if s["phase"].startswith("view")]
+    assert task and views
+    assert all(s["perceive"] == 0 and np.isnan(s["h_p"]) and s["delta_p"] == 0 for s in task)
+    assert all(s["perceive"] == 1 and np.isfinite(s["h_p"]) for s in views)
+    # Safety-Only has no perception row at all
+    so, _ = runs["safety_only"]
+    assert all("h_p" not in s for s in so.steps)
+
+
+def test_the_slack_weight_varies_over_a_closed_loop_episode(pair):
+    _, runs = pair
+    run, row = runs["splat_cbf"]
+    xi = np.array([s["xi"] for s in run.steps if s["perceive"]])
+    d = np.array([s["frontier_distance"] for s in run.steps if s["perceive"]])
+    assert xi.max() - xi.min() > 10.0, (xi.min(), xi.max())  # > 10 % of the range [1, 100]
+    assert np.isfinite(d).any() and np.nanmax(d[np.isfinite(d)]) > 0.1  # frontier ahead
+    # δ_p = 0 where the row does not conflict with the nominal (h_p ≥ 0 at rest), > 0 elsewhere
+    delta = np.array([s["delta_p"] for s in run.steps if s["perceive"]])
+    assert (delta < 1e-7).any() and (delta > 1e-3).any()
