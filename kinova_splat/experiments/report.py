@@ -316,29 +316,42 @@ def paired_table(rows: list[dict], metrics=PAIRED_METRICS) -> str:
 
 
 def paper_table(rows: list[dict]) -> str:
-    """Markdown: the paper's Kinova values beside ours (means over seeds), and whether the
-    direction of Splat-CBF − Safety-Only agrees per selector and metric."""
-    metrics = [("psnr", "PSNR", +1), ("ssim", "SSIM", +1), ("depth_rmse", "Depth RMSE", -1)]
-    metrics += [("min_h_env_map", "min h_env", +1)]
+    """Markdown: the paper's Kinova values beside ours (means over seeds), and whether our
+    paired difference Splat-CBF − Safety-Only goes the paper's way: "yes" / "no" when its
+    95% CI excludes 0 on the paper's side / the other side, else "n.s." with the sign of
+    our mean difference."""
+    metrics = [("psnr", "PSNR"), ("ssim", "SSIM"), ("depth_rmse", "Depth RMSE")]
+    metrics += [("min_h_env_map", "min h_env")]
     ours: dict[tuple, float] = {}
     for key, rs in group(rows).items():
-        for m, _, _ in metrics:
+        for m, _ in metrics:
             ours[tuple(key) + (m,)] = mean_ci([r.get(m) for r in rs])[0]
     lines = [
         "| selector | metric | paper Safety-Only | paper Splat-CBF | ours Safety-Only "
-        "| ours Splat-CBF | direction agrees |",
-        "|---|---|---|---|---|---|---|",
+        "| ours Splat-CBF | ours paired Δ | paper's direction |",
+        "|---|---|---|---|---|---|---|---|",
     ]
-    for sel in ("random", "cover", "fisherrf"):
-        if (sel, "safety_only", "psnr") not in ours or (sel, "splat_cbf", "psnr") not in ours:
-            continue
-        for m, label, _ in metrics:
+    for m, label in metrics:
+        paired = paired_differences(rows, m)
+        for sel in ("random", "cover", "fisherrf"):
+            if (sel, "safety_only", m) not in ours or (sel, "splat_cbf", m) not in ours:
+                continue
             pa, pb = PAPER_KINOVA[(sel, "safety_only")][m], PAPER_KINOVA[(sel, "splat_cbf")][m]
             oa, ob = ours[(sel, "safety_only", m)], ours[(sel, "splat_cbf", m)]
-            agree = (
-                "–" if not np.isfinite(ob - oa) else ("yes" if (pb - pa) * (ob - oa) > 0 else "no")
+            d = paired.get(sel, {"n": 0})
+            verdict, delta = "–", "–"
+            if d["n"]:
+                sign = np.sign(pb - pa)
+                lo, hi = d["mean"] - d["half"], d["mean"] + d["half"]
+                delta = _fmt(d["mean"], d["half"], 4)
+                if np.isfinite(d["half"]) and (lo > 0 or hi < 0):
+                    verdict = "yes" if np.sign(d["mean"]) == sign else "no"
+                else:
+                    same = "same" if np.sign(d["mean"]) == sign else "opposite"
+                    verdict = f"n.s. ({same} sign)"
+            lines.append(
+                f"| {sel} | {label} | {pa} | {pb} | {oa:.3f} | {ob:.3f} | {delta} | {verdict} |"
             )
-            lines.append(f"| {sel} | {label} | {pa} | {pb} | {oa:.3f} | {ob:.3f} | {agree} |")
     return "\n".join(lines)
 
 

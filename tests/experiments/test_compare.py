@@ -1,7 +1,9 @@
 """A short end-to-end compare: files, schema, resume."""
 
+import csv
 import json
 
+import numpy as np
 import pytest
 
 from kinova_splat.experiments.compare import run_compare
@@ -53,8 +55,28 @@ def test_compare_writes_results_logs_report_and_resumes(tmp_path, tiny):
         assert (out / "steps" / f"{r['run_id']}.csv").exists()
         assert (out / "evals" / f"{r['run_id']}.csv").exists()
         assert (out / "runlogs" / f"{r['run_id']}.npz").exists()
+    # paired: one plan, the same goals and frame budget; only Splat-CBF has the perception row
+    assert (out / "plans" / "random_0.json").exists()
+    by = {r["controller"]: r for r in rows}
+    assert by["safety_only"]["frames"] == by["splat_cbf"]["frames"]
+    assert by["safety_only"]["views_selected"] == by["splat_cbf"]["views_selected"] >= 1
+    from kinova_splat.runlog import RunLog
+
+    logs = {c: RunLog.load(out / "runlogs" / f"random_{c}_0.npz") for c in by}
+    np.testing.assert_array_equal(
+        logs["safety_only"].selected_views, logs["splat_cbf"].selected_views
+    )
+    steps = {c: list(csv.DictReader(open(out / "steps" / f"random_{c}_0.csv"))) for c in by}
+    view_steps = [s for s in steps["splat_cbf"] if s["phase"].startswith("view")]
+    assert view_steps and all(np.isfinite(float(s["h_p"])) for s in view_steps)
+    assert "h_p" not in steps["safety_only"][0]
+    assert np.isfinite(by["splat_cbf"]["delta_p_share"])
+    none = by["safety_only"]["delta_p_share"]  # NaN is written to JSON as null
+    assert none is None or not np.isfinite(none)
     text = report.read_text()
     assert "| random | safety_only | 1 |" in text and "| random | splat_cbf | 1 |" in text
+    assert "## Paired differences" in text and "| random | PSNR [dB] | 1 |" in text
+    assert "## The paper's Kinova table beside ours" in text and "| random | PSNR | 15.78 |" in text
     assert (out / "signals.png").exists() and (out / "trajectories.png").exists()
     cfg = json.loads((out / "config.json").read_text())
     assert cfg["protocol"]["iterations"] == 1

@@ -54,3 +54,36 @@ def test_truncated_jsonl_line_is_ignored_and_report_is_written(tmp_path):
     assert (tmp_path / "psnr_vs_frames.png").exists() and (tmp_path / "trajectories.png").exists()
     with pytest.raises(KinovaSplatError):
         write_report(tmp_path / "empty")
+
+
+def test_paired_differences_match_scipy_and_the_verdicts():
+    from scipy import stats
+
+    from kinova_splat.experiments.report import paired_differences, paired_table, paper_table
+
+    rng = np.random.default_rng(0)
+    a = rng.normal(15.0, 0.5, 8)
+    d = rng.normal(0.4, 0.1, 8)  # Splat-CBF better by 0.4 dB in every pair
+    rows = [
+        {"selector": "random", "controller": "safety_only", "seed": s, "psnr": a[s]}
+        for s in range(8)
+    ] + [
+        {"selector": "random", "controller": "splat_cbf", "seed": s, "psnr": a[s] + d[s]}
+        for s in range(8)
+        if s != 7  # an unpaired run does not count
+    ]
+    r = paired_differences(rows, "psnr")["random"]
+    assert r["n"] == 7
+    ci = stats.ttest_rel(a[:7] + d[:7], a[:7]).confidence_interval(0.95)
+    assert r["mean"] == pytest.approx(d[:7].mean())
+    assert r["mean"] - r["half"] == pytest.approx(ci.low) and r["mean"] + r[
+        "half"
+    ] == pytest.approx(ci.high)
+    assert r["p"] == pytest.approx(stats.wilcoxon(d[:7]).pvalue)
+    assert "| random | PSNR [dB] | 7 |" in paired_table(rows) and "| better |" in paired_table(rows)
+    assert "| random | PSNR | 15.78 | 16.85 |" in paper_table(rows) and "| yes |" in paper_table(
+        rows
+    )
+    # reversed: worse, against the paper's direction
+    flipped = [dict(x, psnr=-x["psnr"]) for x in rows]
+    assert "| worse |" in paired_table(flipped) and "| no |" in paper_table(flipped)

@@ -153,3 +153,27 @@ def test_prior_reindexing():
     np.testing.assert_allclose(p.H[:, 0], [1.25, 0.25])
     with pytest.raises(ShapeError):
         p.add(np.ones((3, 10)), 100)
+
+
+def test_damped_lambda_and_the_eig_split_by_parameter_group():
+    from kinova_splat.experiments.eig_study import eig_parts
+    from kinova_splat.splat.info.fisher import damped_lambda, param_columns
+
+    g = scene(40, 3)
+    cams = [camera(e, 40, 30) for e in ([0.3, -2.5, 0.4], [2.0, -1.0, 0.8])]
+    prior = FisherPrior(len(g))
+    prior.add(observed_fisher(g, cams[1]), cams[1].width * cams[1].height)
+    lam = damped_lambda(prior, rel=0.1)
+    for sl in param_columns(prior.params).values():  # λ = max(λ_FisherRF, 0.1 · median > 0)
+        block = prior.H[:, sl]
+        assert np.all(lam[sl] == max(prior.lam, 0.1 * np.median(block[block > 0])))
+    # eig with a per-column λ equals the sum written out; the groups add up to the whole
+    H = observed_fisher(g, cams[0])
+    expect = prior.scale_for(cams[0].width * cams[0].height) * np.sum(H / (prior.H + lam))
+    assert eig(g, prior, cams[0], lam=lam) == pytest.approx(expect, rel=1e-12)
+    parts = eig_parts(g, prior, cams[0], resolution=(40, 30))
+    assert parts["appearance"] + parts["geometry"] == pytest.approx(parts["all"], rel=1e-12)
+    assert parts["all"] == pytest.approx(expect, rel=1e-9)
+    # a larger λ can only lower every term: the damped EIG is below FisherRF's
+    assert np.all(lam >= prior.lam)
+    assert eig(g, prior, cams[0], lam=lam) < eig(g, prior, cams[0])
