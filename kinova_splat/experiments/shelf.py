@@ -337,6 +337,18 @@ def generate_candidates(
     return out
 
 
+def task_pose(env: ShelfEnv, standoff: float) -> np.ndarray:
+    """The camera pose of the final task motion: looking at the scene's target from
+    ``standoff`` m on the robot's side (along the horizontal direction from the robot's
+    base to the target) and 5 cm above it."""
+    target = np.asarray(env.target, float)
+    toward = target - env.robot.T_world_base[:3, 3]
+    toward[2] = 0.0
+    n = float(np.linalg.norm(toward))
+    toward = toward / n if n > 1e-6 else np.array([1.0, 0.0, 0.0])
+    return look_at_pose(target - standoff * toward + np.array([0.0, 0.0, 0.05]), target)
+
+
 def motion_budget(cfg: ShelfConfig, distance: float, phase: str) -> int:
     """Control steps granted to a motion whose goal is ``distance`` m away: the time
     ``motion_time_base + distance / motion_speed`` at the control period (0.02 s), capped at
@@ -750,10 +762,8 @@ class ShelfRun:
                 if progress is not None:
                     progress(f"iter {it} view {j}")
             self.evaluate(it)
-        target = env.target
-        eye = target + np.array([-cfg.task_standoff, 0.0, 0.05])
         t_task = self.t_sim
-        reached_task = self.move_to(look_at_pose(eye, target), "task")
+        reached_task = self.move_to(task_pose(env, cfg.task_standoff), "task")
         time_to_task = self.t_sim - t_task if reached_task else float("nan")
         final = self.evaluate(len(plan.goals) + 1)
         self._notify("end")

@@ -74,3 +74,19 @@ def test_candidate_region_from_the_scene_site_or_its_geometry():
         and np.all(np.abs(d.geom_xpos[g] - t) <= REGION_RADIUS)
     ]
     assert near and all(np.all(p >= lo - 1e-9) and np.all(p <= hi + 1e-9) for p in near)
+
+
+@pytest.mark.parametrize("scene", ["scenes/shelf.xml", "scenes/test/corner.xml"])
+def test_task_pose_looks_at_the_target_from_the_robot_side(scene):
+    from kinova_splat.experiments.shelf import task_pose
+    from kinova_splat.sim.shelf_env import ShelfEnv
+
+    env = ShelfEnv(scene, width=80, height=60)
+    T = task_pose(env, 0.3)
+    eye, target = T[:3, 3], np.asarray(env.target)
+    axis = (target - eye) / np.linalg.norm(target - eye)
+    np.testing.assert_allclose(T[:3, 2], axis, atol=1e-9)  # optical axis on the target
+    off = eye - target
+    assert np.hypot(off[0], off[1]) == pytest.approx(0.3) and off[2] == pytest.approx(0.05)
+    base = env.robot.T_world_base[:3, 3]
+    assert np.linalg.norm(eye[:2] - base[:2]) < np.linalg.norm(target[:2] - base[:2])
