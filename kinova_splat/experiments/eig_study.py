@@ -23,11 +23,9 @@ import numpy as np
 def eig_parts(gmap, prior, camera, resolution=(80, 60)) -> dict[str, float]:
     """The damped EIG of one view split by parameter group: ``appearance`` (colours and
     opacity), ``geometry`` (means and log-scales) and ``all``."""
-    from kinova_splat.splat.info.fisher import damped_lambda, observed_fisher, param_columns
+    from kinova_splat.splat.info.fisher import damped_eig_terms, param_columns
 
-    cam = camera.scaled(*resolution)
-    H = observed_fisher(gmap, cam, params=prior.params)
-    G = prior.scale_for(cam.width * cam.height) * H / (prior.H + damped_lambda(prior))
+    G = damped_eig_terms(gmap, prior, camera, resolution)
     cols = param_columns(prior.params)
     part = {k: float(G[:, sl].sum()) for k, sl in cols.items()}
     return {

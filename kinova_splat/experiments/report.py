@@ -238,26 +238,19 @@ PAIRED_METRICS = [
     ("views_reached", "views reached", 2, +1),
 ]
 
-# The paper's Kinova table (Table "armkinova": Isaac Sim shelf, its published values)
+# The paper's Kinova table (Table "armkinova": Isaac Sim shelf, its published values):
+# selector, controller, PSNR, SSIM, depth RMSE, min h_env, median QP solve [ms]
+_PAPER_ROWS = [
+    ("random", "safety_only", 15.78, 0.649, 0.413, 0.126, 0.94),
+    ("random", "splat_cbf", 16.85, 0.682, 0.381, 0.136, 1.13),
+    ("cover", "safety_only", 17.08, 0.712, 0.376, 0.089, 0.91),
+    ("cover", "splat_cbf", 17.96, 0.737, 0.355, 0.138, 1.15),
+    ("fisherrf", "safety_only", 16.69, 0.667, 0.401, 0.077, 0.96),
+    ("fisherrf", "splat_cbf", 16.87, 0.681, 0.393, 0.132, 1.18),
+]
 PAPER_KINOVA = {
-    ("random", "safety_only"): dict(
-        psnr=15.78, ssim=0.649, depth_rmse=0.413, min_h_env_map=0.126, qp=0.94
-    ),
-    ("random", "splat_cbf"): dict(
-        psnr=16.85, ssim=0.682, depth_rmse=0.381, min_h_env_map=0.136, qp=1.13
-    ),
-    ("cover", "safety_only"): dict(
-        psnr=17.08, ssim=0.712, depth_rmse=0.376, min_h_env_map=0.089, qp=0.91
-    ),
-    ("cover", "splat_cbf"): dict(
-        psnr=17.96, ssim=0.737, depth_rmse=0.355, min_h_env_map=0.138, qp=1.15
-    ),
-    ("fisherrf", "safety_only"): dict(
-        psnr=16.69, ssim=0.667, depth_rmse=0.401, min_h_env_map=0.077, qp=0.96
-    ),
-    ("fisherrf", "splat_cbf"): dict(
-        psnr=16.87, ssim=0.681, depth_rmse=0.393, min_h_env_map=0.132, qp=1.18
-    ),
+    (sel, ctrl): dict(zip(("psnr", "ssim", "depth_rmse", "min_h_env_map", "qp"), values))
+    for sel, ctrl, *values in _PAPER_ROWS
 }
 
 

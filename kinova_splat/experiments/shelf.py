@@ -459,7 +459,9 @@ class ShelfRun:
         cfg = self.cfg
         self.env = ShelfEnv(cfg.scene, width=cfg.width, height=cfg.height)
         if abs(self.env.control_dt - CONTROL_DT) > 1e-12:  # motion_budget assumes it
-            raise UnknownNameError(f"the shelf protocol needs control_dt = {CONTROL_DT} s")
+            from kinova_splat.errors import ConfigError
+
+            raise ConfigError(f"the shelf protocol needs control_dt = {CONTROL_DT} s")
         self.robot = self.env.robot
         self.mapper = OnlineMapper(cfg.mapper, seed=seed)
         # with the unknown-space row the grid spans the robot's reach (derived from the robot
@@ -558,15 +560,12 @@ class ShelfRun:
         part of it over the Gaussians within ``PATH_RADIUS`` of the straight segment from
         the motion's start camera to its goal (the same region for every controller of a
         pair) is recorded too: the information *along the path*."""
-        from kinova_splat.splat.info.fisher import damped_lambda, observed_fisher
+        from kinova_splat.splat.info.fisher import damped_eig_terms
 
         frame = self.env.render_rgbd()
         gmap = self.mapper.gmap
         if len(gmap):
-            prior = self.mapper.fisher_prior
-            cam = frame.camera.scaled(80, 60)
-            H = observed_fisher(gmap, cam, params=prior.params)
-            G = prior.scale_for(cam.width * cam.height) * H / (prior.H + damped_lambda(prior))
+            G = damped_eig_terms(gmap, self.mapper.fisher_prior, frame.camera)
             per_gaussian = G.sum(axis=1)
             gain = float(per_gaussian.sum())
             self.info_gain += gain

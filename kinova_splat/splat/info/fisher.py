@@ -239,6 +239,18 @@ def damped_lambda(prior: FisherPrior, rel: float = 0.1) -> np.ndarray:
     return lam
 
 
+def damped_eig_terms(
+    gmap: GaussianMap, prior: FisherPrior, camera: Camera, resolution=(80, 60), rel: float = 0.1
+) -> np.ndarray:
+    """The terms ``[N, P]`` of the view's EIG with the damped λ of :func:`damped_lambda`
+    (rescaled to the prior's reference pixel count): their sum over any rows and columns
+    is the EIG of those Gaussians and parameters."""
+    _check_prior(gmap, prior)
+    cam = _camera_at(camera, resolution)
+    H = observed_fisher(gmap, cam, params=prior.params)
+    return prior.scale_for(cam.width * cam.height) * H / (prior.H + damped_lambda(prior, rel))
+
+
 def eig(
     gmap: GaussianMap,
     prior: FisherPrior,
