@@ -187,11 +187,25 @@ def _print_config(cfg) -> int:
 def _scale(args) -> dict:
     from kinova_splat.errors import ConfigError
 
-    if args.jobs < 1:
-        raise ConfigError(f"--jobs {args.jobs}: expected at least 1")
-    if args.cluster and args.jobs > 1:
+    jobs = args.jobs
+    if jobs is None:  # default: one worker per CPU core (this process for a cluster / --viz)
+        jobs = 1 if args.cluster or getattr(args, "viz", False) else default_jobs()
+    if jobs < 1:
+        raise ConfigError(f"--jobs {jobs}: expected at least 1")
+    if args.cluster and jobs > 1:
         raise ConfigError("--jobs and --cluster exclude each other (the cluster has workers)")
-    return {"workers": args.jobs, "cluster": args.cluster or None}
+    return {"workers": jobs, "cluster": args.cluster or None}
+
+
+def default_jobs() -> int:
+    """Local worker processes when ``--jobs`` is not given: the CPU cores this process may
+    use (each run is single-threaded; see docs/protocol.md, "Parallel runs")."""
+    import os
+
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
 
 
 def cmd_compare(args) -> int:
@@ -345,7 +359,10 @@ def build_parser() -> argparse.ArgumentParser:
                 "--resume", action="store_true", help="skip runs already in results.jsonl"
             )
             sp.add_argument(
-                "--jobs", type=int, default=1, help="local worker processes (default 1)"
+                "--jobs",
+                type=int,
+                default=None,
+                help="local worker processes (default: one per CPU core)",
             )
             sp.add_argument(
                 "--cluster",

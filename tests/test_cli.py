@@ -66,7 +66,7 @@ def _config_of(argv):
 def test_run_configuration_precedence(tmp_path):
     """defaults -> --quick -> --config -> shorthand flags -> --set (in order)."""
     cfg = _config_of(["compare"])
-    assert cfg.protocol.width == 160 and cfg.seeds == [0, 1, 2] and cfg.selectors is None
+    assert cfg.protocol.width == 160 and cfg.seeds == [0, 1] and cfg.selectors is None
     cfg = _config_of(["compare", "--quick"])
     assert cfg.protocol.width == 80 and cfg.protocol.mapper.fisher_resolution == (40, 30)
     f = tmp_path / "c.toml"
@@ -154,3 +154,14 @@ def test_compare_reruns_from_its_config_json(tmp_path):
     config = str(tmp_path / "a" / "config.json")
     assert main(["compare", "--config", config, "--out", str(tmp_path), "--name", "b"]) == 0
     assert_same_runs(tmp_path / "a", tmp_path / "b")
+
+
+def test_jobs_default_to_the_cpu_cores_and_to_one_for_viz_or_a_cluster():
+    from kinova_splat.cli import _scale, build_parser, default_jobs
+
+    parse = build_parser().parse_args
+    assert default_jobs() >= 1
+    assert _scale(parse(["compare"]))["workers"] == default_jobs()
+    assert _scale(parse(["compare", "--viz"]))["workers"] == 1
+    assert _scale(parse(["compare", "--cluster", "tcp://127.0.0.1:1"]))["workers"] == 1
+    assert _scale(parse(["ablation", "--jobs", "3"]))["workers"] == 3

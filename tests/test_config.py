@@ -109,6 +109,22 @@ def test_compare_config_round_trip_and_defaults():
     assert [m.tag for m in ac.modes][:2] == ["adaptive", "fixed0.05"]
 
 
+def test_ablation_has_both_cost_weightings_on_one_plan():
+    from kinova_splat.experiments.compare import ablation_jobs
+
+    ac = AblationConfig(seeds=[0, 1], protocol=quick_config())
+    plans = {("fisherrf", 0): "plan0", ("fisherrf", 1): "plan1"}
+    jobs = {(j.tag, j.seed): j for j in ablation_jobs(ac, plans)}
+    assert ac.protocol.filter.weighting == "operational"  # OSCBF's, the default
+    for seed in (0, 1):
+        ident, adapt = jobs[("adaptive_identity", seed)], jobs[("adaptive", seed)]
+        assert ident.config.filter.weighting == "identity"
+        assert adapt.config.filter.weighting == "operational"
+        assert ident.config.slack_mode == adapt.config.slack_mode == "adaptive"
+        assert ident.plan is adapt.plan == plans[("fisherrf", seed)]
+    assert jobs[("fixed0.5", 0)].config.xi_fixed == 0.5
+
+
 # ---------------------------------------------------------------------------- strictness
 def test_unknown_keys_name_the_dotted_path_and_the_valid_keys():
     with pytest.raises(ConfigError) as e:

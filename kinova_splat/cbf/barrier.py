@@ -272,6 +272,19 @@ class Barrier(ABC):
         lo, hi = ctx.robot.control_bounds()
         return float(2.0 * ctx.dt * np.max(np.abs(grad) @ np.maximum(-lo, hi)))
 
+    def scale_bound(
+        self, ctx: StepContext, value: BarrierValue, tol: float, lam: float | None
+    ) -> float | None:
+        """The largest share ``s`` of the full input box under which this barrier proves
+        ``h(q⁺) ≥ tol`` for one period whatever the command (None: no bound; above 1: the
+        full box), given ``lam`` = :meth:`step_bound` at this step.  Default:
+        ``(min live h − tol) / lam``.  The filter's speed scaling uses it."""
+        h = value.live_h()
+        h = h[np.isfinite(h)]
+        if lam is None or lam <= 0 or h.size == 0:
+            return None
+        return (float(h.min()) - tol) / lam
+
     def evaluate(self, robot, q, world: MapView | None = None, u_ref=None) -> BarrierValue:
         """Convenience: ``robot.update(q)`` and :meth:`compute` in a fresh context."""
         return self.compute(StepContext.at(robot, q, u_ref, world))

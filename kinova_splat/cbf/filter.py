@@ -16,9 +16,15 @@ asks every barrier for its rows; :attr:`FilterResult.values` holds each barrier'
 its label.  The slack weight's frontier cue ``d_k`` is the smallest ``frontier_distance``
 any soft barrier's diagnostics report (inf: none).
 
-``P`` is the identity or the operational-space weighting of OSCBF,
-``P = Nᵀ W_jᵀ W_j N + Jᵀ W_oᵀ W_o J`` with ``J`` the task-frame Jacobian and
-``N = I − J⁺J`` its null-space projector (damped pseudo-inverse); ``ξ`` comes from
+``P`` is the operational-space weighting of OSCBF (``weighting="operational"``, the
+default), ``P = Nᵀ W_jᵀ W_j N + Jᵀ W_oᵀ W_o J`` with ``J`` the task-frame Jacobian
+(world-aligned, linear rows first), ``N = I − J̄J`` the dynamically consistent null-space
+projector, ``J̄ = M⁻¹Jᵀ(JM⁻¹Jᵀ + d²I)⁻¹`` (``M`` the joint-space inertia from Pinocchio's
+CRBA; ``d = pinv_damping`` keeps it bounded at singularities; a robot without
+``mass_matrix`` uses the damped pseudo-inverse ``Jᵀ(JJᵀ + d²I)⁻¹``): the filter prefers
+to change the command in the null space of the task over changing the camera's twist.
+OSCBF's weights are all 1 (``task_weight``, ``rotation_weight``, ``joint_weight``).
+``weighting="identity"`` is the plain ``‖u − u_ref‖²``.  ``ξ`` comes from
 :class:`~kinova_splat.cbf.slack.SlackWeight` (mode ``"hard"``: soft rows are made hard).
 
 The QP object is built once and re-used (only numeric values change; it is rebuilt when the
@@ -144,9 +150,11 @@ _PX = proxsuite.proxqp
 
 @dataclass
 class FilterConfig:
-    weighting: str = "identity"  # "identity" or "operational"
+    # "operational" (default; OSCBF's velocity-control objective) or "identity"
+    weighting: str = "operational"
     task_frame: str | None = None  # operational weighting frame (default: camera frame)
-    task_weight: float = 1.0  # W_o = task_weight · I₆
+    task_weight: float = 1.0  # W_o = diag(task_weight · I₃, rotation_weight · I₃)
+    rotation_weight: float = 1.0
     joint_weight: float = 1.0  # W_j = joint_weight · I (null space)
     pinv_damping: float = 1e-3  # damping of J⁺ [m]
     # the input box, as a share of the robot's limits (see "Speed" in the module docstring):
@@ -296,9 +304,16 @@ class SafetyFilter:
             J = self.robot.camera_jacobian(reference="world")  # [6, nv]
         else:
             J = self.robot.frame_jacobian(self.task_frame, reference="world")
-        Jp = J.T @ np.linalg.inv(J @ J.T + c.pinv_damping**2 * np.eye(6))
-        N = np.eye(nv) - Jp @ J
-        P = c.joint_weight**2 * N.T @ N + c.task_weight**2 * J.T @ J
+        mass = getattr(self.robot, "mass_matrix", None)
+        d2I = c.pinv_damping**2 * np.eye(J.shape[0])
+        if mass is not None:  # OSCBF: the dynamically consistent inverse M⁻¹Jᵀ(JM⁻¹Jᵀ)⁻¹
+            MinvJt = np.linalg.solve(mass(), J.T)
+            Jbar = MinvJt @ np.linalg.inv(J @ MinvJt + d2I)
+        else:  # a robot without inertias: the damped pseudo-inverse
+            Jbar = J.T @ np.linalg.inv(J @ J.T + d2I)
+        N = np.eye(nv) - Jbar @ J
+        w_o = np.array([c.task_weight] * 3 + [c.rotation_weight] * 3) ** 2
+        P = c.joint_weight**2 * N.T @ N + J.T @ (w_o[:, None] * J)
         return 0.5 * (P + P.T) + 1e-9 * np.eye(nv)
 
     # ------------------------------------------------------------------ rows
@@ -621,12 +636,10 @@ class SafetyFilter:
             if b.soft:
                 continue
             v = values[b.label]
-            lam = self._step_bound(b, ctx, v)
-            h = v.live_h()
-            h = h[np.isfinite(h)]
-            if lam is None or lam <= 0 or h.size == 0:
+            bound = b.scale_bound(ctx, v, _STEP_TOL, self._step_bound(b, ctx, v))
+            if bound is None:
                 continue
-            s_b = max(c.near_velocity_scale, (float(h.min()) - _STEP_TOL) / lam)
+            s_b = max(c.near_velocity_scale, bound)
             if s_b < s:
                 s, limiter = s_b, b.label
         return s, limiter

@@ -71,20 +71,24 @@ class CompareConfig:
 
     selectors: list[str] | None = None
     controllers: list[str] = field(default_factory=lambda: list(CONTROLLERS))
-    seeds: list[int] = field(default_factory=lambda: [0, 1, 2])
+    # the default run (2 seeds, ≤ 15 min on 2 cores); --seeds 0-9 is the paper-grade run
+    seeds: list[int] = field(default_factory=lambda: [0, 1])
     protocol: ShelfConfig = field(default_factory=ShelfConfig)
 
 
 @dataclass
 class SlackMode:
-    """One arm of the ablation: ``slack_mode`` and, for ``fixed``, its weight ξ."""
+    """One arm of the ablation: ``slack_mode``, for ``fixed`` its weight ξ, and the QP's
+    cost weighting (None: the protocol's, ``filter.weighting``)."""
 
     mode: str
     xi: float | None = None
+    weighting: str | None = None
 
     @property
     def tag(self) -> str:
-        return self.mode if self.xi is None else f"{self.mode}{self.xi}"
+        base = self.mode if self.xi is None else f"{self.mode}{self.xi}"
+        return base + (f"_{self.weighting}" if self.weighting else "")
 
 
 # the paper's fixed weights (0.05–2.0) and the adaptive range's ends and middle (1, 10, 100)
@@ -98,6 +102,7 @@ ABLATION_MODES = (
     ("fixed", 10.0),
     ("fixed", 100.0),
     ("hard", None),
+    ("adaptive", None, "identity"),  # OSCBF's operational weighting (default) vs ‖u − u_ref‖²
 )
 
 
@@ -386,6 +391,20 @@ def _scene_page(out: Path, report: Path) -> Path | None:
     return page
 
 
+def ablation_jobs(ac: AblationConfig, plans: dict) -> list[Job]:
+    """One Splat-CBF job per (arm, seed); every arm of a seed follows that seed's plan."""
+    base, jobs = ac.protocol, []
+    for m in ac.modes:
+        cfg = replace(base, slack_mode=m.mode, xi_fixed=m.xi if m.xi is not None else base.xi_fixed)
+        if m.weighting is not None:
+            cfg = replace(cfg, filter=replace(cfg.filter, weighting=m.weighting))
+        jobs += [
+            Job(ac.selector, "splat_cbf", seed, m.tag, cfg, plans.get((ac.selector, int(seed))))
+            for seed in ac.seeds
+        ]
+    return jobs
+
+
 def run_ablation(
     out: str | Path,
     config: ShelfConfig | AblationConfig,
@@ -418,13 +437,7 @@ def run_ablation(
     finally:
         if own_client and client is not None:
             client.close()
-    jobs = []
-    for m in ac.modes:
-        cfg = replace(base, slack_mode=m.mode, xi_fixed=m.xi if m.xi is not None else base.xi_fixed)
-        jobs += [
-            Job(ac.selector, "splat_cbf", seed, m.tag, cfg, plans.get((ac.selector, int(seed))))
-            for seed in ac.seeds
-        ]
+    jobs = ablation_jobs(ac, plans)
     failure = None
     try:
         run_grid(out, jobs, resume=resume, workers=workers, cluster=cluster)

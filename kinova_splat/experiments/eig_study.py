@@ -1,4 +1,4 @@
-"""Does the appearance EIG rank views as the EIG over every parameter does?
+"""Does the perception row's EIG rank views as the EIG over every parameter does?
 
 The perception row's EIG covers the appearance parameters (colour, opacity) of the masked
 Gaussians, for which an exact camera-pose gradient exists
@@ -22,15 +22,26 @@ import numpy as np
 
 def eig_parts(gmap, prior, camera, resolution=(80, 60)) -> dict[str, float]:
     """The damped EIG of one view split by parameter group: ``appearance`` (colours and
-    opacity), ``geometry`` (means and log-scales) and ``all``."""
-    from kinova_splat.splat.info.fisher import damped_eig_terms, param_columns
+    opacity), ``geometry`` (means and log-scales), ``all``, and ``range``: the perception
+    row's geometry term (each Gaussian's position along its viewing ray, observed through
+    the depth channel; :mod:`kinova_splat.cbf.barriers.perception`, "Geometry")."""
+    from kinova_splat.splat.info.fisher import damped_eig_terms, damped_lambda, param_columns
 
     G = damped_eig_terms(gmap, prior, camera, resolution)
     cols = param_columns(prior.params)
     part = {k: float(G[:, sl].sum()) for k, sl in cols.items()}
+    lam = damped_lambda(prior)
+    c0, m = cols["colors"].start, cols["means"]
+    # the view's w_rgb·Σ_p w_ip² (rescaled like the prior), recovered from the colour term;
+    # with w_rgb = w_depth = 1 it is also the range observation
+    obs = G[:, c0] * (prior.H[:, c0] + lam[c0])
+    d = gmap.means - camera.T_world_cam[:3, 3]
+    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    prior_range = np.sum(d * d * prior.H[:, m], axis=1)
     return {
         "appearance": part.get("colors", 0.0) + part.get("opacity_logits", 0.0),
         "geometry": part.get("means", 0.0) + part.get("log_scales", 0.0),
+        "range": float(np.sum(obs / (prior_range + lam[m.start]))),
         "all": float(G.sum()),
     }
 
@@ -59,14 +70,18 @@ def study(scene: str, n: int = 40, seed: int = 0) -> dict:
     a = np.array([r["appearance"] for r in rows])
     g = np.array([r["geometry"] for r in rows])
     t = np.array([r["all"] for r in rows])
+    ar = a + np.array([r["range"] for r in rows])  # the perception row's EIG
     return {
         "scene": os.path.basename(scene),
         "views": len(rows),
         "gaussians": len(run.mapper.gmap),
         "spearman_appearance_all": float(spearmanr(a, t).statistic),
+        "spearman_appearance_range_all": float(spearmanr(ar, t).statistic),
         "spearman_appearance_geometry": float(spearmanr(a, g).statistic),
         "appearance_share_median": float(np.median(a / np.maximum(t, 1e-12))),
+        "appearance_range_share_median": float(np.median(ar / np.maximum(t, 1e-12))),
         "same_best_view": bool(np.argmax(a) == np.argmax(t)),
+        "same_best_view_range": bool(np.argmax(ar) == np.argmax(t)),
     }
 
 

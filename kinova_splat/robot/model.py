@@ -33,6 +33,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import cast
 
+import numba as nb
 import numpy as np
 import pinocchio as pin
 
@@ -227,6 +228,12 @@ class RobotModel:
         self.spheres = replace(
             self.spheres, moving=self._support[self.spheres.joint_id].any(axis=1)
         )
+        # the local axis (column of oMi) of each revolute joint aligned with a frame axis
+        # (-1: another joint type; point_step_bound then uses the distance to its origin)
+        names = [self.model.joints[j].shortname() for j in range(1, self.model.njoints)]
+        self._axis_col = np.array(
+            [{"JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2}.get(n, -1) for n in names]
+        )
         self.nu = self.nv  # velocity control: the inputs are the joint velocities
         self._scratch = self.model.createData()  # for rollouts that leave the state untouched
         self._masks: dict[int, tuple[np.ndarray, np.ndarray]] = {}
@@ -292,6 +299,8 @@ class RobotModel:
         pin.updateFramePlacements(self.model, self.data)
         self._q = q.copy()
         self._centers = None
+        self._sphere_bound: tuple | None = None
+        self._joint_T: np.ndarray | None = None
 
     @property
     def q(self) -> np.ndarray:
@@ -309,9 +318,13 @@ class RobotModel:
         return self._support[np.asarray(joint_ids, dtype=int)]
 
     def joint_transforms(self) -> np.ndarray:
-        """World poses [njoints, 4, 4] of every joint (``data.oMi``) at the current state."""
+        """World poses [njoints, 4, 4] of every joint (``data.oMi``) at the current state
+        (cached until the next :meth:`update`; do not modify)."""
         self._ensure(None)
-        return np.array([M.homogeneous for M in self.data.oMi.tolist()])
+        T = getattr(self, "_joint_T", None)
+        if T is None:
+            T = self._joint_T = np.array([M.homogeneous for M in self.data.oMi.tolist()])
+        return T
 
     def point_rows(self, bodies, points: np.ndarray, directions: np.ndarray) -> np.ndarray:
         """Rows [k, nv]: ``n_iᵀ J_{p_i}`` for world points ``points`` [k, 3] fixed on the joints
@@ -346,27 +359,36 @@ class RobotModel:
         """Upper bound [k] on how far world points fixed on ``bodies`` can move in one
         control period ``dt`` under ANY command in the box ``scale · v_max``.
 
-        A point rotating about joint ``i`` moves at ``|q̇_i|·dist(p, axis_i) ≤ |q̇_i| R_i``
-        with ``R_i = ‖p − o_i‖`` (``o_i`` the joint origin, on its axis).  Joint ``i`` keeps
-        ``R_i`` constant; the joints beyond it change it at a rate at most ``ω R_max``
-        (``ω = Σ|q̇_j|``), so ``R(t) ≤ R(0) e^{ωt}`` (Grönwall) and the displacement over
-        ``dt`` is at most ``e^{ω dt} Σ_i |q̇_i| dt R_i(0)`` over the joints that move the
-        point (revolute joints, one dof each; ``tests/robot/test_model.py`` compares it
-        with sampled motions).
+        A point moves at ``|ṗ| ≤ Σ_i |q̇_i| d_i`` with ``d_i`` its distance to the axis of
+        joint ``i`` (over the joints that move it).  The largest distance ``M`` of the point
+        to any joint origin grows at most at ``ω M`` (``ω = Σ|q̇_j|``), so ``M(t) ≤ M₀e^{ωt}``
+        (Grönwall); a distance to an axis changes only through the joints between that
+        joint and the point, at most at ``ω M(t)``, so ``d_i(t) ≤ d_i(0) + M₀(e^{ωt} − 1)``.
+        Integrating over one period::
+
+            ‖p(dt) − p(0)‖ ≤ dt Σ_i |q̇_i| d_i(0) + Σ_i |q̇_i| · M₀ ((e^{ω dt} − 1)/ω − dt)
+
+        (the second term is second order, ≈ ½ ω dt² Σ|q̇_i| M₀).  Joints that are not
+        revolute about a frame axis use the distance to their origin (≥ the axis distance).
+        Revolute chains of one-dof joints; ``tests/robot/test_model.py`` compares the bound
+        with sampled motions.
         """
         self._ensure(None)
         v = scale * self.v_max
-        w = float(np.sum(v)) * dt
-        T = self.joint_transforms()  # [njoints, 4, 4]
-        origins = T[1:, :3, 3]  # joint j (1..) -> dof j-1 for a chain of 1-dof joints
-        P = np.asarray(points, float)
-        R = np.linalg.norm(P[:, None, :] - origins[None, :, :], axis=2)  # [k, nv]
-        R = R * self._support[np.asarray(bodies, dtype=int)]
-        return np.exp(w) * (R @ v) * dt
+        T = self.joint_transforms()  # [njoints, 4, 4]; joint j (1..) -> dof j-1 (1-dof chain)
+        mask = self._support[np.asarray(bodies, dtype=int)]
+        P = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
+        return _step_bound_kernel(T[1:], P, mask, v, self._axis_col, float(dt))
 
     def sphere_step_bound(self, dt: float, scale: float = 1.0) -> np.ndarray:
-        """:meth:`point_step_bound` of the sphere centres [S] at the current state."""
-        return self.point_step_bound(self.spheres.joint_id, self.sphere_centers(), dt, scale)
+        """:meth:`point_step_bound` of the sphere centres [S] at the current state (cached
+        until the next :meth:`update`: several barriers ask each step)."""
+        hit = getattr(self, "_sphere_bound", None)
+        if hit is not None and hit[0] == (dt, scale):
+            return hit[1]
+        b = self.point_step_bound(self.spheres.joint_id, self.sphere_centers(), dt, scale)
+        self._sphere_bound = ((dt, scale), b)
+        return b
 
     def camera_path(self, u: np.ndarray, horizon: int, dt: float) -> np.ndarray:
         """Camera positions [H+1, 3] of ``q_τ = q + τ·dt·u`` (τ = 0..H, limited joints clipped
@@ -403,6 +425,12 @@ class RobotModel:
             raise UnknownNameError(f"unknown reference {reference!r}; use 'world' or 'local'")
         self._ensure(q)
         return pin.getFrameJacobian(self.model, self.data, fid, ref).copy()
+
+    def mass_matrix(self, q=None) -> np.ndarray:
+        """Joint-space inertia matrix ``M(q)`` [nv, nv] (Pinocchio's CRBA, symmetrised)."""
+        self._ensure(q)
+        M = pin.crba(self.model, self.data, self._q)
+        return np.triu(M) + np.triu(M, 1).T
 
     def camera_pose(self, q=None) -> np.ndarray:
         """World-from-camera [4, 4] of the wrist camera, OpenCV axes."""
@@ -506,3 +534,38 @@ class RobotModel:
             "self_collision_pairs": [list(p) for p in self.self_collision_pairs],
             "configurations": sorted(self.configurations),
         }
+
+
+@nb.njit(cache=True)
+def _step_bound_kernel(T, P, mask, v, axis_col, dt):  # pragma: no cover - numba
+    """:meth:`RobotModel.point_step_bound` for joint poses ``T`` [nv, 4, 4] (dof order)."""
+    k, nv = P.shape[0], T.shape[0]
+    omega = 0.0
+    for j in range(nv):
+        omega += v[j]
+    second = (np.expm1(omega * dt) / omega - dt) if omega > 0.0 else 0.0
+    out = np.zeros(k)
+    for i in range(k):
+        first, vsum, m0 = 0.0, 0.0, 0.0
+        for j in range(nv):
+            if not mask[i, j]:
+                continue
+            dx = P[i, 0] - T[j, 0, 3]
+            dy = P[i, 1] - T[j, 1, 3]
+            dz = P[i, 2] - T[j, 2, 3]
+            r = np.sqrt(dx * dx + dy * dy + dz * dz)
+            c = axis_col[j]
+            if c >= 0:
+                ax, ay, az = T[j, 0, c], T[j, 1, c], T[j, 2, c]
+                cx = dy * az - dz * ay
+                cy = dz * ax - dx * az
+                cz = dx * ay - dy * ax
+                d = np.sqrt(cx * cx + cy * cy + cz * cz)
+            else:
+                d = r
+            first += v[j] * d
+            vsum += v[j]
+            if r > m0:
+                m0 = r
+        out[i] = dt * first + vsum * m0 * second
+    return out

@@ -127,3 +127,64 @@ def test_map_updates_are_seen_and_the_index_is_shared(robot):
     assert bar.index is not first and len(bar.index) == len(both)
     ref = composite_reference(P, bar.radii, both.means, both.max_sigma(), bar.c_eps, bar.beta)[0]
     assert h1 < h0 and ref - bar.prune_error - 1e-12 <= h1 <= ref + 1e-12
+
+
+def test_softmin_scale_bound_reduces_to_the_single_lipschitz_bound():
+    from kinova_splat.cbf.barriers.environment import softmin_scale_bound
+
+    # one displacement bound for every sphere, no pruned mass: g(s) = h − s λ exactly
+    sums = np.array([1.0, 0.3, 0.05])
+    U, beta, lam, tol = 0.08, 300.0, 0.12, 2e-4
+    h = U - np.log(sums.sum()) / beta
+    s = softmin_scale_bound(U, sums, 0.0, 0.0, np.full(3, lam), beta, tol, iters=40)
+    assert s == pytest.approx((h - tol) / lam, abs=1e-9)
+    # a far sphere (ρ − U = 0.23 m: mass 1e-30) may move faster (0.2 m per period at the
+    # full box) with hardly any effect; moving 0.5 m it would bind
+    far = np.r_[sums, 1e-30]
+    s2 = softmin_scale_bound(U, far, 0.0, 0.0, np.r_[np.full(3, lam), 0.2], beta, tol, iters=40)
+    assert s2 == pytest.approx(s, rel=1e-3) and s2 <= s
+    s3 = softmin_scale_bound(U, far, 0.0, 0.0, np.r_[np.full(3, lam), 5.0], beta, tol, iters=40)
+    assert s3 < 0.5 * s
+    assert softmin_scale_bound(U, sums, 0.0, 0.0, np.full(3, 1e-4), beta, tol) == 1.0
+    assert softmin_scale_bound(1e-4, sums, 0.0, 0.0, np.full(3, lam), beta, tol) == 0.0
+
+
+@pytest.mark.parametrize("name", ["environment", "unknown_space"])
+def test_speed_scale_proves_one_period_under_every_box_command(robot, shelf_map, name):
+    """At the filter's speed scale s, no command of the s-scaled box takes the barrier's
+    reported h below the scaling's tolerance after one period (box vertices sampled), at
+    states near the shelf; the per-sphere bound is not below the single-Λ one."""
+    from kinova_splat.cbf import BarrierSpec, FilterConfig, SafetyFilter, build_barriers
+    from kinova_splat.cbf.filter import _STEP_TOL
+    from kinova_splat.cbf.interface import StepContext
+    from kinova_splat.splat.mapping.occupancy import OccupancyGrid
+
+    world = MapView(shelf_map)
+    if name == "unknown_space":  # known free: a box in front of the shelf, all else unknown
+        grid = OccupancyGrid((-0.3, -0.6, -0.1), (1.2, 0.6, 1.2), voxel=0.04)
+        grid.mark_free_box((0.16, 0.0, 0.6), (0.46, 0.6, 0.6))  # x up to 0.62 m
+        world = MapView(shelf_map, occupancy=grid)
+    bar = build_barriers([BarrierSpec(name)], robot)[0]
+    filt = SafetyFilter(robot, [bar], config=FilterConfig(), world=world)
+    rng = np.random.default_rng(4)
+    home = robot.configuration("home")
+    checked = 0
+    for _ in range(25):
+        q = home + rng.normal(size=robot.nq) * 0.25
+        robot.update(q)
+        ctx = StepContext(robot, np.zeros(robot.nu), world, filt.config.dt)
+        v = bar.compute(ctx)
+        if not (np.isfinite(v.h[0]) and 0.005 < v.h[0] < 0.3):
+            continue
+        lam = bar.step_bound(ctx, v)
+        s = min(1.0, bar.scale_bound(ctx, v, _STEP_TOL, lam))
+        # not below the single-Λ bound (up to the pruned mass, which only it ignores)
+        assert s >= min(1.0, (v.h[0] - _STEP_TOL) / lam) - 1e-6
+        if s <= 0:
+            continue
+        for _ in range(30):
+            u = s * robot.v_max * rng.choice([-1.0, 1.0], robot.nv)
+            h1 = bar.evaluate(robot, q + u * filt.config.dt, world).h[0]
+            assert h1 >= _STEP_TOL - 1e-9, (s, v.h[0], h1)
+        checked += 1
+    assert checked >= 5

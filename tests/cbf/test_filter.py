@@ -51,6 +51,62 @@ def test_equals_nominal_when_no_row_active(robot, shelf_map, weighting):
         assert res.slack.size == 0 and res.solve_ms > 0
 
 
+def test_mass_matrix_is_the_inverse_of_pinocchios_minverse(robot):
+    import pinocchio as pin
+
+    q = robot.configuration("home") + 0.1
+    M = robot.mass_matrix(q)
+    np.testing.assert_allclose(M, M.T, atol=1e-12)
+    assert np.linalg.eigvalsh(M).min() > 0
+    Minv = pin.computeMinverse(robot.model, robot.model.createData(), q)
+    Minv = np.triu(Minv) + np.triu(Minv, 1).T
+    np.testing.assert_allclose(M @ Minv, np.eye(robot.nv), atol=1e-8)
+
+
+def test_operational_weighting_is_oscbfs_objective(robot):
+    """OSCBF's velocity objective ``‖W_j N du‖² + ‖W_o J du‖²`` with the dynamically
+    consistent null space: a deviation along ``M⁻¹Jᵀy`` (the dynamically consistent task
+    directions) costs its weighted camera twist alone, one in the kinematic null space of
+    ``J`` (``J k = 0``) costs ``w_j² ‖k‖²`` alone, and the two add (M-orthogonal)."""
+    cfg = FilterConfig(
+        weighting="operational",
+        task_weight=3.0,
+        rotation_weight=2.0,
+        joint_weight=0.5,
+        pinv_damping=1e-6,
+    )
+    f = SafetyFilter(robot, [], config=cfg)
+    rng = np.random.default_rng(3)
+    W2 = np.r_[[9.0] * 3, [4.0] * 3]
+    for _ in range(3):
+        q = robot.configuration("home") + rng.normal(size=robot.nq) * 0.2
+        robot.update(q)
+        P = f.cost_matrix()
+        np.testing.assert_allclose(P, P.T, atol=1e-12)
+        J = robot.camera_jacobian(reference="world")
+        M = robot.mass_matrix()
+        y = rng.normal(size=6)
+        task = np.linalg.solve(M, J.T @ y)
+        assert task @ P @ task == pytest.approx(np.sum(W2 * (J @ task) ** 2), rel=1e-6)
+        k = np.linalg.svd(J)[2][-1]  # J k = 0 (7 joints, 6 task rows)
+        assert k @ P @ k == pytest.approx(0.25 * k @ k, rel=1e-6)
+        both = task + k
+        assert both @ P @ both == pytest.approx(task @ P @ task + k @ P @ k, rel=1e-6)
+        # the plain pseudo-inverse's projector would charge the task direction in the
+        # null space too: the M-weighting is what makes the cross term vanish
+        Np = np.eye(robot.nv) - np.linalg.pinv(J) @ J
+        assert np.linalg.norm(Np @ task) > 1e-3 * np.linalg.norm(task)
+
+
+def test_operational_is_the_default_and_identity_an_option(robot):
+    q = robot.configuration("home")
+    robot.update(q)
+    assert FilterConfig().weighting == "operational"
+    ident = SafetyFilter(robot, [], config=FilterConfig(weighting="identity"))
+    np.testing.assert_array_equal(ident.cost_matrix(), np.eye(robot.nv))
+    assert not np.allclose(SafetyFilter(robot, []).cost_matrix(), np.eye(robot.nv))
+
+
 def test_active_row_is_enforced_and_reported(robot):
     q = robot.configuration("home")
     f = SafetyFilter(robot, [_Wall(q[0] + 0.001)])
@@ -167,9 +223,16 @@ def test_soft_row_slack_and_kkt(robot):
     res3 = f3.solve(q, u_ref, soft_rows=_perception_row(robot, 0.2))
     assert res3.slack[0] == pytest.approx(0, abs=1e-6)
     np.testing.assert_allclose(res3.u, u_ref, atol=1e-6)
-    # against the cost alone: δ* = b ξ⁻¹/(1 + ξ⁻¹) for unit cost, i.e. 0.2/(1 + ξ)
+    # against the cost alone (KKT: P u = λ a, ξ δ = λ, aᵀu + δ = b):
+    # δ* = b / (1 + ξ aᵀP⁻¹a), i.e. 0.2/(1 + ξ) for the identity cost
     res4 = f3.solve(q, np.zeros(robot.nv), soft_rows=_perception_row(robot, 0.2))
-    assert res4.slack[0] == pytest.approx(0.2 / (1 + f3.slack.xi_fixed), rel=1e-4)
+    a = _perception_row(robot, 0.2).A[0]
+    robot.update(q)
+    aPa = a @ np.linalg.solve(f3.cost_matrix(), a)
+    assert res4.slack[0] == pytest.approx(0.2 / (1 + f3.slack.xi_fixed * aPa), rel=1e-4)
+    f4 = SafetyFilter(robot, [], SlackWeight(mode="fixed"), FilterConfig(weighting="identity"))
+    res5 = f4.solve(q, np.zeros(robot.nv), soft_rows=_perception_row(robot, 0.2))
+    assert res5.slack[0] == pytest.approx(0.2 / (1 + f4.slack.xi_fixed), rel=1e-4)
     # hard mode: the perception row becomes hard and the conflict is infeasible -> brake
     f2 = SafetyFilter(robot, [Wall1(0.0)], slack=SlackWeight(mode="hard"))
     res2 = f2.solve(q, np.zeros(robot.nv), soft_rows=_perception_row(robot, 0.2))

@@ -18,15 +18,19 @@ def spread_prior(n, seed=0):
     seen = rng.uniform(size=n) > 0.1
     color = rng.lognormal(-4.0, 1.5, (n, 3)) * seen[:, None]
     opacity = rng.lognormal(-5.0, 1.5, n) * seen
-    return color, opacity
+    means = rng.lognormal(-4.0, 1.5, (n, 3)) * seen[:, None]
+    return color, opacity, means
 
 
-def prior_of(color, opacity):
-    """A FisherPrior whose appearance columns are ``color`` [N, 3] and ``opacity`` [N]."""
+def prior_of(color, opacity, means=None):
+    """A FisherPrior whose colour, opacity and means columns are ``color`` [N, 3],
+    ``opacity`` [N] and ``means`` [N, 3] (zero if None)."""
     prior = FisherPrior(len(opacity))
     cols = param_columns(prior.params)
     prior.H[:, cols["colors"]] = color
     prior.H[:, cols["opacity_logits"]] = opacity[:, None]
+    if means is not None:
+        prior.H[:, cols["means"]] = means
     return prior
 
 
@@ -108,11 +112,59 @@ def test_support_window_render_equals_full_render(robot, barrier_factory, shelf_
     cam = Camera(intrinsics_from_fovy(b.config.fovy, W, H), W, H, T)
     wc = np.zeros(len(shelf_map))
     wo = np.zeros(len(shelf_map))
-    wc[b._index], wo[b._index] = b._w_color, b._w_opacity
+    wc[b._index], wo[b._index] = b._w_color + b.range_weights(T[:3, 3]), b._w_opacity
     ref, g_ref = appearance_eig(shelf_map, cam, wc, wo, precision="float64")
     assert eig > 0
     np.testing.assert_allclose(eig, ref, rtol=1e-9)
     np.testing.assert_allclose(g, g_ref, rtol=1e-7, atol=1e-9 * np.abs(g_ref).max())
+
+
+def test_range_term_against_the_observed_fisher(robot, barrier_factory, shelf_map, world):
+    """EIG(range) − EIG(none) = Σᵢ w_depth·H_obs[cᵢ]/w_rgb / (dᵢᵀ H_prior[μᵢ] dᵢ + λ_μ) over the
+    masked set, with H_obs from the renderer's Fisher diagonal (a reference computation
+    that does not use the barrier's weights)."""
+    from kinova_splat.splat.info.fisher import observed_fisher, relative_damping
+
+    wd = 0.7
+    rng_b = barrier_factory(precision="float64", weight_depth=wd)
+    app_b = barrier_factory(precision="float64", weight_depth=wd, geometry_eig="none")
+    q = robot.configuration("home") + 0.05
+    c_ = ctx(robot, q, world)
+    rng_b.select(c_)
+    app_b.select(c_)
+    T = robot.camera_pose(q)
+    e_rng, _ = rng_b.eig(T)
+    e_app, _ = app_b.eig(T)
+    W, H = rng_b.config.resolution
+    cam = Camera(intrinsics_from_fovy(rng_b.config.fovy, W, H), W, H, T)
+    Hobs = observed_fisher(shelf_map, cam, weight_rgb=1.0, weight_depth=wd, precision="float64")
+    prior = world.fisher_prior
+    cols = param_columns(prior.params)
+    scale = prior.scale_for(W * H)
+    Hm = prior.H[:, cols["means"]] / scale
+    lam = relative_damping(Hm, 0.1, 1e-6)
+    idx = rng_b._index
+    d = shelf_map.means[idx] - T[:3, 3]
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    obs = wd * Hobs[idx, cols["colors"].start]  # w_depth Σ_p w_ip² (w_rgb = 1)
+    ref = float(np.sum(obs / (np.sum(d * d * Hm[idx], axis=1) + lam)))
+    assert ref > 0.05 * e_app  # the range term is not negligible here
+    assert e_rng - e_app == pytest.approx(ref, rel=1e-6)
+
+
+def test_geometry_eig_checks_its_inputs(robot, shelf_map):
+    from kinova_splat.errors import ConfigError, KinovaSplatError
+
+    with pytest.raises(UnknownNameError, match="geometry_eig"):
+        PerceptionBarrier(robot, PerceptionConfig(geometry_eig="bogus"))
+    with pytest.raises(ConfigError, match="weight_rgb"):
+        PerceptionBarrier(robot, PerceptionConfig(weight_rgb=0.0))
+    b = PerceptionBarrier(robot, PerceptionConfig())
+    prior = FisherPrior(len(shelf_map), params=("colors", "opacity_logits"))
+    with pytest.raises(KinovaSplatError, match="means"):
+        b.compute(
+            StepContext.at(robot, robot.configuration("home"), U_TOWARD, MapView(shelf_map, prior))
+        )
 
 
 def test_relative_damping_and_threshold(robot, barrier_factory, world):

@@ -188,4 +188,4 @@ def test_point_step_bound_covers_sampled_motions(robot):
             assert np.all(d <= bound + 1e-12)
             worst = max(worst, float(np.max(d / bound)))
             robot.update(q)
-    assert 0.2 < worst < 1.0  # the bound holds and is not vacuous
+    assert 0.5 < worst < 1.0, worst  # the bound holds and is not vacuous

@@ -40,6 +40,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 from scipy.special import logsumexp
 from scipy.stats import norm
@@ -69,6 +70,86 @@ def prune_bound(beta: float, n_far: int, delta: float) -> float:
     return float(np.log1p(n_far * np.exp(-beta * delta)) / beta)
 
 
+def softmin_scale_bound(
+    U: float,
+    sums: np.ndarray,
+    pruned: float,
+    prune_error: float,
+    lam: np.ndarray,
+    beta: float,
+    tol: float,
+    iters: int = 10,
+) -> float:
+    """Largest box share ``s ∈ [0, 1]`` (1: the full box) that keeps a pruned composite
+    soft-min ``≥ tol`` after one period, from per-sphere displacement bounds.
+
+    With ``S_s = Σ_i exp(−β(ρ_si − U))`` over the summed pairs of sphere ``s`` (``sums``),
+    the pruned pairs' mass ``≤ pruned`` (each ``ρ > U + Δ``), and sphere ``s`` moving at most
+    ``s·λ_s`` under any command of the box scaled by ``s`` (``lam`` at the full box; the
+    bound is at least linear in the scale), every ``ρ_si`` drops by at most ``s·λ_s``, so the
+    reported value after the period is at least
+
+        g(s) = U − (1/β) log(Σ_s S_s e^{β s λ_s} + pruned · e^{β s max λ}) − prune_error.
+
+    ``g`` decreases in ``s``; bisection for ``g(s) ≥ tol`` (``iters`` halvings).  Spheres far
+    from every obstacle (``S_s`` tiny) may move fast; the single-Λ bound
+    ``(h − tol)/max λ`` is the special case of one sphere carrying all the mass.
+    """
+    lam = np.ascontiguousarray(lam, dtype=np.float64)
+    sums = np.ascontiguousarray(sums, dtype=np.float64)
+    return float(_softmin_scale_kernel(U, sums, pruned, prune_error, lam, beta, tol, iters))
+
+
+@nb.njit(cache=True)
+def _g_softmin(U, log_s, lam, beta, prune_error, x):  # pragma: no cover - numba
+    top = -np.inf
+    for i in range(log_s.shape[0]):
+        z = log_s[i] + beta * x * lam[i]
+        if z > top:
+            top = z
+    acc = 0.0
+    for i in range(log_s.shape[0]):
+        acc += np.exp(log_s[i] + beta * x * lam[i] - top)
+    return U - (top + np.log(acc)) / beta - prune_error
+
+
+@nb.njit(cache=True)
+def _softmin_scale_kernel(U, sums, pruned, prune_error, lam, beta, tol, iters):  # pragma: no cover
+    n = 0
+    for i in range(sums.shape[0]):
+        if sums[i] > 0.0:
+            n += 1
+    log_s = np.empty(n + 1)
+    lam_k = np.empty(n + 1)
+    lmax, k = 0.0, 0
+    for i in range(sums.shape[0]):
+        if lam[i] > lmax:
+            lmax = lam[i]
+        if sums[i] > 0.0:
+            log_s[k] = np.log(sums[i])
+            lam_k[k] = lam[i]
+            k += 1
+    # the pruned pairs, each of a sphere moving at most max λ (log-space: far spheres may
+    # carry e^{βsλ} beyond floats)
+    log_s[n] = np.log(pruned) if pruned > 0.0 else -690.0
+    lam_k[n] = lmax
+    if _g_softmin(U, log_s, lam_k, beta, prune_error, 1.0) >= tol:
+        return 1.0
+    g0 = _g_softmin(U, log_s, lam_k, beta, prune_error, 0.0)
+    if g0 < tol:
+        return 0.0
+    # the single-Λ bound holds as well (g(s) ≥ g(0) − s·max λ): start the search there
+    lo = min(max((g0 - tol) / lmax, 0.0), 1.0) if lmax > 0.0 else 0.0
+    hi = 1.0
+    for _ in range(iters):
+        mid = 0.5 * (lo + hi)
+        if _g_softmin(U, log_s, lam_k, beta, prune_error, mid) >= tol:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
 def composite_reference(centers, radii, means, sigmas, c_eps: float, beta: float):
     """Unpruned composite ``h`` and ``∂h/∂p_s`` [S, 3] by brute force (the slow reference)."""
     diff = centers[:, None, :] - means[None, :, :]  # [S, N, 3]
@@ -89,6 +170,8 @@ class EnvironmentInfo(Diagnostics):
     n_terms: int  # pairs summed
     prune_error_bound: float  # ε subtracted from h [m]
     delta: float  # cut Δ [m]
+    # composite mode: (U, per-sphere sums S_s [S], pruned mass) for softmin_scale_bound
+    softmin: tuple | None = None
 
     def log(self) -> dict[str, float]:
         return {"env_min_rho": self.min_rho, "env_terms": float(self.n_terms)}
@@ -200,7 +283,12 @@ class EnvironmentBarrier(Barrier):
             g = G / tot  # [S, 3] = ∂h/∂p_s
             grad = robot.point_rows(self._bodies, P, g)
             info = EnvironmentInfo(
-                float(smin.min()), smin, int(cnt.sum()), self.prune_error, self.delta
+                float(smin.min()),
+                smin,
+                int(cnt.sum()),
+                self.prune_error,
+                self.delta,
+                (float(U), S, float(np.expm1(self.beta * self.prune_error))),
             )
             return BarrierValue(
                 np.array([h]), grad.sum(axis=0)[None, :], np.ones(1, dtype=bool), info=info
@@ -225,6 +313,16 @@ class EnvironmentBarrier(Barrier):
         bound = getattr(ctx.robot, "sphere_step_bound", None)
         return None if bound is None else float(np.max(bound(ctx.dt), initial=0.0))
 
+    def scale_bound(self, ctx: StepContext, value: BarrierValue, tol: float, lam):
+        """Composite mode: :func:`softmin_scale_bound` from each sphere's own displacement
+        bound (spheres far from the map may move at full speed); else the default."""
+        info = value.info
+        bound = getattr(ctx.robot, "sphere_step_bound", None)
+        if not isinstance(info, EnvironmentInfo) or info.softmin is None or bound is None:
+            return super().scale_bound(ctx, value, tol, lam)
+        U, sums, pruned = info.softmin
+        return softmin_scale_bound(U, sums, pruned, self.prune_error, bound(ctx.dt), self.beta, tol)
+
     def reference(self, robot, gaussian_map) -> float:
         """Unpruned composite ``h`` by brute force over every pair (slow; for tests)."""
         P = robot.sphere_centers()
@@ -240,5 +338,6 @@ __all__ = [
     "avar_factor",
     "composite_reference",
     "prune_bound",
+    "softmin_scale_bound",
     "prune_delta",
 ]

@@ -29,11 +29,28 @@ the map.  Two additions to the paper's mask, both documented choices for a wrist
 Barrier
 -------
 The information of the current wrist view about the masked Gaussians is FisherRF's
-``EIG = Σ_j H_obs[j] / (H_prior[j] + λ)`` restricted to the **appearance parameters**
-(colour and opacity) of the masked set, over RGB and depth (see
-:mod:`kinova_splat.splat.info.eig_grad`): their observed Fisher information is a function of
-the compositing weights alone, which makes an exact first-order (reverse-mode)
-camera-pose gradient possible.  The FisherRF *selector* scores views with all parameters.
+``EIG = Σ_j H_obs[j] / (H_prior[j] + λ)`` over the **appearance parameters** (colour and
+opacity) of the masked set and their **range** (position along the viewing ray), over
+RGB and depth (see :mod:`kinova_splat.splat.info.eig_grad`): the observed Fisher
+information of these parameters is a function of the compositing weights alone, which
+makes an exact first-order (reverse-mode) camera-pose gradient possible.  The FisherRF
+*selector* scores views with all parameters.
+
+Geometry (``geometry_eig = "range"``, the default).  Each masked Gaussian also carries
+its position along its viewing ray, ``zᵢ = dᵢ·μᵢ`` (``dᵢ`` the unit ray from the camera
+to ``μᵢ``).  The depth channel ``D = Σ wᵢ zᵢ`` gives ``∂D/∂zᵢ = wᵢ`` (the compositing
+weights held, as for colour: ``∂C/∂cᵢ = wᵢ``), so its observed information is
+``w_depth Σ_p wᵢp²``, the colour channel's with another weight, and its prior is the
+means' prior Fisher along the ray, ``dᵢᵀ diag(H_prior[μᵢ]) dᵢ``.  The term folds into the
+colour weights, ``w_colorᵢ += (w_depth / w_rgb) / (dᵢᵀ H dᵢ + λ_μ)`` (``λ_μ`` the
+relative damping of the means' columns), so the value and the exact reverse-mode
+gradient come from the same kernel; the ray directions are taken at the evaluated view
+and held during the step (like the mask and the prior).  What it leaves out of the
+means' Fisher is the image-plane part (``∂α/∂μ``: footprints moving across pixels), whose
+pose gradient needs the renderer's second derivatives (see
+:mod:`kinova_splat.splat.info.eig_grad`).  How close the two EIGs rank views to
+FisherRF's EIG over every parameter is measured by
+:mod:`kinova_splat.experiments.eig_study` (docs/protocol.md).
 
 Conditioning.  With FisherRF's absolute ``λ = 1e-6`` a Gaussian the prior has (almost)
 never informed weighs ~1e6 while a well-observed one weighs ~1: the EIG of the online map
@@ -146,6 +163,10 @@ class PerceptionConfig:
     fovy: float = GEN3_WRIST_FOVY  # [deg] used when the map view has no K
     weight_rgb: float = 1.0
     weight_depth: float = 1.0
+    # geometry in the EIG: "range" (default) adds each masked Gaussian's position along its
+    # viewing ray (information from the depth channel; module docstring); "none": the
+    # appearance parameters only
+    geometry_eig: str = "range"
     damping: float = 1e-6  # absolute λ (FisherRF); the floor of the relative one
     damping_rel: float = 0.1  # λ = max(damping, damping_rel · median positive prior)
     gradient: str = "analytic"  # "analytic" or "fd"
@@ -357,6 +378,12 @@ class PerceptionBarrier(Barrier):
                 f"unknown info_threshold_mode {c.info_threshold_mode!r}; "
                 f"use one of {list(THRESHOLD_MODES)}"
             )
+        if c.geometry_eig not in ("range", "none"):
+            raise UnknownNameError(
+                f"unknown geometry_eig {c.geometry_eig!r}; use 'range' or 'none'"
+            )
+        if c.geometry_eig == "range" and not c.weight_rgb > 0:
+            raise ConfigError("perception: geometry_eig='range' needs weight_rgb > 0")
         if c.frontier_mode not in ("ahead", "path"):
             raise UnknownNameError(
                 f"unknown frontier_mode {c.frontier_mode!r}; use 'ahead' or 'path'"
@@ -367,8 +394,9 @@ class PerceptionBarrier(Barrier):
         self.gmap = GaussianMap.empty()
         self.prior_color = np.zeros((0, 3))
         self.prior_opacity = np.zeros(0)
+        self.prior_means = np.zeros((0, 3))
         self.K: np.ndarray | None = None
-        self.lam_color = self.lam_opacity = c.damping
+        self.lam_color = self.lam_opacity = self.lam_means = c.damping
         self.reference: float | None = None  # I_ref of the relative mode
         self._version: tuple[int, int] | None = None
         self._motion: int | None = None
@@ -401,7 +429,7 @@ class PerceptionBarrier(Barrier):
         if prior is None:
             if len(gmap):
                 raise KinovaSplatError("the perception barrier needs the map's Fisher prior")
-            color, opacity = np.zeros((0, 3)), np.zeros(0)
+            color, opacity, means = np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3))
         else:
             cols = param_columns(prior.params)
             scale = prior.scale_for(int(np.prod(c.resolution)))
@@ -409,13 +437,19 @@ class PerceptionBarrier(Barrier):
             # rescaling of the prior (reference image -> barrier image) into the prior
             color = prior.H[:, cols["colors"]] / scale
             opacity = prior.H[:, cols["opacity_logits"]][:, 0] / scale
+            if c.geometry_eig == "range" and "means" not in cols:
+                raise KinovaSplatError(
+                    "perception: geometry_eig='range' needs the prior's 'means' columns"
+                )
+            means = prior.H[:, cols["means"]] / scale if "means" in cols else color * 0.0
         if color.shape != (len(gmap), 3) or opacity.shape != (len(gmap),):
             raise KinovaSplatError("perception: the Fisher prior does not match the map's size")
         self.gmap = gmap
-        self.prior_color, self.prior_opacity = color, opacity
+        self.prior_color, self.prior_opacity, self.prior_means = color, opacity, means
         self._sigma = world.max_sigma()
         self.lam_color = relative_damping(color, c.damping_rel, c.damping)
         self.lam_opacity = relative_damping(opacity, c.damping_rel, c.damping)
+        self.lam_means = relative_damping(means, c.damping_rel, c.damping)
         if world.K is not None:
             self.K = world.K
 
@@ -466,13 +500,26 @@ class PerceptionBarrier(Barrier):
         sub = np.flatnonzero(keep)
         wc = np.zeros(len(self.gmap))
         wo = np.zeros(len(self.gmap))
-        wc[idx], wo[idx] = self._w_color, self._w_opacity
+        wc[idx], wo[idx] = self._w_color + self.range_weights(t), self._w_opacity
         Kc = K.copy()
         Kc[0, 2] -= u0
         Kc[1, 2] -= v0
         return ViewSupport(
             self.gmap.subset(sub), wc[sub], wo[sub], Kc, u1 - u0, v1 - v0, int(ok.sum())
         )
+
+    def range_weights(self, position) -> np.ndarray:
+        """The range term's share of the masked set's colour weights [M] for a camera at
+        ``position``: ``(w_depth / w_rgb) / (dᵢᵀ diag(H_prior[μᵢ]) dᵢ + λ_μ)`` with ``dᵢ``
+        the unit ray from the camera to ``μᵢ`` (zeros with ``geometry_eig = "none"``)."""
+        c = self.config
+        idx = self._index
+        if c.geometry_eig == "none" or len(idx) == 0:
+            return np.zeros(len(idx))
+        d = self.gmap.means[idx] - np.asarray(position, float)[:3]
+        d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+        prior_range = np.sum(d * d * self.prior_means[idx], axis=1)
+        return (c.weight_depth / c.weight_rgb) / (prior_range + self.lam_means)
 
     def _eig_on(self, sup: ViewSupport, T_world_cam, with_grad: bool):
         from kinova_splat.camera import Camera

@@ -92,7 +92,7 @@ import numpy as np
 
 from kinova_splat._validate import as_array
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK, Diagnostics
-from kinova_splat.cbf.barriers.environment import prune_bound, prune_delta
+from kinova_splat.cbf.barriers.environment import prune_bound, prune_delta, softmin_scale_bound
 from kinova_splat.cbf.interface import MapView, StepContext
 from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.cbf.spatial_index import GaussianGridIndex
@@ -180,6 +180,9 @@ class UnknownSpaceInfo(Diagnostics):
     n_cells: int  # obstacle cells in the index
     prune_error_bound: float  # ε subtracted from h [m]
     delta: float  # cut Δ [m]
+    # (U, per-moving-sphere sums, pruned mass) for softmin_scale_bound; None when a
+    # centre inside the obstacle region set h
+    softmin: tuple | None = None
 
     def log(self) -> dict[str, float]:
         return {
@@ -310,6 +313,18 @@ class UnknownSpaceBarrier(Barrier):
         bound = getattr(ctx.robot, "sphere_step_bound", None)
         return None if bound is None else float(np.max(bound(ctx.dt), initial=0.0))
 
+    def scale_bound(self, ctx: StepContext, value: BarrierValue, tol: float, lam):
+        """:func:`~.environment.softmin_scale_bound` over the moving spheres' own
+        displacement bounds; the default where a centre inside the obstacle region set
+        ``h``."""
+        info = value.info
+        bound = getattr(ctx.robot, "sphere_step_bound", None)
+        if not isinstance(info, UnknownSpaceInfo) or info.softmin is None or bound is None:
+            return super().scale_bound(ctx, value, tol, lam)
+        U, sums, pruned = info.softmin
+        lam_s = bound(ctx.dt)[self._moving]
+        return softmin_scale_bound(U, sums, pruned, self.prune_error, lam_s, self.beta, tol)
+
     def compute(self, ctx: StepContext) -> BarrierValue:
         robot = ctx.robot
         grid = ctx.world.occupancy
@@ -326,6 +341,7 @@ class UnknownSpaceBarrier(Barrier):
         cells = self.cells
         assert cells is not None  # set by _refresh
         inside = cells.inside(P)
+        softmin: tuple | None = (float(U), S, float(np.expm1(self.beta * self.prune_error)))
         if inside.any():
             # a centre inside the obstacle region (only the boundary is indexed): its
             # clearance is minus the depth to the nearest boundary centre, less its radius
@@ -336,13 +352,20 @@ class UnknownSpaceBarrier(Barrier):
             j = int(np.argmin(rho_in))
             if rho_in[j] < h:
                 h = float(rho_in[j])
+                softmin = None
                 g = np.zeros_like(P)
                 g[k[j]] = (c[j] - P[k[j]]) / max(d[j], 1e-12)
             smin = smin.copy()
             smin[k] = np.minimum(smin[k], rho_in)
         grad = robot.point_rows(self._bodies, P, g).sum(axis=0)
         info = UnknownSpaceInfo(
-            float(smin.min()), smin, int(cnt.sum()), len(index), self.prune_error, self.delta
+            float(smin.min()),
+            smin,
+            int(cnt.sum()),
+            len(index),
+            self.prune_error,
+            self.delta,
+            softmin,
         )
         return BarrierValue(np.array([h]), grad[None, :], np.ones(1, dtype=bool), info=info)
 

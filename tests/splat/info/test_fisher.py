@@ -174,6 +174,15 @@ def test_damped_lambda_and_the_eig_split_by_parameter_group():
     parts = eig_parts(g, prior, cams[0], resolution=(40, 30))
     assert parts["appearance"] + parts["geometry"] == pytest.approx(parts["all"], rel=1e-12)
     assert parts["all"] == pytest.approx(expect, rel=1e-9)
+    # the range term: the colour observation over the means' prior along each ray
+    cols = param_columns(prior.params)
+    d = g.means - cams[0].T_world_cam[:3, 3]
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    c0, m0 = cols["colors"].start, cols["means"].start
+    prior_range = np.sum(d * d * prior.H[:, cols["means"]], axis=1)
+    scale = prior.scale_for(cams[0].width * cams[0].height)
+    rng_ref = np.sum(scale * H[:, c0] / (prior_range + lam[m0]))
+    assert parts["range"] == pytest.approx(rng_ref, rel=1e-6) and parts["range"] > 0
     # a larger λ can only lower every term: the damped EIG is below FisherRF's
     assert np.all(lam >= prior.lam)
     assert eig(g, prior, cams[0], lam=lam) < eig(g, prior, cams[0])
