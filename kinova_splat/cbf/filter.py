@@ -243,6 +243,7 @@ class _StepRecord:
     b_safe: np.ndarray = field(default_factory=lambda: np.zeros(0))
     b_raw: np.ndarray = field(default_factory=lambda: np.zeros(0))
     bounds: dict[tuple[str, int], float | None] = field(default_factory=dict)
+    hardened: bool = False  # the slack's hard mode made soft rows hard in this solve
 
 
 class SafetyFilter:
@@ -344,6 +345,7 @@ class SafetyFilter:
             soft.append(extra_soft)
         self._n_safety = sum(c.m for c in hard)  # rows of safety barriers (first in `hard`)
         if self.slack.hard:
+            self._step.hardened = any(c.m for c in soft)
             safe += [c.b for c in soft]
             hard, soft = hard + soft, []
         self._step.b_safe = np.concatenate(safe) if safe else np.zeros(0)
@@ -499,7 +501,12 @@ class SafetyFilter:
         after ``MAX_ITER_REACHED``: a feasible but slowly converging problem)."""
         self._dims = None
         budget = self.config.max_iter
-        if first.status == "PROXQP_MAX_ITER_REACHED":
+        # a MAX_ITER is retried with a larger budget (a feasible but slowly converging
+        # problem), except in the slack's hard mode with soft rows made hard: there a
+        # conflict of the perception row with the safety rows is the expected cause, and a
+        # 10x budget per step only delays the documented brake (measured: the hard arm of
+        # the ablation took 38 min for one run)
+        if first.status == "PROXQP_MAX_ITER_REACHED" and not self._step.hardened:
             budget *= self.config.retry_iter_factor
         sol = self._solve(prob, cold=True, max_iter=budget)
         self.retries += 1

@@ -93,7 +93,7 @@ class ShelfConfig:
     iterations: int = 3
     views_per_iteration: int = 3
     transit_frames: int = 2
-    n_candidates: int = 24
+    n_candidates: int = 16  # (24 before: the default compare must fit 15 min on 2 cores)
     # motion budget by path length and time: a motion toward a goal d metres away may take
     # motion_time_base + d / motion_speed seconds (never more than the step caps below)
     motion_time_base: float = 1.0  # [s]

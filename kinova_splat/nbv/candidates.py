@@ -123,6 +123,7 @@ def solve_camera_ik(
     tol_rot: float = 2e-2,
     roll_cost: float = 0.1,
     solver: str | None = None,
+    stall_iters: int = 25,
 ) -> np.ndarray | None:
     """A configuration [nq] whose camera frame reaches ``T_target`` (None if not found).
 
@@ -146,7 +147,9 @@ def solve_camera_ik(
     first when the six cannot all be met (active position limits, singular configurations).
     Roll is not part of the acceptance test at all: a seed succeeds when the camera origin
     is within ``tol_pos`` [m] of the target's and the optical axes are within ``tol_rot``
-    [rad] of each other.
+    [rad] of each other.  A seed whose error (position + 0.1 m/rad × axis angle) fell by
+    less than 1 % over the last ``stall_iters`` iterations is given up (stuck at a limit
+    or singularity: most of the iterations of unreachable targets were spent there).
 
     The result is accepted on Pinocchio's forward kinematics of ``robot`` (computed in a
     scratch ``pin.Data``: the robot's own kinematic state is left as it was), with limited
@@ -176,18 +179,28 @@ def solve_camera_ik(
     lim = robot.limited
     T_cam = np.eye(4)
 
-    def reached() -> bool:
+    def errors() -> tuple[float, float]:
         T_cam[:3, :3] = config.data.site_xmat[site].reshape(3, 3)
         T_cam[:3, 3] = config.data.site_xpos[site]
-        e_pos, e_dir = _view_error(T_cam, T_model)
+        return _view_error(T_cam, T_model)
+
+    def reached() -> bool:
+        e_pos, e_dir = errors()
         return e_pos < tol_pos and e_dir < tol_rot
 
     for seed in seeds:
         q = robot.check_q(seed).copy()
         q[lim] = np.clip(q[lim], robot.q_lower[lim], robot.q_upper[lim])
         config.update(q)
-        for _ in range(iters):
-            if reached():
+        history: list[float] = []
+        for k in range(iters):
+            e_pos, e_dir = errors()
+            if e_pos < tol_pos and e_dir < tol_rot:
+                break
+            # a seed stuck at a limit or a singularity: give up on it when the error
+            # (position + 0.1 m per rad of axis error) fell by < 1 % over 25 iterations
+            history.append(e_pos + 0.1 * e_dir)
+            if k >= stall_iters and history[-1] > 0.99 * history[-1 - stall_iters]:
                 break
             try:
                 v = mink.solve_ik(config, [task], 1.0, solver, damping=damping, limits=[limit])

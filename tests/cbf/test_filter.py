@@ -233,10 +233,20 @@ def test_soft_row_slack_and_kkt(robot):
     f4 = SafetyFilter(robot, [], SlackWeight(mode="fixed"), FilterConfig(weighting="identity"))
     res5 = f4.solve(q, np.zeros(robot.nv), soft_rows=_perception_row(robot, 0.2))
     assert res5.slack[0] == pytest.approx(0.2 / (1 + f4.slack.xi_fixed), rel=1e-4)
-    # hard mode: the perception row becomes hard and the conflict is infeasible -> brake
+    # hard mode: the perception row becomes hard and the conflict is infeasible -> brake,
+    # without the 10x iteration budget of a slowly converging feasible problem
     f2 = SafetyFilter(robot, [Wall1(0.0)], slack=SlackWeight(mode="hard"))
+    budgets = []
+    solve = f2._solve
+
+    def recording(p, cold=False, max_iter=None):
+        budgets.append(max_iter)
+        return solve(p, cold=cold, max_iter=max_iter)
+
+    f2._solve = recording
     res2 = f2.solve(q, np.zeros(robot.nv), soft_rows=_perception_row(robot, 0.2))
     assert res2.fallback and res2.slack.size == 0
+    assert len(budgets) >= 2 and max(b or 0 for b in budgets) <= f2.config.max_iter
 
 
 def test_adaptive_slack_weight_law():

@@ -87,3 +87,23 @@ def test_the_slack_weight_varies_over_a_closed_loop_episode(pair):
     # δ_p = 0 where the row does not conflict with the nominal (h_p ≥ 0 at rest), > 0 elsewhere
     delta = np.array([s["delta_p"] for s in run.steps if s["perceive"]])
     assert (delta < 1e-7).any() and (delta > 1e-3).any()
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason=(
+        "open (issue 12): the perception row does not yet gather more information along "
+        "the path than the nominal; on this seeded pair (quick protocol, FisherRF, seed 0) "
+        "EIG along the path per frame is 520.9 (Splat-CBF) vs 552.2 (Safety-Only), while "
+        "the EIG of the motion frames over the whole map is 6925 vs 6367 "
+        "(docs/protocol.md, 'Does the row gather more?')"
+    ),
+)
+def test_splat_cbf_integrates_more_eig_per_frame_along_its_path(pair):
+    """The paired property the perception row is for: on the same goals, map and frame
+    budget, the frames Splat-CBF takes along its motions hold more information about the
+    Gaussians near the path (damped EIG against the prior before each frame) than
+    Safety-Only's."""
+    _, runs = pair
+    (_, a), (_, b) = runs["safety_only"], runs["splat_cbf"]
+    assert b["path_gain_per_frame"] > a["path_gain_per_frame"]
