@@ -23,8 +23,8 @@ by name (``h[<row name>]``), the scalar diagnostics of every soft barrier (perce
 ``masked``, ``h_p``, ``eig``, ``eig_ref``, ``in_view``, ``perception_ms``), ``λ`` of the first
 soft row (``lambda_p``), ``δ_p``, ``ξ``, the frontier distance, the solve/step times, the
 speed scale of the input box (and the barrier that set it), and ``blocked``: 1 when an
-active hard row holds the command below 10 % of a non-trivial nominal (``blocked_by``: the
-barriers of the active rows).
+active hard row holds the camera below 10 % of the speed the nominal asks for
+(:meth:`SplatCBFController._held`; ``blocked_by``: the barriers of the active rows).
 
 Ablations: ``slack_mode="fixed"`` (ξ = ``xi_fixed``) and ``slack_mode="hard"`` (soft rows are
 hard; a conflict with the safety rows makes the QP infeasible and the filter brakes,
@@ -85,6 +85,18 @@ class SplatCBFController:
         self.motion = 0
         self.goal: np.ndarray | None = None
 
+    def _held(self, u_ref, u) -> bool:
+        """The command moves the camera at less than 10 % of the nominal's camera speed
+        (linear, world frame; the joint-space norms when the nominal barely translates the
+        camera).  Measured on the camera, not on ‖u‖: with the operational-space cost the
+        filter can keep the arm moving in the null space while the camera stands still."""
+        J = self.robot.camera_jacobian(reference="world")[:3]
+        v_ref = float(np.linalg.norm(J @ u_ref))
+        if v_ref > 1e-3:  # [m/s]
+            return float(np.linalg.norm(J @ u)) < 0.1 * v_ref
+        n_ref = float(np.linalg.norm(u_ref))
+        return n_ref > 1e-3 and float(np.linalg.norm(u)) < 0.1 * n_ref
+
     @property
     def barriers(self):
         return self.filter.barriers
@@ -128,11 +140,9 @@ class SplatCBFController:
             i_p = res.names.index(name) if name in res.names else None
             log["lambda_p"] = float(res.multipliers[i_p]) if i_p is not None else np.nan
         hs = [log[f"h_{b.label}"] for b in self.hard]
-        # blocked: a hard row holds the command below 10 % of a non-trivial nominal
-        n_ref = float(np.linalg.norm(u_ref))
         n_hard = len(res.names) - res.slack.size
         hard_active = [n for n in res.active if n in res.names[:n_hard]]
-        blocked = bool(hard_active) and n_ref > 1e-3 and np.linalg.norm(res.u) < 0.1 * n_ref
+        blocked = bool(hard_active) and self._held(u_ref, res.u)
         log.update(
             blocked=int(blocked),
             blocked_by=";".join(sorted({n.split("[")[0] for n in hard_active})) if blocked else "",

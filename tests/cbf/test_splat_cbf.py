@@ -157,3 +157,40 @@ def test_hard_perception_conflict_brakes(shelf):
     res2, log2 = soft.step(q, u_ref)
     assert not res2.fallback and log2["delta_p"] > 0
     assert np.all(np.abs(res2.u) <= soft.filter.u_hi + 1e-9)
+
+
+def test_blocked_means_the_camera_is_held_even_when_the_arm_moves_in_the_null_space(shelf):
+    """A hard row that holds the camera still (``±J_v u ≥ 0``) leaves the 7th joint's null
+    space free: with the operational-space cost the arm keeps moving there (‖u‖ well
+    above 10 % of ‖u_ref‖), yet the camera stands still, which the log counts as blocked."""
+    from kinova_splat.cbf.barrier import Barrier, BarrierValue
+    from kinova_splat.cbf.registry import BarrierSpec, register_barrier
+
+    @register_barrier("test_camera_lock")
+    class CameraLock(Barrier):
+        def __init__(self, robot, label=None):
+            super().__init__(LinearClassK(10.0), label=label)
+
+        def n_rows(self):
+            return 6
+
+        def compute(self, ctx):
+            Jv = ctx.robot.camera_jacobian(reference="world")[:3]
+            return BarrierValue(np.zeros(6), np.vstack([Jv, -Jv]))
+
+    env = shelf[0]
+    ctrl = SplatCBFController(
+        env.robot, ControllerConfig(barriers=[BarrierSpec("test_camera_lock")])
+    )
+    q = env.robot.configuration("home")
+    env.robot.update(q)
+    J = env.robot.camera_jacobian(reference="world")
+    k = np.linalg.svd(J)[2][-1]  # the null space of the camera's twist
+    u_ref = 0.2 * k + np.linalg.pinv(J[:3]) @ np.array([0.05, 0.0, 0.0])
+    res, log = ctrl.step(q, u_ref, perceive=False)
+    assert np.linalg.norm(J[:3] @ res.u) < 1e-6  # the camera is held ...
+    assert np.linalg.norm(res.u) > 0.3 * np.linalg.norm(u_ref)  # ... the arm is not
+    assert log["blocked"] == 1 and log["blocked_by"] == "test_camera_lock"
+    # the same lock with a nominal inside the null space: nothing is blocked
+    res2, log2 = ctrl.step(q, 0.2 * k, perceive=False)
+    assert log2["blocked"] == 0 and np.allclose(res2.u, 0.2 * k, atol=1e-6)
