@@ -38,6 +38,7 @@ shared by every barrier that asks for them.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -105,6 +106,9 @@ class ArmState(RobotState, Protocol):
     def update_geometry(self, q=None) -> None: ...
 
 
+_VIEW_TOKENS = itertools.count()
+
+
 class MapView:
     """The current map and what is derived from it, shared by every barrier of a filter.
 
@@ -122,6 +126,9 @@ class MapView:
         self.occupancy = occupancy
         self.K = None if K is None else np.asarray(K, float)
         self.version = 0
+        # a process-unique token: barriers key their per-map state on (token, version);
+        # id(self) may be reused by a later view once this one is freed
+        self.token = next(_VIEW_TOKENS)
         self._cache: dict[Any, Any] = {}
         self._tags: dict[Any, Any] = {}
 

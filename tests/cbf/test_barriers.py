@@ -101,7 +101,13 @@ def test_environment_sign_inside_outside(robot):
     )
     bar = EnvironmentBarrier(robot)
     assert bar.compute(ctx_at(robot, home, far)).h[0] > 0
+    # a fresh map view is a new map for the barrier even where Python reuses the freed
+    # view's id (the barrier keys its index on the view's token and version)
+    import gc
+
+    gc.collect()
     assert bar.compute(ctx_at(robot, home, inside)).h[0] < 0
+    assert MapView().token != MapView().token
     # empty map: no constraint (row marked invalid, h = +inf)
     v = bar.compute(ctx_at(robot, home, GaussianMap.empty()))
     assert np.isinf(v.h[0]) and not v.valid[0]

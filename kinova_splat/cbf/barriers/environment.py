@@ -241,7 +241,7 @@ class EnvironmentBarrier(Barrier):
         )
 
     def _refresh(self, world: MapView) -> GaussianGridIndex:
-        key = (id(world), world.version)
+        key = (world.token, world.version)
         if key != self._version:
             self.index = self.index_of(world)
             n = len(self.index)

@@ -410,7 +410,7 @@ class PerceptionBarrier(Barrier):
         """Re-read the map and the prior after a map update; in the ``"motion"`` mode reset
         ``I_ref`` on a new map or a new motion."""
         world = ctx.world
-        key = (id(world), world.version)
+        key = (world.token, world.version)
         if key != self._version:
             self._set_map(world)
             self._version = key

@@ -284,7 +284,7 @@ class UnknownSpaceBarrier(Barrier):
         return world.shared(key, build, tag=("unknown_space_cells", id(grid)))
 
     def _refresh(self, world: MapView, grid) -> GaussianGridIndex:
-        key = (id(world), world.version, id(grid), getattr(grid, "revision", 0))
+        key = (world.token, world.version, id(grid), getattr(grid, "revision", 0))
         if key != self._version or self.index is None:
             self.cells = self.index_of(world, grid)
             self.index = self.cells.index
