@@ -25,7 +25,12 @@ def eig_parts(gmap, prior, camera, resolution=(80, 60)) -> dict[str, float]:
     opacity), ``geometry`` (means and log-scales), ``all``, and ``range``: the perception
     row's geometry term (each Gaussian's position along its viewing ray, observed through
     the depth channel; :mod:`kinova_splat.cbf.barriers.perception`, "Geometry")."""
-    from kinova_splat.splat.info.fisher import damped_eig_terms, damped_lambda, param_columns
+    from kinova_splat.splat.info.fisher import (
+        damped_eig_terms,
+        damped_lambda,
+        param_columns,
+        range_prior,
+    )
 
     G = damped_eig_terms(gmap, prior, camera, resolution)
     cols = param_columns(prior.params)
@@ -35,9 +40,7 @@ def eig_parts(gmap, prior, camera, resolution=(80, 60)) -> dict[str, float]:
     # the view's w_rgb·Σ_p w_ip² (rescaled like the prior), recovered from the colour term;
     # with w_rgb = w_depth = 1 it is also the range observation
     obs = G[:, c0] * (prior.H[:, c0] + lam[c0])
-    d = gmap.means - camera.T_world_cam[:3, 3]
-    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
-    prior_range = np.sum(d * d * prior.H[:, m], axis=1)
+    prior_range = range_prior(gmap.means, prior.H[:, m], camera.T_world_cam[:3, 3])
     return {
         "appearance": part.get("colors", 0.0) + part.get("opacity_logits", 0.0),
         "geometry": part.get("means", 0.0) + part.get("log_scales", 0.0),

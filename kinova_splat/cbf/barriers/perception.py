@@ -134,7 +134,7 @@ from kinova_splat.cbf.interface import MapView, StepContext
 from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.errors import ConfigError, KinovaSplatError, UnknownNameError
 from kinova_splat.splat.gaussian_map import GaussianMap
-from kinova_splat.splat.info.fisher import relative_damping
+from kinova_splat.splat.info.fisher import range_prior, relative_damping
 from kinova_splat.splat.render import NEAR
 
 GEN3_WRIST_FOVY = 41.83792730009236  # [deg] the Gen3 wrist camera (robots/kinova_gen3/gen3.xml)
@@ -516,9 +516,7 @@ class PerceptionBarrier(Barrier):
         idx = self._index
         if c.geometry_eig == "none" or len(idx) == 0:
             return np.zeros(len(idx))
-        d = self.gmap.means[idx] - np.asarray(position, float)[:3]
-        d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
-        prior_range = np.sum(d * d * self.prior_means[idx], axis=1)
+        prior_range = range_prior(self.gmap.means[idx], self.prior_means[idx], position)
         return (c.weight_depth / c.weight_rgb) / (prior_range + self.lam_means)
 
     def _eig_on(self, sup: ViewSupport, T_world_cam, with_grad: bool):

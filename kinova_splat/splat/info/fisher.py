@@ -230,6 +230,15 @@ def relative_damping(H: np.ndarray, rel: float, floor: float) -> float:
     return max(floor, rel * float(np.median(pos))) if pos.size else floor
 
 
+def range_prior(means: np.ndarray, H_means: np.ndarray, position) -> np.ndarray:
+    """The means' diagonal prior Fisher along each Gaussian's viewing ray from a camera at
+    ``position``: ``dᵢᵀ diag(H_means[i]) dᵢ`` [N] with ``dᵢ`` the unit ray to ``μᵢ`` (the
+    prior of the perception row's range term)."""
+    d = np.asarray(means, float) - np.asarray(position, float)[:3]
+    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-12)
+    return np.sum(d * d * H_means, axis=1)
+
+
 def damped_lambda(prior: FisherPrior, rel: float = 0.1) -> np.ndarray:
     """Per-column λ [P] of ``prior``: :func:`relative_damping` of each parameter group's
     columns (means, scales, opacity, colours), floored at ``prior.lam``."""
