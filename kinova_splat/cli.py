@@ -27,7 +27,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np  # noqa: E402
 
-from kinova_splat.errors import ConfigError, KinovaSplatError  # noqa: E402
+from kinova_splat.errors import ConfigError, KinovaSplatError, UnknownNameError  # noqa: E402
 
 
 def _env(args):
@@ -280,6 +280,54 @@ def cmd_nav_safety(args) -> int:
     return 0
 
 
+def _nav_grid_args(args) -> dict:
+    """Common options of the ground-robot perception commands."""
+    seeds = _seeds(args.seeds) if args.seeds else ([0] if args.quick else [0, 1, 2, 3, 4])
+    over: dict = {}
+    if args.scene:
+        over["scene"] = args.scene
+    if args.max_steps is not None:
+        if args.max_steps < 1:
+            raise ConfigError(f"--max-steps must be ≥ 1, got {args.max_steps}")
+        over["max_steps"] = args.max_steps
+    return dict(seeds=seeds, quick=args.quick, **over)
+
+
+def _run_nav_grid(args, configs, kind: str) -> int:
+    from kinova_splat.nav.perception_runs import run_grid
+
+    jobs = (1 if args.quick else default_jobs()) if args.jobs is None else args.jobs
+    out = run_grid(configs, Path(args.out), kind, resume=args.resume, jobs=jobs)
+    print((out / "report.md").read_text())
+    return 0
+
+
+def cmd_nav_perception(args) -> int:
+    """Active-perception navigation of the unicycle (paper §IV-B): perception_runs."""
+    from kinova_splat.nav.perception_nav import METHODS
+    from kinova_splat.nav.perception_runs import perception_grid
+
+    methods = [m.strip() for m in (args.method or ",".join(METHODS)).split(",") if m.strip()]
+    bad = sorted(set(methods) - set(METHODS))
+    if bad:
+        raise UnknownNameError(f"unknown method(s) {bad}; available: {list(METHODS)}")
+    return _run_nav_grid(args, perception_grid(methods, **_nav_grid_args(args)), "perception")
+
+
+def cmd_nav_ablation(args) -> int:
+    """The perception-slack ablation (paper §IV-C)."""
+    from kinova_splat.nav.perception_runs import ablation_grid
+
+    return _run_nav_grid(args, ablation_grid(**_nav_grid_args(args)), "ablation")
+
+
+def cmd_nav_ackermann(args) -> int:
+    """Splat-CBF on the kinematic bicycle (paper §IV-D)."""
+    from kinova_splat.nav.perception_runs import ackermann_grid
+
+    return _run_nav_grid(args, ackermann_grid(**_nav_grid_args(args)), "ackermann")
+
+
 def cmd_viz(args) -> int:
     """The scene, the arm and the ground-truth map in meshcat; a static page or a live server."""
     import time
@@ -456,6 +504,28 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", default="runs/nav_safety")
     sp.add_argument("--resume", action="store_true")
     sp.set_defaults(func=cmd_nav_safety)
+
+    def nav_grid_args(sp, name):
+        sp.add_argument("--quick", action="store_true", help="seed 0, 60 steps per episode")
+        sp.add_argument("--seeds", default=None, help="e.g. 0-4 (default 0-4; --quick: 0)")
+        sp.add_argument("--scene", default=None, help="a scenes/nav name or MJCF (indoor)")
+        sp.add_argument("--max-steps", type=int, default=None, help="cap on steps per episode")
+        sp.add_argument("--jobs", type=int, default=None, help="worker processes (CPU cores)")
+        sp.add_argument("--out", default=f"runs/{name}")
+        sp.add_argument("--resume", action="store_true")
+
+    sp = sub.add_parser(
+        "nav-perception", help="active-perception navigation of a unicycle (paper §IV-B)"
+    )
+    sp.add_argument("--method", default=None, help="comma list of splat_cbf, caap, passive")
+    nav_grid_args(sp, "nav_perception")
+    sp.set_defaults(func=cmd_nav_perception)
+    sp = sub.add_parser("nav-ablation", help="perception-slack ablation (paper §IV-C)")
+    nav_grid_args(sp, "nav_ablation")
+    sp.set_defaults(func=cmd_nav_ablation)
+    sp = sub.add_parser("nav-ackermann", help="Splat-CBF on a kinematic bicycle (paper §IV-D)")
+    nav_grid_args(sp, "nav_ackermann")
+    sp.set_defaults(func=cmd_nav_ackermann)
 
     sp = sub.add_parser("bench", help="run a benchmark suite")
     sp.add_argument("suite")

@@ -55,7 +55,9 @@ obstacles, where the plant's tracking lag (the reference is clipped to the measu
 
 *Next-state check* (``next_state_check``, default on).  Every solved command is checked
 against the discrete-time CBF condition of every hard row at the model's next state
-``q⁺ = q + u·dt``:
+``q⁺ = q + u·dt`` (``robot.step(q, u, dt)`` for a robot that has one: a state that is not
+the integral of its input, e.g. the unicycle's pose under ``(v, ω)``, which steps along
+its exact arc):
 
     h(q⁺) ≥ h(q) + dt·b₀ − next_state_tol
 
@@ -549,7 +551,8 @@ class SafetyFilter:
         robot, dt = self.robot, self.config.dt
         short = np.zeros(hard.m)
         h_next = np.inf
-        robot.update(q + dt * u)
+        step = getattr(robot, "step", None)
+        robot.update(q + dt * u if step is None else step(q, u, dt))
         try:
             ctx1 = StepContext(robot, ctx.u_ref, ctx.world, dt, ctx.motion)
             for b, sl, need in checks:

@@ -194,13 +194,18 @@ def _release(passable: np.ndarray, ij: tuple[int, int]) -> tuple[int, int] | Non
 
 # ---------------------------------------------------------------------------- A*
 def _astar(
-    passable: np.ndarray, start: tuple[int, int], goal: tuple[int, int]
+    passable: np.ndarray,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    extra: np.ndarray | None = None,
 ) -> tuple[list[int], list[int], bytearray, int]:
     """A* from ``start`` to ``goal`` on the passable cells (8-connected, no corner cutting).
 
     Works on the grid padded with one ring of impassable cells (no bounds checks), with
     flat indices ``p = (i + 1)·W + (j + 1)``, ``W = ny + 2``, and costs in units of the
-    cell size.  Returns ``(parent, path, closed, goal_p)``: ``path`` the padded flat
+    cell size; ``extra`` [nx, ny] ≥ 0 multiplies the length of a move by ``1 + extra`` of
+    the cell it enters (the heuristic, the plain octile distance, stays admissible).
+    Returns ``(parent, path, closed, goal_p)``: ``path`` the padded flat
     indices from start to goal (empty when unreachable), ``closed`` the expanded cells
     (the whole reachable component when the goal is unreachable)."""
     nx, ny = passable.shape
@@ -209,6 +214,12 @@ def _astar(
     grid[1:-1, 1:-1] = passable
     ok = grid.ravel().tolist()
     n = len(ok)
+    if extra is None:
+        cost = [1.0] * n
+    else:
+        ex = np.zeros((nx + 2, W))
+        ex[1:-1, 1:-1] = extra
+        cost = (1.0 + ex).ravel().tolist()
     s = (start[0] + 1) * W + start[1] + 1
     t = (goal[0] + 1) * W + goal[1] + 1
     ti, tj = divmod(t, W)
@@ -232,16 +243,17 @@ def _astar(
         closed[p] = 1
         if p == t:
             break
-        gq = g[p] + 1.0
+        gp = g[p]
         for off in straight:
             q = p + off
+            gq = gp + cost[q]
             if ok[q] and not closed[q] and gq < g[q]:
                 g[q] = gq
                 parent[q] = p
                 push(heap, (gq + hh[q], hh[q], q))
-        gq = g[p] + _SQRT2
         for off, side_i, side_j in diagonal:  # no corner cutting: both side cells passable
             q = p + off
+            gq = gp + _SQRT2 * cost[q]
             if ok[q] and not closed[q] and gq < g[q] and ok[p + side_i] and ok[p + side_j]:
                 g[q] = gq
                 parent[q] = p
@@ -272,9 +284,17 @@ def plan_2d(
     unknown: str = "obstacle",
     margin: float | None = None,
     unreachable: str = "raise",
+    clearance_cost: float = 0.0,
+    clearance_range: float = 0.5,
 ) -> np.ndarray:
     """Shortest 8-connected path [k, 2] m from ``start_xy`` to ``goal_xy`` on an occupancy
     grid (A*, module docstring).
+
+    ``clearance_cost`` ``w`` ≥ 0 (default 0: the shortest path) makes cells near obstacles
+    dearer: a move into a cell whose centre lies ``d`` beyond the inflation radius costs
+    ``1 + w·max(0, 1 − d/clearance_range)`` times its length, so routes keep to the middle
+    of doorways and corridors where they can, without closing any passage the inflation
+    leaves open.
 
     ``occupancy_2d`` [nx, ny] of ``UNKNOWN`` / ``FREE`` / ``OCCUPIED``; ``resolution`` [m]
     and ``origin`` [2] m (lower corner of cell ``[0, 0]``); ``robot_radius`` [m] inflates
@@ -303,6 +323,15 @@ def plan_2d(
         )
     passable = passable_cells(occ, h, robot_radius, unknown, margin)
     nx, ny = occ.shape
+    extra = None
+    w = float(check_scalar("clearance_cost", clearance_cost, lo=0.0))
+    if w > 0:
+        rng = float(check_scalar("clearance_range", clearance_range, lo=0.0, lo_open=True))
+        m = h / _SQRT2 if margin is None else float(margin)
+        blocked = blocked_cells(occ, unknown)
+        if blocked.any():
+            d = ndimage.distance_transform_edt(~blocked) * h - (float(robot_radius) + m)
+            extra = w * np.clip(1.0 - d / rng, 0.0, 1.0)
     cells: dict[str, tuple[int, int]] = {}
     for name, xy in (("start_xy", a), ("goal_xy", b)):
         ij = cell_index(xy, h, org)
@@ -323,7 +352,7 @@ def plan_2d(
             cells["goal_xy"],
         )
     goal_released = t != cells["goal_xy"]
-    parent, path, closed, _ = _astar(passable, s, t)
+    parent, path, closed, _ = _astar(passable, s, t, extra)
     if not path:
         reach = np.flatnonzero(np.frombuffer(bytes(closed), dtype=np.uint8))
         if unreachable == "raise":

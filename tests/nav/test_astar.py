@@ -387,3 +387,28 @@ def test_indoor_scene_is_mostly_hidden_from_the_start(indoor):
     ang = np.arctan2(xy[:, 1] - eye[1], xy[:, 0] - eye[0]) - start[2]
     in_view = np.abs((ang + np.pi) % (2 * np.pi) - np.pi) <= half
     assert 1.0 - (seen & in_view).mean() > 0.75
+
+
+def test_clearance_cost_keeps_routes_off_walls_without_closing_passages():
+    """A 3 m wide corridor with a wall along y = 0: the shortest route from one end to the
+    other hugs the wall at the inflation radius; with the clearance cost it keeps
+    ``clearance_range`` more where the corridor allows, and a doorway just wider than the
+    inflation stays open (the same route length bound as without the cost)."""
+    h = 0.1
+    occ = np.full((60, 30), FREE, dtype=np.int8)
+    occ[:, 0] = OCCUPIED  # the wall at y ∈ [0, 0.1]
+    a, b = (0.35, 0.35), (5.65, 0.35)
+    plain = plan_2d(occ, h, (0.0, 0.0), a, b, robot_radius=0.2)
+    kept = plan_2d(occ, h, (0.0, 0.0), a, b, robot_radius=0.2, clearance_cost=3.0)
+    mid = slice(len(kept) // 3, 2 * len(kept) // 3)
+    assert np.max(plain[:, 1]) < 0.4  # grazes the wall
+    assert np.min(kept[mid, 1]) >= 0.05 + 0.2 + 0.1 / np.sqrt(2) + 0.5 - 1e-9
+    assert path_length(kept) < 1.2 * path_length(plain)
+    # a wall across the corridor with a doorway just wide enough for the inflation
+    occ2 = occ.copy()
+    occ2[30, :] = OCCUPIED
+    occ2[30, 12:18] = FREE  # 0.6 m: passable for radius 0.2 + margin 0.07
+    p2 = plan_2d(occ2, h, (0.0, 0.0), a, b, robot_radius=0.2, clearance_cost=3.0)
+    assert np.linalg.norm(p2[-1] - np.array(b)) < 1e-9  # still reaches the goal
+    with pytest.raises(ParameterError):
+        plan_2d(occ, h, (0.0, 0.0), a, b, robot_radius=0.2, clearance_cost=-1.0)

@@ -103,6 +103,11 @@ camera frame) and ``J_cam`` Pinocchio's LOCAL Jacobian of the camera frame.
 ``gradient="fd"`` instead differentiates ``h_p`` by central finite differences over the
 joints (the paper's approach; ``2·nv`` EIG evaluations), for comparison and tests.
 The map, the prior, the mask, the support and ``I_ref`` are held fixed during one step.
+A robot whose camera moves at zero input (the kinematic bicycle: ``ξ = ξ₀ + J_cam u`` with
+``ξ₀ = robot.camera_drift()``) also gets the drift ``L_f h_p = (∂h_p/∂ξ) · ξ₀``, scaled as
+the gradient (in the ``"goal"`` mode less the fade's rate along the camera's drift
+velocity), in :attr:`BarrierValue.drift`; ``gradient="fd"`` assumes ``q̇ = u`` and refuses
+such a robot, and any whose state size is not ``nu`` (:class:`ConfigError`).
 
 The row is soft: ``∇h_pᵀ u + δ_p ≥ −α_p(h_p)`` with slack cost ``½ ξ_k δ_p²`` (see
 :class:`~kinova_splat.cbf.slack.SlackWeight`).  The default ``α_p`` is
@@ -344,7 +349,9 @@ class PerceptionBarrier(Barrier):
     default ``"run"`` mode it is set once).  The frontier distance ``d_k`` of the adaptive
     slack weight (:meth:`frontier_distance`, from ``ctx.world.occupancy``) is returned in
     :class:`PerceptionInfo`.  The ``"fd"`` gradient
-    needs a robot whose ``camera_pose(q)`` takes a configuration (an arm).
+    needs a robot whose ``camera_pose(q)`` takes a configuration and whose state is the
+    input's integral, ``q̇ = u`` (an arm; :class:`ConfigError` otherwise).  A robot with
+    ``camera_drift`` (the bicycle) gets the row's drift ``L_f h_p`` in the value.
 
     Parameters: the fields of :class:`PerceptionConfig` (as keyword arguments or ``config``).
     """
@@ -388,6 +395,8 @@ class PerceptionBarrier(Barrier):
             raise UnknownNameError(
                 f"unknown frontier_mode {c.frontier_mode!r}; use 'ahead' or 'path'"
             )
+        if c.gradient == "fd":
+            _check_fd_robot(robot)
         # "relative" is the former name of "motion"
         self._per_motion = c.info_threshold_mode in ("motion", "relative")
         self.mask = TrajectoryMask(self.config)
@@ -554,21 +563,27 @@ class PerceptionBarrier(Barrier):
             return c.info_threshold
         return c.info_ratio * self.reference if self.reference is not None else np.nan
 
-    def _goal_fade(self, robot, T_world_cam, goal) -> tuple[float, np.ndarray]:
-        """``κ·s`` and its gradient [nu] over the joints, ``s = min(1, ‖p − p_goal‖ / r)``
-        (``r = goal_radius``, ``p`` the camera position): the ask fades at the goal."""
+    def _goal_fade_position(self, T_world_cam, goal) -> tuple[float, np.ndarray]:
+        """``κ·s`` and its gradient [3] over the camera position ``p``,
+        ``s = min(1, ‖p − p_goal‖ / r)`` (``r = goal_radius``): the ask fades at the goal."""
         c = self.config
         if c.goal_radius <= 0:
-            return c.info_ratio, np.zeros(robot.nu)
+            return c.info_ratio, np.zeros(3)
         e = T_world_cam[:3, 3] - np.asarray(goal)[:3, 3]
         dist = float(np.linalg.norm(e))
         if dist >= c.goal_radius:
-            return c.info_ratio, np.zeros(robot.nu)
-        s = dist / c.goal_radius
+            return c.info_ratio, np.zeros(3)
         if dist < 1e-12:
-            return 0.0, np.zeros(robot.nu)
-        J = robot.camera_jacobian(reference="world")[:3]  # ∂p/∂q
-        return c.info_ratio * s, c.info_ratio * (e / (dist * c.goal_radius)) @ J
+            return 0.0, np.zeros(3)
+        return c.info_ratio * (dist / c.goal_radius), c.info_ratio * (e / (dist * c.goal_radius))
+
+    def _goal_fade(self, robot, T_world_cam, goal) -> tuple[float, np.ndarray]:
+        """``κ·s`` and its gradient [nu] over the inputs (:meth:`_goal_fade_position` through
+        ``∂p/∂u``, the world Jacobian of the camera position)."""
+        kappa, dp = self._goal_fade_position(T_world_cam, goal)
+        if not dp.any():
+            return kappa, np.zeros(robot.nu)
+        return kappa, dp @ robot.camera_jacobian(reference="world")[:3]
 
     def reset(self) -> None:
         """Forget ``I_ref`` (a new run: the next view sets it again)."""
@@ -609,12 +624,18 @@ class PerceptionBarrier(Barrier):
         T = robot.camera_pose()
         d_k = self.frontier_distance(ctx.world.occupancy, m, T)
         sup = self.support(T)
+        # ξ = ξ₀ + J u on a robot whose camera moves at u = 0 (module docstring)
+        camera_drift = getattr(robot, "camera_drift", None)
+        drift: float | None = None if camera_drift is None else 0.0
         if sup is None:
             eig, grad = 0.0, np.zeros(robot.nu)
         elif c.gradient == "analytic":
             eig, g_xi = self._eig_on(sup, T, with_grad=True)
             grad = g_xi @ robot.camera_jacobian(reference="local")
+            if camera_drift is not None:
+                drift = float(g_xi @ camera_drift(reference="local"))
         else:
+            _check_fd_robot(robot)
             eig, _ = self._eig_on(sup, T, with_grad=False)
             q0 = robot.q
             grad = np.zeros(robot.nu)
@@ -628,16 +649,22 @@ class PerceptionBarrier(Barrier):
         if c.info_threshold_mode == "absolute":
             h = eig - c.info_threshold
         else:
-            kappa, dkappa = c.info_ratio, np.zeros(robot.nu)
+            kappa, dkappa, dkappa_drift = c.info_ratio, np.zeros(robot.nu), 0.0
             if c.info_threshold_mode == "goal" and ctx.goal is not None:
                 # the goal view's EIG over this step's mask (held fixed during the step)
                 goal_eig, _ = self.eig(ctx.goal)
                 self.reference = max(float(goal_eig), c.ref_floor)
-                kappa, dkappa = self._goal_fade(robot, T, ctx.goal)
+                kappa, dp = self._goal_fade_position(T, ctx.goal)
+                if dp.any():
+                    dkappa = dp @ robot.camera_jacobian(reference="world")[:3]
+                    if camera_drift is not None:  # κ·s also moves with the drift
+                        dkappa_drift = float(dp @ camera_drift(reference="world")[:3])
             elif self.reference is None:
                 self.reference = max(float(eig), c.ref_floor)
             h = eig / self.reference - kappa
             grad = grad / self.reference - dkappa
+            if drift is not None:
+                drift = drift / self.reference - dkappa_drift
         info = PerceptionInfo(
             h=float(h),
             eig=float(eig),
@@ -650,7 +677,35 @@ class PerceptionBarrier(Barrier):
             compute_ms=(time.perf_counter() - t0) * 1e3,
             mask=m,
         )
-        return BarrierValue(np.array([h]), grad[None, :], info=info)
+        return BarrierValue(
+            np.array([h]),
+            grad[None, :],
+            drift=None if drift is None else np.array([drift]),
+            info=info,
+        )
+
+
+def _check_fd_robot(robot) -> None:
+    """``gradient="fd"`` differentiates over ``q ± ε eᵢ`` (i < nu): only meaningful when the
+    state is the input's integral (``q̇ = u``); :class:`ConfigError` otherwise."""
+    name = type(robot).__name__
+    if getattr(robot, "camera_drift", None) is not None:
+        raise ConfigError(
+            f"perception: gradient='fd' needs q̇ = u, but {name}'s camera moves at zero input "
+            "(it has camera_drift); use gradient='analytic'"
+        )
+    n = getattr(robot, "nq", None)
+    if n is None:
+        try:
+            n = np.asarray(robot.q).size
+        except KinovaSplatError:  # no state yet: checked again in compute
+            return
+    if int(n) != robot.nu:
+        raise ConfigError(
+            f"perception: gradient='fd' differentiates over the state as the input's integral "
+            f"(q̇ = u), but {name} has {int(n)} state entries and {robot.nu} inputs; "
+            "use gradient='analytic'"
+        )
 
 
 def _tuples(fields: dict) -> dict:
