@@ -9,17 +9,27 @@ The loop (:func:`run_episode`), identical for every method; only the filter's ro
    OnlineMapper`: seeding, optimisation, pruning, its Fisher prior) and into the
    occupancy grid (:class:`~kinova_splat.splat.mapping.occupancy.OccupancyGrid`);
 2. after each frame the nominal route is replanned: A* (:func:`~kinova_splat.nav.astar.
-   plan_2d`) on the grid collapsed over the robot's height band, **unknown space
-   impassable**; when the goal is not yet reachable the route goes to the reachable cell
-   nearest it and, once there, the nominal turns in place (a scan) until a route opens;
+   plan_2d`) on the grid collapsed over the robot's height band, inflated by the robot
+   radius, with a clearance cost that keeps routes in the middle of doorways where they
+   fit.  Unknown cells are passable (``plan_unknown = "free"``, optimistic: the route
+   goes through what has not been seen and is replanned as it is); with ``"obstacle"``
+   the goal stays unreachable until the rooms in between have been seen, the route then
+   ends at the reachable cell nearest the goal and the nominal scans in place there
+   (:class:`RouteFollower`), which stalled every method in the indoor scene's first room;
 3. both barriers are recomputed from the updated map (the filter's
-   :class:`~kinova_splat.cbf.interface.MapView`), the nominal (pure pursuit of the route)
-   is filtered by one QP and the robot steps with the filtered input.
+   :class:`~kinova_splat.cbf.interface.MapView`), the nominal (pure pursuit of the route,
+   with the deadlock escape of :class:`RouteFollower`) is filtered by one QP and the robot
+   steps with the filtered input.
+
+An episode ends at the goal (within ``goal_tol``, default the robot radius), after
+``budget_factor`` (3) × the ground-truth route's travel time at ``v_max``, or when the
+robot has moved less than ``stall_distance`` (10 cm) in ``stall_time`` (60 s): stalled,
+e.g. a hard perception row braking step after step.
 
 The paper integrates a frame and replans at every control step.  Here both happen every
 ``frame_every`` steps (default 5: every 0.5 s at ``dt = 0.1`` s, 15 cm of travel at
-0.3 m/s): a frame costs 0.2 s on this CPU (render, mapping, occupancy), 2–10× a filter
-step, and the frame of a camera that has moved 3 cm adds little the next one does not.
+0.3 m/s): a frame costs 0.3–0.6 s on one core of this machine (render, mapping,
+occupancy; ``bench nav_perception``), 10–40× a filter step.
 
 The map the barriers read
 -------------------------
@@ -85,6 +95,7 @@ ROW_FIELDS = (
     "arm",
     "seed",
     "reached",
+    "stalled",
     "time_to_goal",
     "path_length",
     "mean_speed",
@@ -161,6 +172,8 @@ class GroundNavConfig:
     wheelbase: float = 0.3  # [m] bicycle
     steer_max: float = 0.6  # [rad] bicycle steering limit
     budget_factor: float = 3.0  # the episode ends after this × (ground-truth route / v_max)
+    stall_time: float = 60.0  # [s] ... or when the robot moved < stall_distance in this time
+    stall_distance: float = 0.1  # [m]
     max_steps: int | None = None  # cap on the steps (quick runs)
     goal_tol: float | None = None  # [m] default: the robot radius
     start_jitter: tuple[float, float] = (0.05, 0.05)  # [m], [rad] seeded start perturbation
@@ -480,8 +493,8 @@ def _soft_slack(res) -> float:
 def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     """Run one episode (module docstring); ``progress(k, n)`` is called every frame and
     ``hook(k, state)`` after every filter step (``state``: a dict of the loop's objects, for
-    inspection: ``x``, ``robot``, ``filter``, ``result``, ``world``, ``grid``, ``mapper``,
-    ``route``)."""
+    inspection: ``x``, ``u_ref``, ``robot``, ``filter``, ``result``, ``world``, ``grid``,
+    ``mapper``, ``route``)."""
     from kinova_splat.cbf.interface import MapView
     from kinova_splat.nav.astar import (
         GroundTruthOccupancy,
@@ -551,7 +564,8 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     steps: list[dict] = []
     routes: list = []
     x = x0.copy()
-    reached = False
+    reached = stalled = False
+    window = max(int(round(cfg.stall_time / cfg.dt)), 1)
     compute_s = mapping_s = plan_s = 0.0
     coverage, entropy = 0.0, H0
     fallbacks = 0
@@ -647,6 +661,7 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
                     k,
                     dict(
                         x=x,
+                        u_ref=u_ref,
                         robot=robot,
                         filter=filt,
                         result=res,
@@ -663,6 +678,12 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
                 reached = True
                 k += 1
                 break
+            if len(steps) > window:
+                past = np.array([[s["x"], s["y"]] for s in steps[-window:]])
+                if float(np.max(np.linalg.norm(past - x[:2], axis=1))) < cfg.stall_distance:
+                    stalled = True  # e.g. the hard perception row braking step after step
+                    k += 1
+                    break
         else:
             k = n_max
     robot.update(x)
@@ -680,6 +701,7 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
         arm=cfg.arm,
         seed=int(cfg.seed),
         reached=reached,
+        stalled=stalled,
         time_to_goal=t_end if reached else math.nan,
         path_length=length,
         mean_speed=length / t_end if t_end > 0 else math.nan,

@@ -309,12 +309,21 @@ ARM_ORDER = (
 )
 
 
+def _arms(rows) -> list[str]:
+    """The arms of ``rows`` in the report's order."""
+    return sorted({r["arm"] for r in rows}, key=_arm_rank)
+
+
+def _arm_rank(arm: str) -> int:
+    return ARM_ORDER.index(arm) if arm in ARM_ORDER else len(ARM_ORDER)
+
+
 def write_report(out, kind: str) -> Path:
     """``report.md`` with the table and the figures of the rows in ``out``."""
     out = Path(out)
     rows = load_results(out / "results.jsonl")
     summ = summarize(rows)
-    arms = sorted(summ, key=lambda a: ARM_ORDER.index(a) if a in ARM_ORDER else 99)
+    arms = sorted(summ, key=_arm_rank)
     title = {
         "perception": "Active-perception navigation of the unicycle (paper §IV-B)",
         "ablation": "Perception-slack ablation (paper §IV-C)",
@@ -356,6 +365,9 @@ def write_report(out, kind: str) -> Path:
     fig2 = plot_uncertainty(out, rows)
     if fig2 is not None:
         lines.append(f"![uncertainty]({fig2.name})")
+    fig3 = plot_barriers(out, rows)
+    if fig3 is not None:
+        lines.append(f"![barriers]({fig3.name})")
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path
@@ -381,9 +393,7 @@ def plot_trajectories(out: Path, rows: list[dict]) -> Path | None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    arms = sorted(
-        {r["arm"] for r in rows}, key=lambda a: ARM_ORDER.index(a) if a in ARM_ORDER else 99
-    )
+    arms = _arms(rows)
     if not arms:
         return None
     fig, axes = plt.subplots(1, len(arms), figsize=(4.2 * len(arms), 3.4), squeeze=False)
@@ -411,6 +421,38 @@ def plot_trajectories(out: Path, rows: list[dict]) -> Path | None:
     return path
 
 
+def plot_barriers(out: Path, rows: list[dict]) -> Path | None:
+    """``h_s``, ``h_p``, ``δ_p`` and ``ξ`` over time of the first seed of each arm (the
+    paper's Fig. 8 for the Ackermann robot): where safety and perception conflict."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    arms = _arms(rows)
+    if not arms:
+        return None
+    fig, axes = plt.subplots(4, 1, figsize=(9, 7.5), sharex=True)
+    labels = ("h_s [m]", "h_p", "δ_p", "ξ")
+    for arm in arms:
+        r = sorted((r for r in rows if r["arm"] == arm), key=lambda r: r["seed"])[0]
+        st = read_steps(out / "steps" / f"{_tag(r)}.csv")
+        for ax, key in zip(axes, ("h_s", "h_p", "delta_p", "xi")):
+            if np.isfinite(st[key]).any():
+                ax.plot(st["t"], st[key], lw=0.8, label=arm)
+    for ax, lab in zip(axes, labels):
+        ax.set_ylabel(lab, fontsize=8)
+        ax.grid(alpha=0.3)
+        ax.tick_params(labelsize=7)
+    axes[0].legend(fontsize=7, ncol=len(arms))
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    path = out / "barriers.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _mean_curve(grid, curves) -> np.ndarray:
     """Mean over episodes of curves ``(t, y)`` on ``grid`` (each held at its last value)."""
     return np.mean([np.interp(grid, t, y, right=y[-1]) for t, y in curves], axis=0)
@@ -424,9 +466,7 @@ def plot_uncertainty(out: Path, rows: list[dict]) -> Path | None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    arms = sorted(
-        {r["arm"] for r in rows}, key=lambda a: ARM_ORDER.index(a) if a in ARM_ORDER else 99
-    )
+    arms = _arms(rows)
     if not arms:
         return None
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.3))

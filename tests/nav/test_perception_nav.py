@@ -189,6 +189,7 @@ def test_quick_commands_write_their_schema(tmp_path):
         report = (out / "report.md").read_text()
         assert "95 %" in report and (out / "trajectories.png").stat().st_size > 0
         assert (out / "uncertainty.png").stat().st_size > 0
+        assert (out / "barriers.png").stat().st_size > 0
         # resume adds nothing; a second run without it refuses
         assert main([cmd, "--quick", "--out", str(out), "--resume"]) == 0
         assert len(_rows(out)) == len(rows)
@@ -217,3 +218,39 @@ def test_quick_ablation_runs_every_arm(tmp_path):
     assert all(r["contacts"] == 0 for r in rows)
     fixed = [r for r in rows if r["arm"].startswith("fixed")]
     assert all(r["xi_min"] == r["xi_max"] for r in fixed)  # fixed weights stay fixed
+
+
+@pytest.mark.slow
+def test_bench_nav_perception_quick_times_every_method_at_the_same_states():
+    from kinova_splat.bench import run_suite
+
+    suite = run_suite("nav_perception", quick=True)
+    names = {r.name for r in suite.results}
+    assert names == {
+        "nav_passive_step",
+        "nav_splat_cbf_step",
+        "nav_caap_step",
+        "nav_ackermann_splat_cbf_step",
+        "nav_frame",
+    }
+    assert all(r.median_ms > 0 for r in suite.results)
+    states = {r.params["states"] for r in suite.results}
+    assert states == {4}  # every method at the same four snapshots
+    # the perception rows render an EIG per step: dearer than the safety row alone
+    assert suite.ratios["splat_cbf_over_passive"] > 1.0
+    assert suite.ratios["caap_over_passive"] > 1.0
+
+
+def test_a_braking_hard_perception_row_ends_the_episode_as_stalled():
+    """The hard perception row asks for more information than any input gives: every step
+    falls back to the brake (logged), the robot stays put and the episode ends as stalled
+    after ``stall_time`` instead of running out its budget."""
+    from kinova_splat.nav.perception_nav import run_episode
+
+    cfg = GroundNavConfig(
+        slack="hard", perception={"info_ratio": 50.0}, stall_time=1.0, max_steps=60
+    )
+    row = run_episode(cfg).row
+    assert row["stalled"] and not row["reached"]
+    assert row["steps"] < 60 and row["fallbacks"] >= row["steps"] - 1
+    assert row["path_length"] < 0.1 and row["contacts"] == 0
