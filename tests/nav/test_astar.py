@@ -1,8 +1,9 @@
 """The ground robot's nominal planner (kinova_splat.nav.astar): A* optimality against a
 brute-force Dijkstra on the same graph, obstacle/unknown/inflation guarantees, releases and
 unreachable goals, the 3-D → 2-D projection of an OccupancyGrid, the MuJoCo ground truth,
-and the indoor scene (loads, free start and goal, a ≥ 15 m route through two doorways,
-most of the flat hidden from the start)."""
+the indoor scene (loads, free start and goal, a ≥ 15 m route through two doorways,
+most of the flat hidden from the start) and the office scene (loads, free start and goal, a
+14–22 m route through two doors, the goal out of sight of the start)."""
 
 import math
 
@@ -26,7 +27,7 @@ from kinova_splat.nav.astar import (
     plan_2d,
     project_occupancy,
 )
-from kinova_splat.nav.scenes import clearances, load_nav_scene
+from kinova_splat.nav.scenes import SCENES_DIR, clearances, load_nav_scene
 from kinova_splat.splat.mapping.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 H = 0.1  # m, the hand-made grids' resolution
@@ -387,6 +388,62 @@ def test_indoor_scene_is_mostly_hidden_from_the_start(indoor):
     ang = np.arctan2(xy[:, 1] - eye[1], xy[:, 0] - eye[0]) - start[2]
     in_view = np.abs((ang + np.pi) % (2 * np.pi) - np.pi) <= half
     assert 1.0 - (seen & in_view).mean() > 0.75
+
+
+# ---------------------------------------------------------------------------- office scene
+OFFICE_SCENE = SCENES_DIR / "office.xml"
+
+
+def _wall_span_x(model, name: str) -> tuple[float, float, float]:
+    """y of a wall along x, and its x extent."""
+    g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+    x, y, _ = model.geom_pos[g]
+    return float(y), float(x - model.geom_size[g][0]), float(x + model.geom_size[g][0])
+
+
+def _crossings_y(path: np.ndarray, y_wall: float, x_lo: float, x_hi: float) -> list[float]:
+    """x of the points in [x_lo, x_hi] where the polyline crosses the line y = y_wall."""
+    out = []
+    for p, q in zip(path[:-1], path[1:]):
+        if (p[1] - y_wall) * (q[1] - y_wall) < 0:
+            s = (y_wall - p[1]) / (q[1] - p[1])
+            x = float(p[0] + s * (q[0] - p[0]))
+            if x_lo <= x <= x_hi:
+                out.append(x)
+    return out
+
+
+def test_office_scene_loads_with_a_long_route_through_two_doors():
+    office = load_nav_scene(OFFICE_SCENE)
+    model = office.model
+    assert np.all(model.geom_group == 0)
+    assert office.target_gaussians == 250_000 and office.robot_radius == pytest.approx(0.2)
+    assert office.v_max == pytest.approx(0.3) and office.a_max == pytest.approx(0.6)
+    assert office.plane_extent is not None
+    start, goal = nav_start_goal(office)
+    assert start.shape == (3,) and goal.shape == (2,)
+    r = office.robot_radius
+    gt = GroundTruthOccupancy(office, resolution=0.1, z_band=(0.1, 0.5))
+    passable = passable_cells(gt.occupancy, gt.resolution, r)
+    for xy in (start[:2], goal):
+        assert passable[cell_index(xy, gt.resolution, gt.origin)]
+    # MuJoCo's exact clearance: the robot's sphere, lifted 1 cm off the floor, touches nothing
+    c = clearances(office, np.array([[*start[:2], r + 0.01], [*goal, r + 0.01]]), r)
+    assert np.all(c > 0.005)
+    path = gt.plan(start[:2], goal)
+    assert 14.0 <= path_length(path) <= 22.0
+    # out of the start office through its door in the corridor's south wall (y = -0.96),
+    # into the meeting room through the door in its south wall (y = 0.6)
+    for lower, upper in (("wall_cs_0", "wall_cs_1"), ("wall_m_s_0", "wall_m_s_1")):
+        (ya, a0, a1), (yb, b0, b1) = _wall_span_x(model, lower), _wall_span_x(model, upper)
+        assert ya == yb
+        gap = (a1, b0)  # the door: between the wall's two boxes
+        assert 0.9 <= gap[1] - gap[0] <= 1.0 + 1e-9
+        xs = _crossings_y(path, ya, a0, b1)
+        assert len(xs) == 1 and gap[0] < xs[0] < gap[1], (lower, xs, gap)
+    # the goal is out of sight of the start's camera (0.35 m), on the floor and at 0.3 m
+    eye = np.array([start[0], start[1], 0.35])
+    assert not _visible(model, eye, np.array([[*goal, 0.02], [*goal, 0.3]])).any()
 
 
 def test_clearance_cost_keeps_routes_off_walls_without_closing_passages():
