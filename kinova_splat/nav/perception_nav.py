@@ -94,6 +94,7 @@ ROW_FIELDS = (
     "method",
     "arm",
     "seed",
+    "max_steps",
     "reached",
     "stalled",
     "time_to_goal",
@@ -117,6 +118,7 @@ ROW_FIELDS = (
     "fallback_reasons",
     "escapes",
     "xi_min",
+    "xi_mean",
     "xi_max",
     "final_distance",
     "route_gt",
@@ -301,7 +303,7 @@ def make_filter(cfg: GroundNavConfig, robot, world):
     from kinova_splat.cbf.barriers.perception import PerceptionBarrier
     from kinova_splat.cbf.filter import FilterConfig, SafetyFilter
     from kinova_splat.cbf.slack import SlackWeight
-    from kinova_splat.nav.caap import caap_barriers, caap_slack
+    from kinova_splat.nav.caap import CAAP_XI, caap_barriers, caap_slack
     from kinova_splat.nav.ground import BicycleSecondOrder
 
     # the candidate grid's cell at the robot's scale (the default 4 cm suits the arm's
@@ -318,7 +320,7 @@ def make_filter(cfg: GroundNavConfig, robot, world):
         # the EIG of the robot's own camera (its field of view), as Splat-CBF's row
         params["eig"] = {"fovy": cfg.fovy, **params.get("eig", {})}
         bars = caap_barriers(robot, safety_params=env_params, **params)
-        return SafetyFilter(robot, bars, caap_slack(), fcfg, world)
+        return SafetyFilter(robot, bars, caap_slack(params.get("xi", CAAP_XI)), fcfg, world)
     bars = [safety]
     slack = SlackWeight(xi_min=cfg.xi_range[0], xi_max=cfg.xi_range[1], d0=cfg.slack_d0)
     if cfg.method == "splat_cbf":
@@ -379,24 +381,32 @@ class RouteFollower:
         self._stall = 0
         self._escape = 0
         self._escape_dir = 1.0
+        self._alpha = 0.0  # the last heading error to the look-ahead point [rad]
         self.escapes = 0  # escape manoeuvres started
 
-    def observe(self, u, u_ref, safety_grad) -> None:
+    def observe(self, u, u_ref, safety_grad, x=None) -> None:
         """Record one filtered step: ``u`` the filtered input, ``u_ref`` the nominal,
-        ``safety_grad`` [nu] the safety row's gradient over the inputs (or None)."""
-        lo, hi = self.robot.control_bounds()
-        span = np.maximum(np.abs(lo), np.abs(hi))
-        moving = np.abs(np.asarray(u, float)) / span
-        asking = np.abs(np.asarray(u_ref, float)) / span
+        ``safety_grad`` [nu] the safety row's gradient over the inputs (or None), ``x`` the
+        state (the bicycle's speed is its state: it is stalled when it stands still, not
+        when its acceleration is zero)."""
         if self._escape > 0:
             self._escape -= 1
             return
-        if moving.max() < 0.02 and asking.max() > 0.2:
+        lo, hi = self.robot.control_bounds()
+        span = np.maximum(np.abs(lo), np.abs(hi))
+        asking = float(np.max(np.abs(np.asarray(u_ref, float)) / span))
+        if x is not None and np.asarray(x).size == 4:  # bicycle: standing still
+            still = abs(float(x[3])) < 0.02 * self.robot.v_max
+        else:
+            still = float(np.max(np.abs(np.asarray(u, float)) / span)) < 0.02
+        if still and asking > 0.2:
             self._stall += 1
         else:
             self._stall = 0
         if self._stall >= self.stall_steps:
             g = 0.0 if safety_grad is None else float(np.asarray(safety_grad)[1])
+            if abs(g) < 1e-9:  # the row does not say (a bicycle at rest): toward the route
+                g = self._alpha
             self._escape_dir = 1.0 if g >= 0 else -1.0
             self._escape = self.escape_steps
             self._stall = 0
@@ -448,6 +458,7 @@ class RouteFollower:
             return np.array([0.0, 0.5 * robot.omega_max])
         d = target - xy
         alpha = _wrap(math.atan2(d[1], d[0]) - th)
+        self._alpha = alpha
         v_max = robot.v_max
         v = v_max * max(math.cos(alpha), 0.0) ** 2
         if self.to_goal:
@@ -467,8 +478,8 @@ class RouteFollower:
 @dataclass
 class Episode:
     """One episode's outcome: the summary ``row`` (:data:`ROW_FIELDS`), the per-step
-    ``steps`` (:data:`STEP_FIELDS`), the ``routes`` replanned (time, waypoints) and the
-    integrated ``frames`` (time, coverage, entropy)."""
+    ``steps`` (:data:`STEP_FIELDS`) and the ``routes`` replanned (time, waypoints, whether
+    the route ends at the goal)."""
 
     row: dict
     steps: list[dict]
@@ -499,6 +510,7 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     from kinova_splat.nav.astar import (
         GroundTruthOccupancy,
         NoPathError,
+        _band_layers,
         nav_start_goal,
         path_length,
         plan_2d,
@@ -533,19 +545,23 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     lower = (float(org[0]), float(org[1]), 0.0)
     upper = (float(org[0] + nx * res_gt), float(org[1] + ny * res_gt), cfg.grid_top)
     grid = OccupancyGrid(lower=lower, upper=upper, voxel=cfg.voxel)
-    k0 = int(round(z_band[0] / cfg.voxel))
-    k1 = int(round(z_band[1] / cfg.voxel))
+    k0, k1 = _band_layers(grid, z_band)  # the planner's layers (project_occupancy)
     known_cols = gt.occupancy != UNKNOWN  # every ground-truth column (free or occupied)
 
     x0 = np.r_[start, 0.0] if cfg.robot == "bicycle" else start.copy()
     robot.update(x0)
-    # the robot's own footprint and the camera's blind band ahead of it are never seen:
-    # the start's disc (radius: the robot's, plus the near range of the camera's view of
-    # the floor) is known free over the band
+    # the camera sees neither the robot's own body nor the floor's band just ahead of it
+    # (the band's bottom enters the view ``blind`` metres ahead): the box from behind the
+    # body to that distance ahead, as wide as the body, is known free at the start
     blind = (cfg.camera_height - z_band[0]) / math.tan(math.radians(cfg.fovy) / 2)
-    R0 = r + max(blind, 0.0) + cfg.voxel
+    back, ahead = r, r + max(blind, 0.0)
     zc, zh = 0.5 * (z_band[0] + z_band[1]), 0.5 * (z_band[1] - z_band[0])
-    grid.mark_free_box([start[0], start[1], zc], [R0, R0, zh + 1e-6], cover="center")
+    c, s_ = math.cos(start[2]), math.sin(start[2])
+    mid = start[:2] + 0.5 * (ahead - back) * np.array([c, s_])
+    rot = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
+    grid.mark_free_box(
+        [mid[0], mid[1], zc], [0.5 * (ahead + back), r, zh + 1e-6], R=rot, cover="center"
+    )
 
     mapper = OnlineMapper(
         MapperConfig(
@@ -625,11 +641,14 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
                 fallbacks += 1
                 reasons[res.status] = reasons.get(res.status, 0) + 1
             sg = res.values.get("environment")
-            follow.observe(res.u, u_ref, None if sg is None else sg.grad.sum(axis=0))
+            follow.observe(res.u, u_ref, None if sg is None else sg.grad.sum(axis=0), x)
             centers = robot.sphere_centers()
             clear = float(np.min(clearances(scene, centers, r)))
             h_s = _safety_h(res.values.get("environment"))
             soft = [b for b in filt.barriers if b.soft]
+            # δ_p and ξ exist only for a soft row that was solved (not the hard mode, whose
+            # row is in the hard stack, and not a fallback, whose slack is not a solution)
+            relaxable = bool(soft) and not filt.slack.hard
             h_p = math.nan
             if soft and soft[0].label in res.values:
                 h_p = float(np.min(res.values[soft[0].label].h))
@@ -646,8 +665,8 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
                     u_ref1=float(u_ref[1]),
                     h_s=h_s,
                     h_p=h_p,
-                    delta_p=_soft_slack(res) if soft else math.nan,
-                    xi=float(res.xi) if soft else math.nan,
+                    delta_p=_soft_slack(res) if relaxable and not res.fallback else math.nan,
+                    xi=float(res.xi) if relaxable and not res.fallback else math.nan,
                     frontier=float(res.frontier_distance),
                     fallback=bool(res.fallback),
                     step_ms=float(res.step_ms),
@@ -700,6 +719,7 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
         method=cfg.method,
         arm=cfg.arm,
         seed=int(cfg.seed),
+        max_steps=cfg.max_steps,
         reached=reached,
         stalled=stalled,
         time_to_goal=t_end if reached else math.nan,
@@ -723,6 +743,7 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
         fallback_reasons=reasons,
         escapes=follow.escapes,
         xi_min=float(np.nanmin(xis)) if np.isfinite(xis).any() else math.nan,
+        xi_mean=float(np.nanmean(xis)) if np.isfinite(xis).any() else math.nan,
         xi_max=float(np.nanmax(xis)) if np.isfinite(xis).any() else math.nan,
         final_distance=float(np.linalg.norm(x[:2] - goal)),
         route_gt=route_gt,

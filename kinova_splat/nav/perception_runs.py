@@ -14,8 +14,10 @@ grid of (arm, seed) episodes into an output folder:
 * ``report.md``: per arm, the mean over seeds with its 95 % confidence interval (Student
   t) of every metric, the paper's values beside them, and the figures:
   ``trajectories.png`` (each arm's path over the scene's ground-truth occupancy, coloured
-  by ``δ_p > 0``: the paper's Fig. 7) and ``uncertainty.png`` (the map's uncertainty
-  reduction and coverage over time per arm: the insets of the paper's Fig. 6).
+  by ``δ_p > 0``: the paper's figure ``fig:exp2explain``), ``uncertainty.png`` (the map's
+  uncertainty reduction and coverage over time per arm: the insets of
+  ``fig:slack_weight_comparison``) and ``barriers.png`` (``h_s``, ``h_p``, ``δ_p``, ``ξ``
+  over time: ``fig:ackermann_hs``).  Figures are named by their LaTeX labels.
 
 Episodes run in worker processes (``jobs``; ``forkserver`` start, one numba thread each),
 each finished episode is recorded by the parent as it arrives.
@@ -38,7 +40,9 @@ from kinova_splat.errors import ConfigError
 from kinova_splat.nav.perception_nav import STEP_FIELDS, GroundNavConfig, run_episode
 from kinova_splat.results import append_result, load_results
 
-# the paper's published values (§IV-B text and Fig. 7, §IV-C text, Table III)
+# the paper's published values (§IV-B text and fig:exp2explain, §IV-C text,
+# tab:ackermann_results); measured in the paper's own environments (InteriorGS for §IV-B/C,
+# a physical Ackermann robot for §IV-D), not in this toolkit's scenes
 PAPER_PERCEPTION: dict[str, dict[str, float]] = {
     "splat_cbf": dict(
         time_to_goal=74.0,
@@ -86,7 +90,9 @@ _METRICS = (
     ("coverage", "coverage [%]", 100.0),
     ("contacts", "contact steps", 1.0),
     ("fallbacks", "fallback steps", 1.0),
+    ("escapes", "deadlock escapes", 1.0),
     ("compute_s", "computation [s]", 1.0),
+    ("online_s", "online total [s]", 1.0),
     ("wall_s", "wall [s]", 1.0),
 )
 
@@ -102,15 +108,21 @@ def perception_grid(methods, seeds, quick: bool = False, **overrides) -> list[Gr
 
 
 def ablation_grid(seeds, quick: bool = False, weights=ABLATION_WEIGHTS, **overrides):
-    """§IV-C: Splat-CBF with the adaptive slack, each fixed ``w_p`` and the hard row."""
+    """§IV-C: Splat-CBF with the adaptive slack, each fixed ``w_p`` and the hard row.  The
+    step budget is 5 × the ground-truth route's travel time (the paper's slowest fixed
+    weight took 342 s against 68 s adaptive: the default 3× would cut such runs short)."""
     arms: list[dict[str, Any]] = [dict(slack="adaptive")]
     arms += [dict(slack="fixed", w_p=float(w)) for w in weights]
     arms += [dict(slack="hard")]
+    overrides = {"budget_factor": ABLATION_BUDGET, **overrides}
     return [
         _quick(GroundNavConfig(method="splat_cbf", seed=s, **a, **overrides), quick)
         for a in arms
         for s in seeds
     ]
+
+
+ABLATION_BUDGET = 5.0
 
 
 def ackermann_grid(seeds, quick: bool = False, **overrides) -> list[GroundNavConfig]:
@@ -125,7 +137,11 @@ QUICK_STEPS = 60
 
 
 def _quick(cfg: GroundNavConfig, quick: bool) -> GroundNavConfig:
-    return replace(cfg, max_steps=QUICK_STEPS) if quick else cfg
+    """``--quick``: at most :data:`QUICK_STEPS` steps (fewer when ``--max-steps`` says so)."""
+    if not quick:
+        return cfg
+    cap = QUICK_STEPS if cfg.max_steps is None else min(QUICK_STEPS, cfg.max_steps)
+    return replace(cfg, max_steps=cap)
 
 
 # ---------------------------------------------------------------------------- running
@@ -135,6 +151,16 @@ def _tag(row_or_cfg) -> str:
     else:
         robot, arm, seed = row_or_cfg.robot, row_or_cfg.arm, row_or_cfg.seed
     return f"{robot}_{arm}_s{int(seed)}"
+
+
+def _key(row_or_cfg) -> tuple:
+    """What makes two episodes the same for ``--resume``: robot, arm, seed and step cap
+    (a ``--quick`` episode is not the full one)."""
+    if isinstance(row_or_cfg, dict):
+        cap = row_or_cfg.get("max_steps")
+    else:
+        cap = row_or_cfg.max_steps
+    return (_tag(row_or_cfg), None if cap is None else int(cap))
 
 
 def _task(fields: dict):
@@ -191,8 +217,15 @@ def run_grid(
     res_path = out / "results.jsonl"
     if res_path.exists() and not resume:
         raise ConfigError(f"{res_path} exists: pass --resume to continue it or choose --out")
-    done = {_tag(r) for r in load_results(res_path)}
-    todo = [c for c in configs if _tag(c) not in done]
+    old = load_results(res_path)
+    scenes = {str(r.get("scene", "indoor")) for r in old} | {c.scene for c in configs}
+    if len(scenes) > 1:
+        raise ConfigError(
+            f"{out} holds episodes of scene(s) {sorted(scenes - {configs[0].scene})}: one "
+            "folder per scene (choose another --out)"
+        )
+    done = {_key(r) for r in old}
+    todo = [c for c in configs if _key(c) not in done]
     (out / "config.json").write_text(
         json.dumps(dict(kind=kind, episodes=[asdict(c) for c in configs]), indent=1, default=str)
     )
@@ -264,6 +297,9 @@ def summarize(rows: list[dict]) -> dict[str, dict[str, tuple[float, float, int]]
         arms.setdefault(r["arm"], []).append(r)
     out = {}
     for arm, rs in arms.items():
+        for r in rs:  # the online total: control steps, frames and planner
+            parts = [_num(r.get(k)) for k in ("compute_s", "mapping_s", "plan_s")]
+            r.setdefault("online_s", float(np.sum(parts)))
         cell = {k: mean_ci([_num(r.get(k)) for r in rs]) for k, _, _ in _METRICS if k != "reached"}
         cell["reached"] = mean_ci([1.0 if r["reached"] else 0.0 for r in rs])
         cell["n"] = (float(len(rs)), math.nan, len(rs))
@@ -287,7 +323,7 @@ def _paper_cell(kind: str, arm: str, metric: str) -> str:
             "path_length": PAPER_ACKERMANN["path_length"],
             "min_h_s": PAPER_ACKERMANN["min_h_s"],
             "mean_h_s": PAPER_ACKERMANN["mean_h_s"],
-            "compute_s": PAPER_ACKERMANN["compute_s"],
+            "online_s": PAPER_ACKERMANN["compute_s"],
             "coverage": PAPER_ACKERMANN["coverage"],
             "delta_p_zero_share": 1.0 - PAPER_ACKERMANN["conflict_share"],
         }.get(metric)
@@ -334,7 +370,11 @@ def write_report(out, kind: str) -> Path:
     lines.append(
         f"Scene: {', '.join(scenes) or 'indoor'}; {len(rows)} episodes. Each cell: mean over "
         "seeds ± the half-width of its 95 % Student-t interval; time to goal over the "
-        "episodes that reached it. Paper values in brackets."
+        "episodes that reached it (their number in the cell). Paper values in parentheses, "
+        "measured in the paper's own scenes (InteriorGS; a physical Ackermann robot). "
+        "Computation: the control steps (barriers + QP); online total: with the frames "
+        "(render, mapping, occupancy) and the planner. CAAP's h_p is its spatial row's "
+        "value (not an EIG ratio)."
     )
     lines.append("")
     header = "| metric | " + " | ".join(f"{a} (n={summ[a]['n'][2]})" for a in arms) + " |"
@@ -344,16 +384,20 @@ def write_report(out, kind: str) -> Path:
         for a in arms:
             m, h, n = summ[a][key]
             s = _fmt(m, h, n, scale)
+            if key == "time_to_goal":
+                s += f" [{n}/{summ[a]['n'][2]}]"
             p = _paper_cell(kind, a, key)
             cells.append(f"{s} ({p})" if p else s)
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     if kind == "ackermann":
         xi_min = mean_ci([_num(r.get("xi_min")) for r in rows])
+        xi_mean = mean_ci([_num(r.get("xi_mean")) for r in rows])
         xi_max = mean_ci([_num(r.get("xi_max")) for r in rows])
         p = PAPER_ACKERMANN["xi"]
         lines += [
             "",
-            f"Adaptive weight ξ: min {_fmt(*xi_min, 1.0)}, max {_fmt(*xi_max, 1.0)} "
+            f"Adaptive weight ξ: min {_fmt(*xi_min, 1.0)}, mean {_fmt(*xi_mean, 1.0)}, "
+            f"max {_fmt(*xi_max, 1.0)} "
             f"(paper min/mean/max {p[0]}/{p[1]}/{p[2]}, on its own weight scale). "
             f"Reference (ground-truth A*) route: {np.mean([r['route_gt'] for r in rows]):.1f} m "
             f"(paper {PAPER_ACKERMANN['route_reference']} m nominal).",
@@ -423,7 +467,7 @@ def plot_trajectories(out: Path, rows: list[dict]) -> Path | None:
 
 def plot_barriers(out: Path, rows: list[dict]) -> Path | None:
     """``h_s``, ``h_p``, ``δ_p`` and ``ξ`` over time of the first seed of each arm (the
-    paper's Fig. 8 for the Ackermann robot): where safety and perception conflict."""
+    paper's fig:ackermann_hs): where safety and perception conflict."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -460,7 +504,8 @@ def _mean_curve(grid, curves) -> np.ndarray:
 
 def plot_uncertainty(out: Path, rows: list[dict]) -> Path | None:
     """Uncertainty reduction (share of the initial occupancy entropy) and coverage over
-    time, mean over seeds per arm (the paper's Fig. 6 insets)."""
+    time, mean over seeds per arm (the insets of the paper's fig:slack_weight_comparison
+    show the uncertainty reduction)."""
     import matplotlib
 
     matplotlib.use("Agg")
