@@ -15,7 +15,7 @@ The loop (:func:`run_episode`), identical for every method; only the filter's ro
    goes through what has not been seen and is replanned as it is); with ``"obstacle"``
    the goal stays unreachable until the rooms in between have been seen, the route then
    ends at the reachable cell nearest the goal and the nominal scans in place there
-   (:class:`RouteFollower`), which stalled every method in the indoor scene's first room;
+   (:class:`RouteFollower`);
 3. both barriers are recomputed from the updated map (the filter's
    :class:`~kinova_splat.cbf.interface.MapView`), the nominal (pure pursuit of the route,
    with the deadlock escape of :class:`RouteFollower`) is filtered by one QP and the robot

@@ -143,7 +143,14 @@ def test_grids_share_start_and_differ_only_in_their_arm():
         "hard",
     ]
     assert {c.xi_fixed for c in a if c.slack == "fixed"} == {0.1, 0.5, 1.0, 4.0}
-    assert {(c.scene, c.seed, c.dt, c.frame_every) for c in a} == {("indoor", 3, 0.1, 5)}
+    from dataclasses import asdict
+
+    own = {"method", "slack", "w_p", "arm"}  # what an arm may set; everything else shared
+    shared = [{k: v for k, v in asdict(c).items() if k not in own} for c in a]
+    assert all(x == shared[0] for x in shared) and shared[0]["seed"] == 3
+    p = perception_grid(["splat_cbf", "caap", "passive"], [0])
+    shared = [{k: v for k, v in asdict(c).items() if k not in own} for c in p]
+    assert all(x == shared[0] for x in shared)
 
 
 def test_mean_ci_matches_student_t():
@@ -254,3 +261,95 @@ def test_a_braking_hard_perception_row_ends_the_episode_as_stalled():
     assert row["stalled"] and not row["reached"]
     assert row["steps"] < 60 and row["fallbacks"] >= row["steps"] - 1
     assert row["path_length"] < 0.1 and row["contacts"] == 0
+
+
+def test_next_state_check_steps_the_unicycle_along_its_exact_arc():
+    """The next-state check (on by default) evaluates a unicycle's rows at the state
+    ``robot.step(q, u, dt)`` reaches (the exact arc; ``q + u·dt`` has the wrong size for
+    this robot): driven at full speed on a slow turn toward a wall of Gaussians, the
+    filter steps the robot itself, and the discrete-time condition
+    ``h(q⁺) ≥ h − dt·α(h)`` holds at every step, with ``h`` staying positive."""
+    from kinova_splat.cbf.barrier import LinearClassK
+    from kinova_splat.cbf.interface import StepContext
+
+    gmap, _ = _wall_map(n=600, x=1.2)
+    robot = Unicycle(radius=0.2, v_max=0.5, omega_max=1.5, height=0.3)
+    calls = []
+    step = robot.step
+
+    def counted(q, u, dt):
+        calls.append(1)
+        return step(q, u, dt)
+
+    robot.step = counted  # type: ignore[method-assign]
+    world = MapView(gmap)
+    env = EnvironmentBarrier(robot, cell=0.2, alpha=LinearClassK(5.0))
+    dt = 0.1
+    cfg = FilterConfig(weighting="identity", dt=dt, speed="fixed", velocity_scale=1.0)
+    filt = SafetyFilter(robot, [env], config=cfg, world=world)
+    q = np.array([0.0, -0.4, 0.3])
+    hs = []
+    for _ in range(60):
+        res = filt.solve(q, np.array([0.5, 0.3]))
+        assert not res.fallback
+        h0 = float(res.values["environment"].h[0])
+        q_next = step(q, res.u, dt)
+        h1 = float(env.compute(StepContext.at(robot, q_next, world=world, dt=dt)).h[0])
+        assert h1 >= h0 - dt * float(env.alpha(h0)) - 1e-6
+        hs.append(h1)
+        q = q_next
+    assert len(calls) > 0  # the filter's check stepped the robot along its arc
+    assert min(hs) > 0 and min(hs) < 0.05  # it came close to the wall and kept off it
+
+
+def test_route_follower_escapes_a_deadlock_toward_the_allowed_side():
+    robot = Unicycle(radius=0.2, v_max=0.3, omega_max=1.0)
+    f = RouteFollower(robot, goal=[3.0, 0.0], lookahead=0.35, goal_tol=0.2)
+    f.set_route(np.array([[0.0, 0.0], [3.0, 0.0]]), to_goal=True)
+    x = np.array([0.0, 0.0, 0.0])
+    u_ref = f(x)
+    assert u_ref[0] > 0.2
+    for _ in range(RouteFollower.stall_steps - 1):  # held still: not yet an escape
+        f.observe(np.zeros(2), u_ref, np.array([-0.05, -0.02]), x)
+    assert f.escapes == 0 and f(x)[0] > 0.2
+    f.observe(np.zeros(2), u_ref, np.array([-0.05, -0.02]), x)
+    assert f.escapes == 1
+    v, w = f(x)  # the row allows turning right (∂h/∂ω < 0 forbids the left)
+    assert v == 0.0 and w < 0
+    for _ in range(RouteFollower.escape_steps):
+        f.observe(np.array([0.0, w]), np.array([v, w]), None, x)
+    assert f(x)[0] > 0.2  # back to the route
+    # moving freely never counts as stalled
+    f2 = RouteFollower(robot, goal=[3.0, 0.0], lookahead=0.35, goal_tol=0.2)
+    for _ in range(50):
+        f2.observe(np.array([0.3, 0.0]), np.array([0.3, 0.0]), None, x)
+    assert f2.escapes == 0
+
+
+def test_report_handles_missing_values_and_counts_reached_episodes(tmp_path):
+    from kinova_splat.nav.perception_runs import summarize, write_steps
+
+    rows = []
+    for seed, reached in ((0, True), (1, False)):
+        r = {k: 0.0 for k in ROW_FIELDS}
+        r.update(
+            scene="indoor",
+            robot="unicycle",
+            method="passive",
+            arm="passive",
+            seed=seed,
+            reached=reached,
+            time_to_goal=80.0 if reached else None,
+            mean_h_p=None,
+            compute_s=1.0,
+            mapping_s=2.0,
+            plan_s=0.5,
+        )
+        rows.append(r)
+    s = summarize(rows)["passive"]
+    half = 12.706204736174705 * np.std([1.0, 0.0], ddof=1) / np.sqrt(2)  # t(0.975, 1)
+    assert s["reached"][:2] == (0.5, pytest.approx(half))
+    assert s["time_to_goal"] == (80.0, pytest.approx(float("nan"), nan_ok=True), 1)
+    assert np.isnan(s["mean_h_p"][0]) and s["online_s"][0] == pytest.approx(3.5)
+    (tmp_path / "steps").mkdir()
+    write_steps(tmp_path / "steps" / "x.csv", [{k: 0.0 for k in STEP_FIELDS}])
