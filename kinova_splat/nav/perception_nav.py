@@ -582,6 +582,7 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     x = x0.copy()
     reached = stalled = False
     window = max(int(round(cfg.stall_time / cfg.dt)), 1)
+    anchor, anchor_k = x[:2].copy(), 0
     compute_s = mapping_s = plan_s = 0.0
     coverage, entropy = 0.0, H0
     fallbacks = 0
@@ -697,12 +698,13 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
                 reached = True
                 k += 1
                 break
-            if len(steps) > window:
-                past = np.array([[s["x"], s["y"]] for s in steps[-window:]])
-                if float(np.max(np.linalg.norm(past - x[:2], axis=1))) < cfg.stall_distance:
-                    stalled = True  # e.g. the hard perception row braking step after step
-                    k += 1
-                    break
+            # stalled: within stall_distance of one point for a whole window (O(1) a step)
+            if float(np.linalg.norm(x[:2] - anchor)) >= cfg.stall_distance:
+                anchor, anchor_k = x[:2].copy(), k
+            elif k - anchor_k >= window:
+                stalled = True  # e.g. the hard perception row braking step after step
+                k += 1
+                break
         else:
             k = n_max
     robot.update(x)

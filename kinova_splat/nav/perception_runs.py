@@ -28,7 +28,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -38,6 +37,7 @@ import numpy as np
 
 from kinova_splat.errors import ConfigError
 from kinova_splat.nav.perception_nav import STEP_FIELDS, GroundNavConfig, run_episode
+from kinova_splat.nav.safety_nav import _init_worker  # one numba thread per worker
 from kinova_splat.results import append_result, load_results
 
 # the paper's published values (§IV-B text and fig:exp2explain, §IV-C text,
@@ -169,16 +169,6 @@ def _task(fields: dict):
     return ep.row, ep.steps, ep.routes
 
 
-def _init_worker() -> None:
-    os.environ.setdefault("MUJOCO_GL", "egl")
-    try:
-        import numba
-
-        numba.set_num_threads(1)
-    except Exception:  # pragma: no cover - numba without threading layer
-        pass
-
-
 def write_steps(path: Path, steps: list[dict]) -> None:
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(STEP_FIELDS))
@@ -297,10 +287,14 @@ def summarize(rows: list[dict]) -> dict[str, dict[str, tuple[float, float, int]]
         arms.setdefault(r["arm"], []).append(r)
     out = {}
     for arm, rs in arms.items():
-        for r in rs:  # the online total: control steps, frames and planner
-            parts = [_num(r.get(k)) for k in ("compute_s", "mapping_s", "plan_s")]
-            r.setdefault("online_s", float(np.sum(parts)))
-        cell = {k: mean_ci([_num(r.get(k)) for r in rs]) for k, _, _ in _METRICS if k != "reached"}
+        # the online total: control steps, frames and planner (derived, not stored)
+        online = [sum(_num(r.get(k)) for k in ("compute_s", "mapping_s", "plan_s")) for r in rs]
+        cell = {
+            k: mean_ci([_num(r.get(k)) for r in rs])
+            for k, _, _ in _METRICS
+            if k not in ("reached", "online_s")
+        }
+        cell["online_s"] = mean_ci(online)
         cell["reached"] = mean_ci([1.0 if r["reached"] else 0.0 for r in rs])
         cell["n"] = (float(len(rs)), math.nan, len(rs))
         out[arm] = cell
@@ -417,16 +411,21 @@ def write_report(out, kind: str) -> Path:
     return path
 
 
-def _gt_background(ax, scene: str, voxel: float) -> None:
+def _gt_background(scene: str, voxel: float):
+    """The scene's ground-truth occupied cells as an image and its extent (None for a scene
+    without MJCF geometry): computed once per figure."""
+    from kinova_splat.errors import SceneFormatError
     from kinova_splat.nav.astar import GroundTruthOccupancy
     from kinova_splat.nav.perception_nav import _scene_path
     from kinova_splat.splat.mapping.occupancy import OCCUPIED
 
-    gt = GroundTruthOccupancy(_scene_path(scene), resolution=voxel)
+    try:
+        gt = GroundTruthOccupancy(_scene_path(scene), resolution=voxel)
+    except SceneFormatError:
+        return None
     occ, res, org = gt.layout
     nx, ny = occ.shape
-    ext = (org[0], org[0] + nx * res, org[1], org[1] + ny * res)
-    ax.imshow((occ == OCCUPIED).T, origin="lower", extent=ext, cmap="Greys", alpha=0.6)
+    return (occ == OCCUPIED).T, (org[0], org[0] + nx * res, org[1], org[1] + ny * res)
 
 
 def plot_trajectories(out: Path, rows: list[dict]) -> Path | None:
@@ -441,13 +440,13 @@ def plot_trajectories(out: Path, rows: list[dict]) -> Path | None:
     if not arms:
         return None
     fig, axes = plt.subplots(1, len(arms), figsize=(4.2 * len(arms), 3.4), squeeze=False)
+    background = _gt_background(str(rows[0].get("scene", "indoor")), 0.05)  # one scene
     for ax, arm in zip(axes[0], arms):
         rs = sorted([r for r in rows if r["arm"] == arm], key=lambda r: r["seed"])
         r = rs[0]
-        try:
-            _gt_background(ax, str(r.get("scene", "indoor")), 0.05)
-        except Exception:  # a scene without MJCF geometry: paths alone
-            pass
+        if background is not None:
+            img, ext = background
+            ax.imshow(img, origin="lower", extent=ext, cmap="Greys", alpha=0.6)
         st = read_steps(out / "steps" / f"{_tag(r)}.csv")
         x, y, d = st["x"], st["y"], st["delta_p"]
         col = np.where(~np.isfinite(d), "0.4", np.where(d > 1e-9, "tab:red", "tab:green"))

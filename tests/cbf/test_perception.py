@@ -235,16 +235,16 @@ def test_goal_fade_gradient_matches_finite_differences(robot, barrier_factory):
     for _ in range(3):
         q = home + rng.uniform(-0.01, 0.01, 7)
         robot.update(q)
-        k, g = b._goal_fade(robot, robot.camera_pose(q), goal)
+        k, g, _ = b._goal_fade(robot, robot.camera_pose(q), goal)
         assert 0 < k < b.config.info_ratio
         fd = np.zeros(7)
         for i in range(7):
             dq = np.zeros(7)
             dq[i] = 1e-6
             robot.update(q + dq)
-            kp, _ = b._goal_fade(robot, robot.camera_pose(q + dq), goal)
+            kp, _, _ = b._goal_fade(robot, robot.camera_pose(q + dq), goal)
             robot.update(q - dq)
-            km, _ = b._goal_fade(robot, robot.camera_pose(q - dq), goal)
+            km, _, _ = b._goal_fade(robot, robot.camera_pose(q - dq), goal)
             fd[i] = (kp - km) / 2e-6
         np.testing.assert_allclose(g, fd, rtol=1e-5, atol=1e-8)
 

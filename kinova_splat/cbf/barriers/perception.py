@@ -577,13 +577,16 @@ class PerceptionBarrier(Barrier):
             return 0.0, np.zeros(3)
         return c.info_ratio * (dist / c.goal_radius), c.info_ratio * (e / (dist * c.goal_radius))
 
-    def _goal_fade(self, robot, T_world_cam, goal) -> tuple[float, np.ndarray]:
-        """``κ·s`` and its gradient [nu] over the inputs (:meth:`_goal_fade_position` through
-        ``∂p/∂u``, the world Jacobian of the camera position)."""
+    def _goal_fade(self, robot, T_world_cam, goal) -> tuple[float, np.ndarray, float]:
+        """``κ·s``, its gradient [nu] over the inputs (:meth:`_goal_fade_position` through
+        ``∂p/∂u``, the world Jacobian of the camera position) and its rate along the
+        camera's drift velocity (0 for a robot without ``camera_drift``)."""
         kappa, dp = self._goal_fade_position(T_world_cam, goal)
         if not dp.any():
-            return kappa, np.zeros(robot.nu)
-        return kappa, dp @ robot.camera_jacobian(reference="world")[:3]
+            return kappa, np.zeros(robot.nu), 0.0
+        grad = dp @ robot.camera_jacobian(reference="world")[:3]
+        drift = getattr(robot, "camera_drift", None)
+        return kappa, grad, 0.0 if drift is None else float(dp @ drift(reference="world")[:3])
 
     def reset(self) -> None:
         """Forget ``I_ref`` (a new run: the next view sets it again)."""
@@ -654,11 +657,7 @@ class PerceptionBarrier(Barrier):
                 # the goal view's EIG over this step's mask (held fixed during the step)
                 goal_eig, _ = self.eig(ctx.goal)
                 self.reference = max(float(goal_eig), c.ref_floor)
-                kappa, dp = self._goal_fade_position(T, ctx.goal)
-                if dp.any():
-                    dkappa = dp @ robot.camera_jacobian(reference="world")[:3]
-                    if camera_drift is not None:  # κ·s also moves with the drift
-                        dkappa_drift = float(dp @ camera_drift(reference="world")[:3])
+                kappa, dkappa, dkappa_drift = self._goal_fade(robot, T, ctx.goal)
             elif self.reference is None:
                 self.reference = max(float(eig), c.ref_floor)
             h = eig / self.reference - kappa
