@@ -18,6 +18,10 @@ along filtered episodes toward targets inside / behind / through the shelf):
   the robot's start volume known free, at states of episodes filtered by those rows from
   ``home`` (so the arm stays in the known-free space, as in a run); ``unknown_space_compute``:
   that row's own :meth:`~kinova_splat.cbf.barrier.Barrier.compute` at the same states;
+  ``safety_step_all_full_check``: the same filter whose next-state check computes every
+  checked row in full at ``q + u·dt`` (``FilterConfig.next_state_bounds = False``: no
+  next-value bounds, gradients included), the baseline of the ratio
+  ``safety_step_all_over_full_check``;
 * ``free_space_speed`` (a figure, not a timing): filtered episodes with a nominal asking for
   the full joint speeds (ground-truth map, the default filter: adaptive speed, next-state
   check): the median over free-space steps (true clearance ≥ 0.10 m, nominal at ≥ 99 % of
@@ -31,6 +35,8 @@ share of a step, ``(step − no_env_step)``, per-Gaussian over composite).
 """
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
@@ -267,6 +273,14 @@ def _all_rows(suite: Suite, env, gmap, states_in, n: int) -> None:
     )
     res.extra["rows"] = list(ALL_ROWS)
     suite.results.append(res)
+    # the baseline: the same filter with the next-state check computing every checked row
+    # in full at q + u·dt (no next-value bounds, gradients included)
+    full = SafetyFilter(r, bars, config=replace(filt.config, next_state_bounds=False), world=world)
+    base = _time_filter(
+        full, states, n, "safety_step_all_full_check", {"gaussians": len(gmap), "robot": r.name}
+    )
+    suite.results.append(base)
+    suite.ratios["safety_step_all_over_full_check"] = res.median_ms / base.median_ms
     bar = next(b for b in bars if b.label == "unknown_space")
 
     def compute(i):

@@ -253,6 +253,20 @@ class Barrier(ABC):
     def compute(self, ctx: StepContext) -> BarrierValue:
         """Values [m] and gradients [m, nu] at the robot's current state."""
 
+    def next_value_bound(self, ctx: StepContext, value: BarrierValue, u) -> np.ndarray | None:
+        """A proven lower bound [m] on every row's value at ``q + u·dt`` (the command ``u``
+        held for ``ctx.dt``), from the state of ``value`` alone; None (the default): no such
+        bound, the filter's next-state check evaluates the rows there."""
+        return None
+
+    def values(self, ctx: StepContext) -> tuple[np.ndarray, np.ndarray | None]:
+        """``(h [m], valid [m] or None)`` at the robot's current state: :meth:`compute`
+        without the gradient, for the filter's next-state check, which compares values only.
+        Default: :meth:`compute`'s; a barrier whose gradient costs much overrides it (the
+        values must be the ones :meth:`compute` reports)."""
+        v = self.compute(ctx)
+        return v.h, v.valid
+
     def row_names(self) -> tuple[str, ...]:
         return tuple(f"{self.name}[{i}]" for i in range(self.n_rows()))
 

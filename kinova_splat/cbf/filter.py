@@ -66,8 +66,13 @@ with ``b₀`` the row's bound without its sampled-data buffer (``−α(h)``).  F
 (−5e-7 m with the defaults) step by step on the model, as reported (a pruned soft-min
 reports a lower bound on its exact value, whose jumps as terms cross the cut are below
 ``ε/N``).  Rows whose step bound already proves it
-(``dt·b₀ ≤ −s·Λ_b``) and rows that are exact in discrete time (joint limits) are not
-evaluated again, so the check costs nothing far from obstacles.  A command that falls short
+(``dt·b₀ ≤ −s·Λ_b``), rows whose
+:meth:`~kinova_splat.cbf.barrier.Barrier.next_value_bound` for the solved command proves
+the target (the composite soft-mins: each sphere's displacement bound under that command,
+so a slow sphere near the obstacle and a fast one far from it are told apart) and rows
+that are exact in discrete time (joint limits) are not evaluated again, so the check costs
+nothing far from obstacles; the rows it does evaluate are evaluated without their
+gradients (:meth:`~kinova_splat.cbf.barrier.Barrier.values`).  A command that falls short
 is solved again in a box half the size (the shortfall is quadratic in ``u``), up to
 ``next_state_iters`` times.  If a gap remains, the command with the smallest gap whose
 next state keeps every checked ``h ≥ 0`` is taken (logged, ``short_accepted``): a gap that
@@ -187,6 +192,9 @@ class FilterConfig:
     next_state_check: bool = True
     next_state_iters: int = 4  # re-solves with tightened rows before the brake
     next_state_tol: float = 1e-7  # [units of h] accepted shortfall of h(q + u dt)
+    # the check's shortcuts: proven next-value bounds and value-only evaluation (False:
+    # every checked barrier is computed in full at q + u·dt; the same decisions, slower)
+    next_state_bounds: bool = True
 
 
 @dataclass(frozen=True)
@@ -293,6 +301,7 @@ class SafetyFilter:
         self.retries = 0  # solves that needed the cold retry
         self.relaxations = 0  # solves whose buffers were dropped after a failure
         self.short_accepted = 0  # next-state checks passed on h(q⁺) ≥ 0 alone (see docstring)
+        self.next_state_proven = 0  # barriers whose next-state check a bound proved (per solve)
         self._step = _StepRecord()  # what one solve derives and later stages read
         self._qp: Any = None
         self._dims: tuple[int, int] | None = None
@@ -545,26 +554,50 @@ class SafetyFilter:
                 out.append((b, sl, need))
         return out
 
-    def _shortfall(self, ctx, q, u, hard: Constraint, checks) -> tuple[np.ndarray, float]:
+    def _shortfall(
+        self, ctx, q, u, hard: Constraint, checks, values=None
+    ) -> tuple[np.ndarray, float]:
         """Per hard row, ``max(0, h + dt·b − h(q + u·dt))`` over the rows of ``checks``, and
-        the smallest checked ``h(q + u·dt)`` (inf: none)."""
+        the smallest checked ``h(q + u·dt)`` (inf: none).  A barrier whose
+        :meth:`~kinova_splat.cbf.barrier.Barrier.next_value_bound` proves every checked
+        row's target (and ``h ≥ 0``) for this ``u`` is not evaluated at ``q + u·dt``."""
         robot, dt = self.robot, self.config.dt
         short = np.zeros(hard.m)
         h_next = np.inf
         step = getattr(robot, "step", None)
+        fast = self.config.next_state_bounds
+        if fast and step is None and values is not None:  # the bounds are for q + u·dt
+            todo = []
+            for b, sl, need in checks:
+                lb = b.next_value_bound(ctx, values[b.label], u)
+                if lb is not None:
+                    target = hard.h[sl] + dt * self._step.b_safe[sl]
+                    ok = np.where(need, lb, np.inf)
+                    if np.all(ok >= target) and ok.min() >= 0.0:
+                        self.next_state_proven += 1
+                        h_next = min(h_next, float(ok.min()))
+                        continue
+                todo.append((b, sl, need))
+            checks = todo
+            if not checks:
+                return short, h_next
         robot.update(q + dt * u if step is None else step(q, u, dt))
         try:
             ctx1 = StepContext(robot, ctx.u_ref, ctx.world, dt, ctx.motion)
             for b, sl, need in checks:
-                v1 = b.compute(ctx1)
-                live1 = np.ones(v1.h.size, bool) if v1.valid is None else v1.valid
+                if fast:  # values only: no gradient is needed here
+                    h1, valid1 = b.values(ctx1)
+                else:
+                    v1 = b.compute(ctx1)
+                    h1, valid1 = v1.h, v1.valid
+                live1 = np.ones(h1.size, bool) if valid1 is None else valid1
                 # the discrete CBF condition of h ≥ 0: the row less its sampled-data buffer
                 # (which stays as robustness to the plant's tracking lag)
                 h0 = np.where(need, hard.h[sl], 0.0)
                 target = h0 + dt * self._step.b_safe[sl]
-                gap = np.where(need & live1, target - v1.h, 0.0)
+                gap = np.where(need & live1, target - h1, 0.0)
                 short[sl] = np.maximum(gap, 0.0)
-                checked = v1.h[need & live1]
+                checked = h1[need & live1]
                 if checked.size:
                     h_next = min(h_next, float(checked.min()))
         finally:
@@ -587,7 +620,7 @@ class SafetyFilter:
         t_total = sol[5]
         best = None  # (worst shortfall, sol) of the commands whose h(q⁺) stays ≥ 0
         for it in range(c.next_state_iters + 1):
-            short, h_next = self._shortfall(ctx, q, sol[0][:nv], hard, checks)
+            short, h_next = self._shortfall(ctx, q, sol[0][:nv], hard, checks, values)
             worst = float(short.max(initial=0.0))
             if worst <= c.next_state_tol:
                 return (*sol[:5], t_total, it)

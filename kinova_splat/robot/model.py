@@ -355,9 +355,13 @@ class RobotModel:
             self._masks[id(bodies)] = (bodies, mask)
         return mask
 
-    def point_step_bound(self, bodies, points: np.ndarray, dt: float, scale: float = 1.0):
+    def point_step_bound(
+        self, bodies, points: np.ndarray, dt: float, scale: float = 1.0, speeds=None
+    ):
         """Upper bound [k] on how far world points fixed on ``bodies`` can move in one
-        control period ``dt`` under ANY command in the box ``scale · v_max``.
+        control period ``dt`` under ANY command in the box ``scale · v_max`` (``speeds``
+        [nv] given: in the box ``|q̇_i| ≤ speeds_i``, e.g. ``|u|`` for the bound of one
+        command ``u`` held for ``dt``).
 
         A point moves at ``|ṗ| ≤ Σ_i |q̇_i| d_i`` with ``d_i`` its distance to the axis of
         joint ``i`` (over the joints that move it).  The largest distance ``M`` of the point
@@ -374,20 +378,21 @@ class RobotModel:
         with sampled motions.
         """
         self._ensure(None)
-        v = scale * self.v_max
+        v = scale * self.v_max if speeds is None else np.abs(np.asarray(speeds, dtype=float))
         T = self.joint_transforms()  # [njoints, 4, 4]; joint j (1..) -> dof j-1 (1-dof chain)
         mask = self._support[np.asarray(bodies, dtype=int)]
         P = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
         return _step_bound_kernel(T[1:], P, mask, v, self._axis_col, float(dt))
 
-    def sphere_step_bound(self, dt: float, scale: float = 1.0) -> np.ndarray:
+    def sphere_step_bound(self, dt: float, scale: float = 1.0, speeds=None) -> np.ndarray:
         """:meth:`point_step_bound` of the sphere centres [S] at the current state (cached
         until the next :meth:`update`: several barriers ask each step)."""
+        key = (dt, scale, None if speeds is None else tuple(np.abs(speeds)))
         hit = getattr(self, "_sphere_bound", None)
-        if hit is not None and hit[0] == (dt, scale):
+        if hit is not None and hit[0] == key:
             return hit[1]
-        b = self.point_step_bound(self.spheres.joint_id, self.sphere_centers(), dt, scale)
-        self._sphere_bound = ((dt, scale), b)
+        b = self.point_step_bound(self.spheres.joint_id, self.sphere_centers(), dt, scale, speeds)
+        self._sphere_bound = (key, b)
         return b
 
     def camera_path(self, u: np.ndarray, horizon: int, dt: float) -> np.ndarray:

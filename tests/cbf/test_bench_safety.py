@@ -19,13 +19,16 @@ def test_bench_safety_quick_json(tmp_path):
         "panda_safety_step",
         "no_env_step",
         "safety_step_all",
+        "safety_step_all_full_check",
         "unknown_space_compute",
         "free_space_speed",
     } <= names
     assert all(r["n"] >= 200 and r["median_ms"] > 0 for r in data["results"])
-    assert {"per_gaussian_over_composite", "per_gaussian_env_over_composite_env"} <= set(
-        data["ratios"]
-    )
+    assert {
+        "per_gaussian_over_composite",
+        "per_gaussian_env_over_composite_env",
+        "safety_step_all_over_full_check",
+    } <= set(data["ratios"])
     assert len([r for r in suite.results if r.name == "safety_step"]) == 3
     # the unknown-space row is a part of the whole step; the free-space figure is a share
     # of the joint-velocity limit, next to a safe minimum h

@@ -116,7 +116,9 @@ def _g_softmin(U, log_s, lam, beta, prune_error, x):  # pragma: no cover - numba
 
 
 @nb.njit(cache=True)
-def _softmin_scale_kernel(U, sums, pruned, prune_error, lam, beta, tol, iters):  # pragma: no cover
+def _softmin_terms(sums, pruned, lam):  # pragma: no cover - numba
+    """(log S_s, λ_s) of the spheres with summed pairs, then the pruned pairs' (log mass,
+    max λ): the terms of ``g``."""
     n = 0
     for i in range(sums.shape[0]):
         if sums[i] > 0.0:
@@ -135,6 +137,22 @@ def _softmin_scale_kernel(U, sums, pruned, prune_error, lam, beta, tol, iters): 
     # carry e^{βsλ} beyond floats)
     log_s[n] = np.log(pruned) if pruned > 0.0 else -690.0
     lam_k[n] = lmax
+    return log_s, lam_k, lmax
+
+
+def softmin_step_bound(U, sums, pruned, prune_error, lam, beta) -> float:
+    """``g(1)`` of :func:`softmin_scale_bound`: a lower bound on the reported composite
+    soft-min after one period in which sphere ``s`` moves at most ``lam[s]`` (e.g. the
+    displacement bound of one command held for the period)."""
+    lam = np.ascontiguousarray(lam, dtype=np.float64)
+    sums = np.ascontiguousarray(sums, dtype=np.float64)
+    log_s, lam_k, _ = _softmin_terms(sums, pruned, lam)
+    return float(_g_softmin(U, log_s, lam_k, beta, prune_error, 1.0))
+
+
+@nb.njit(cache=True)
+def _softmin_scale_kernel(U, sums, pruned, prune_error, lam, beta, tol, iters):  # pragma: no cover
+    log_s, lam_k, lmax = _softmin_terms(sums, pruned, lam)
     if _g_softmin(U, log_s, lam_k, beta, prune_error, 1.0) >= tol:
         return 1.0
     g0 = _g_softmin(U, log_s, lam_k, beta, prune_error, 0.0)
@@ -375,11 +393,36 @@ class EnvironmentBarrier(Barrier):
         info = EnvironmentInfo(m, best, int(cnt.sum()), self.prune_error, self.delta)
         return BarrierValue(h, grad, finite, info=info)
 
+    def values(self, ctx: StepContext) -> tuple[np.ndarray, np.ndarray | None]:
+        """Composite mode over the grid index: the row's value without its gradient (the
+        same pass and the same number as :meth:`compute`); otherwise :meth:`compute`'s."""
+        index = self._refresh(ctx.world)
+        if self.mode != "composite" or index is None or len(ctx.world.gmap) == 0:
+            return super().values(ctx)
+        U, S, _, _, _ = index.composite(
+            ctx.robot.sphere_centers(), self.radii, self.delta, self.beta
+        )
+        return np.array([U - np.log(S.sum()) / self.beta - self.prune_error]), None
+
     def step_bound(self, ctx: StepContext, value: BarrierValue) -> float | None:
         """The soft-min of 1-Lipschitz clearances is 1-Lipschitz in the sphere positions:
         ``h`` drops by at most the largest sphere displacement of one period."""
         bound = getattr(ctx.robot, "sphere_step_bound", None)
         return None if bound is None else float(np.max(bound(ctx.dt), initial=0.0))
+
+    def next_value_bound(self, ctx: StepContext, value: BarrierValue, u) -> np.ndarray | None:
+        """Composite mode: :func:`softmin_step_bound` with each sphere's displacement bound
+        under the command ``u`` (``robot.sphere_step_bound(dt, speeds=u)``)."""
+        info = value.info
+        # an arm's per-command displacement bound (RobotModel.point_step_bound's speeds)
+        bound = getattr(ctx.robot, "sphere_step_bound", None)
+        if getattr(ctx.robot, "point_step_bound", None) is None:
+            return None
+        if not isinstance(info, EnvironmentInfo) or info.softmin is None or bound is None:
+            return None
+        U, sums, pruned = info.softmin
+        lam = bound(ctx.dt, speeds=u)
+        return np.array([softmin_step_bound(U, sums, pruned, self.prune_error, lam, self.beta)])
 
     def scale_bound(self, ctx: StepContext, value: BarrierValue, tol: float, lam):
         """Composite mode: :func:`softmin_scale_bound` from each sphere's own displacement

@@ -115,6 +115,27 @@ class SelfCollisionBarrier(Barrier):
         b2 = bound(self._body2, self.witness[:, 1], ctx.dt)
         return float(np.max(b1 + b2))
 
+    def values(self, ctx: StepContext) -> tuple[np.ndarray, np.ndarray | None]:
+        """The rows' values alone: coal's distances (no witness points, normals or
+        Jacobians) less the margin; the same numbers :meth:`compute` reports."""
+        robot = cast(ArmState, ctx.robot)
+        robot.update_geometry()
+        od = robot.geom_data.oMg
+        res, req = self._res, self._req
+        h = np.empty(len(self.geom_pairs))
+        for k in self._coal_pairs:
+            (i, j), (s1, s2) = self.geom_pairs[k], self._shapes[k]
+            res.clear()
+            h[k] = coal.distance(s1, od[i], s2, od[j], req, res)
+        if self._sph_idx.size:
+            c = np.array([M.translation for M in od.tolist()])
+            dn = np.linalg.norm(c[self._sph_g[:, 1]] - c[self._sph_g[:, 0]], axis=1)
+            h[self._sph_idx] = dn - self._sph_r[:, 0] - self._sph_r[:, 1]
+        if not np.all(np.isfinite(h)):
+            k = int(np.flatnonzero(~np.isfinite(h))[0])
+            raise KinovaSplatError(f"coal returned no distance for {self._names[k]}")
+        return h - self.margin, None
+
     def compute(self, ctx: StepContext) -> BarrierValue:
         robot = cast(ArmState, ctx.robot)
         robot.update_geometry()

@@ -92,7 +92,12 @@ import numpy as np
 
 from kinova_splat._validate import as_array
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK, Diagnostics
-from kinova_splat.cbf.barriers.environment import prune_bound, prune_delta, softmin_scale_bound
+from kinova_splat.cbf.barriers.environment import (
+    prune_bound,
+    prune_delta,
+    softmin_scale_bound,
+    softmin_step_bound,
+)
 from kinova_splat.cbf.interface import MapView, StepContext
 from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.cbf.spatial_index import GaussianGridIndex
@@ -313,6 +318,24 @@ class UnknownSpaceBarrier(Barrier):
         bound = getattr(ctx.robot, "sphere_step_bound", None)
         return None if bound is None else float(np.max(bound(ctx.dt), initial=0.0))
 
+    def next_value_bound(self, ctx: StepContext, value: BarrierValue, u) -> np.ndarray | None:
+        """:func:`~.environment.softmin_step_bound` with the moving spheres' displacement
+        bounds under the command ``u``; None where a centre inside the obstacle region set
+        ``h``, or where a sphere could move as far as its own radius (a centre could then
+        pass into the region's interior, whose cells are not indexed)."""
+        info = value.info
+        # an arm's per-command displacement bound (RobotModel.point_step_bound's speeds)
+        bound = getattr(ctx.robot, "sphere_step_bound", None)
+        if getattr(ctx.robot, "point_step_bound", None) is None:
+            return None
+        if not isinstance(info, UnknownSpaceInfo) or info.softmin is None or bound is None:
+            return None
+        U, sums, pruned = info.softmin
+        lam = bound(ctx.dt, speeds=u)[self._moving]
+        if np.any(lam >= self.radii):
+            return None
+        return np.array([softmin_step_bound(U, sums, pruned, self.prune_error, lam, self.beta)])
+
     def scale_bound(self, ctx: StepContext, value: BarrierValue, tol: float, lam):
         """:func:`~.environment.softmin_scale_bound` over the moving spheres' own
         displacement bounds; the default where a centre inside the obstacle region set
@@ -324,6 +347,26 @@ class UnknownSpaceBarrier(Barrier):
         U, sums, pruned = info.softmin
         lam_s = bound(ctx.dt)[self._moving]
         return softmin_scale_bound(U, sums, pruned, self.prune_error, lam_s, self.beta, tol)
+
+    def values(self, ctx: StepContext) -> tuple[np.ndarray, np.ndarray | None]:
+        """The row's value without its gradient (the same numbers as :meth:`compute`)."""
+        grid = ctx.world.occupancy
+        if grid is None or self.n_spheres == 0:
+            return np.full(1, np.inf), np.zeros(1, bool)
+        index = self._refresh(ctx.world, grid)
+        if len(index) == 0:
+            return np.full(1, np.inf), np.zeros(1, bool)
+        P = np.ascontiguousarray(ctx.robot.sphere_centers()[self._moving])
+        U, S, _, _, _ = index.composite(P, self.radii, self.delta, self.beta)
+        h = U - np.log(S.sum()) / self.beta - self.prune_error
+        cells = self.cells
+        assert cells is not None  # set by _refresh
+        inside = cells.inside(P)
+        if inside.any():
+            k = np.flatnonzero(inside)
+            d, _ = cells.nearest(P[k])
+            h = min(h, float(np.min(-d - self.radii[k] - SQRT3_2 * cells.voxel)))
+        return np.array([h]), None
 
     def compute(self, ctx: StepContext) -> BarrierValue:
         robot = ctx.robot
