@@ -295,3 +295,68 @@ def test_analytic_gradient_matches_joint_finite_differences(robot, barrier_facto
         assert err < 1e-3, (k, err, va.grad, vf.grad)
         checked += 1
     assert checked >= 2
+
+
+def test_full_geometry_eig_against_the_observed_fisher(robot, shelf_map):
+    """``geometry_eig = "full"``: the row's EIG is FisherRF's over every prior column of the
+    masked set (means, scales, opacity, colours; per-group damped λ), computed on the support
+    window; the reference renders the whole map in the whole barrier image.  It is larger
+    than the appearance + range EIG of the same view."""
+    from kinova_splat.splat.info.fisher import observed_fisher, relative_damping
+
+    rng = np.random.default_rng(4)
+    n = len(shelf_map)
+    prior = FisherPrior(n)
+    seen = rng.uniform(size=n) > 0.1
+    prior.H[:] = rng.lognormal(-4.0, 1.5, prior.H.shape) * seen[:, None]
+    world = MapView(shelf_map, prior)
+    full = PerceptionBarrier(robot, PerceptionConfig(precision="float64", geometry_eig="full"))
+    part = PerceptionBarrier(robot, PerceptionConfig(precision="float64"))
+    q = robot.configuration("home") + 0.05
+    c_ = ctx(robot, q, world)
+    full.select(c_)
+    part.select(c_)
+    T = robot.camera_pose(q)
+    e_full, _ = full.eig(T)
+    e_part, _ = part.eig(T)
+    W, H = full.config.resolution
+    cam = Camera(intrinsics_from_fovy(full.config.fovy, W, H), W, H, T)
+    Hobs = observed_fisher(shelf_map, cam, params=prior.params, precision="float64")
+    Hp = prior.H / prior.scale_for(W * H)
+    lam = np.zeros(Hp.shape[1])
+    for sl in param_columns(prior.params).values():
+        lam[sl] = relative_damping(Hp[:, sl], 0.1, 1e-6)
+    idx = full._index
+    ref = float(np.sum(Hobs[idx] / (Hp[idx] + lam)))
+    assert ref > 0
+    assert e_full == pytest.approx(ref, rel=1e-6)
+    assert e_full > e_part
+
+
+def test_full_geometry_eig_twist_gradient_matches_joint_finite_differences(robot, world):
+    """The full mode's pose gradient (forward differences over the camera twist, through the
+    LOCAL camera Jacobian) against central differences of the same value over the joints."""
+    from kinova_splat.splat.info.fisher import FisherPrior as FP
+
+    n = len(world.gmap)
+    prior = FP(n)
+    prior.H[:] = np.random.default_rng(6).lognormal(-4.0, 1.5, prior.H.shape)
+    w = MapView(world.gmap, prior)
+    # a tiny step in float64 stays on one smooth piece of the rasteriser (as above)
+    kw = dict(precision="float64", geometry_eig="full", info_threshold_mode="absolute")
+    twist = PerceptionBarrier(robot, PerceptionConfig(fd_eps=1e-8, **kw))
+    joint = PerceptionBarrier(robot, PerceptionConfig(gradient="fd", fd_eps=1e-8, **kw))
+    rng = np.random.default_rng(8)
+    home = robot.configuration("home")
+    checked = 0
+    for k in range(3):
+        q = home + rng.uniform(-0.1, 0.1, 7)
+        va = twist.compute(ctx(robot, q, w, motion=k))
+        vf = joint.compute(ctx(robot, q, w, motion=k))
+        assert va.h[0] == pytest.approx(vf.h[0], rel=1e-12)
+        if va.info.eig <= 0:
+            continue
+        err = np.linalg.norm(va.grad - vf.grad) / np.linalg.norm(vf.grad)
+        assert err < 1e-3, (k, err)
+        checked += 1
+    assert checked >= 2

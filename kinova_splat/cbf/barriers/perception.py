@@ -48,7 +48,12 @@ gradient come from the same kernel; the ray directions are taken at the evaluate
 and held during the step (like the mask and the prior).  What it leaves out of the
 means' Fisher is the image-plane part (``∂α/∂μ``: footprints moving across pixels), whose
 pose gradient needs the renderer's second derivatives (see
-:mod:`kinova_splat.splat.info.eig_grad`).  How close the two EIGs rank views to
+:mod:`kinova_splat.splat.info.eig_grad`).  ``geometry_eig = "full"`` takes FisherRF's EIG
+over every parameter the prior carries instead (means with their image-plane part,
+scales, opacity, colours; each group with its damped ``λ``), rendered on the same support
+window, with the pose gradient by forward differences over the camera twist (6 more
+renders a step, ``fd_eps`` per component; the map, the mask and the support held as in
+the ``"fd"`` mode).  How close the two EIGs rank views to
 FisherRF's EIG over every parameter is measured by
 :mod:`kinova_splat.experiments.eig_study` (docs/protocol.md).
 
@@ -170,7 +175,9 @@ class PerceptionConfig:
     weight_depth: float = 1.0
     # geometry in the EIG: "range" (default) adds each masked Gaussian's position along its
     # viewing ray (information from the depth channel; module docstring); "none": the
-    # appearance parameters only
+    # appearance parameters only; "full": FisherRF's EIG over every parameter the prior
+    # carries (means, scales, opacity, colours), its pose gradient by forward differences
+    # over the camera twist (6 more renders a step)
     geometry_eig: str = "range"
     damping: float = 1e-6  # absolute λ (FisherRF); the floor of the relative one
     damping_rel: float = 0.1  # λ = max(damping, damping_rel · median positive prior)
@@ -258,6 +265,8 @@ class ViewSupport:
     width: int
     height: int
     n_masked_in_view: int
+    ids: np.ndarray  # [n] map indices of the sub-map's Gaussians
+    masked_rows: np.ndarray  # rows of the sub-map in the masked set
 
 
 def _project(means, sigma, R, t, K, guard):
@@ -385,9 +394,9 @@ class PerceptionBarrier(Barrier):
                 f"unknown info_threshold_mode {c.info_threshold_mode!r}; "
                 f"use one of {list(THRESHOLD_MODES)}"
             )
-        if c.geometry_eig not in ("range", "none"):
+        if c.geometry_eig not in ("range", "none", "full"):
             raise UnknownNameError(
-                f"unknown geometry_eig {c.geometry_eig!r}; use 'range' or 'none'"
+                f"unknown geometry_eig {c.geometry_eig!r}; use 'range', 'none' or 'full'"
             )
         if c.geometry_eig == "range" and not c.weight_rgb > 0:
             raise ConfigError("perception: geometry_eig='range' needs weight_rgb > 0")
@@ -404,6 +413,9 @@ class PerceptionBarrier(Barrier):
         self.prior_color = np.zeros((0, 3))
         self.prior_opacity = np.zeros(0)
         self.prior_means = np.zeros((0, 3))
+        self.prior_full = np.zeros((0, 0))  # geometry_eig="full": every prior column
+        self.lam_full = np.zeros(0)  # its per-column λ
+        self.full_params: tuple[str, ...] = ()
         self.K: np.ndarray | None = None
         self.lam_color = self.lam_opacity = self.lam_means = c.damping
         self.reference: float | None = None  # I_ref of the relative mode
@@ -459,6 +471,12 @@ class PerceptionBarrier(Barrier):
         self.lam_color = relative_damping(color, c.damping_rel, c.damping)
         self.lam_opacity = relative_damping(opacity, c.damping_rel, c.damping)
         self.lam_means = relative_damping(means, c.damping_rel, c.damping)
+        if c.geometry_eig == "full" and prior is not None:
+            full = prior.H / prior.scale_for(int(np.prod(c.resolution)))
+            lam = np.full(full.shape[1], c.damping)
+            for sl in param_columns(prior.params).values():  # per parameter group
+                lam[sl] = relative_damping(full[:, sl], c.damping_rel, c.damping)
+            self.prior_full, self.lam_full, self.full_params = full, lam, tuple(prior.params)
         if world.K is not None:
             self.K = world.K
 
@@ -514,25 +532,68 @@ class PerceptionBarrier(Barrier):
         Kc[0, 2] -= u0
         Kc[1, 2] -= v0
         return ViewSupport(
-            self.gmap.subset(sub), wc[sub], wo[sub], Kc, u1 - u0, v1 - v0, int(ok.sum())
+            self.gmap.subset(sub),
+            wc[sub],
+            wo[sub],
+            Kc,
+            u1 - u0,
+            v1 - v0,
+            int(ok.sum()),
+            sub,
+            np.flatnonzero(np.isin(sub, idx)),
         )
 
     def range_weights(self, position) -> np.ndarray:
         """The range term's share of the masked set's colour weights [M] for a camera at
         ``position``: ``(w_depth / w_rgb) / (dᵢᵀ diag(H_prior[μᵢ]) dᵢ + λ_μ)`` with ``dᵢ``
-        the unit ray from the camera to ``μᵢ`` (zeros with ``geometry_eig = "none"``)."""
+        the unit ray from the camera to ``μᵢ`` (zeros unless ``geometry_eig = "range"``)."""
         c = self.config
         idx = self._index
-        if c.geometry_eig == "none" or len(idx) == 0:
+        if c.geometry_eig != "range" or len(idx) == 0:
             return np.zeros(len(idx))
         prior_range = range_prior(self.gmap.means[idx], self.prior_means[idx], position)
         return (c.weight_depth / c.weight_rgb) / (prior_range + self.lam_means)
+
+    def _eig_full(self, sup: ViewSupport, T_world_cam) -> float:
+        """FisherRF's EIG over every prior column of the masked Gaussians in the support
+        (``geometry_eig = "full"``), with the per-group damped λ."""
+        from kinova_splat.camera import Camera
+        from kinova_splat.splat.info.fisher import observed_fisher
+
+        c = self.config
+        with _numba_threads(c.threads):
+            H = observed_fisher(
+                sup.gmap,
+                Camera(sup.K, sup.width, sup.height, np.asarray(T_world_cam, float)),
+                weight_rgb=c.weight_rgb,
+                weight_depth=c.weight_depth,
+                params=self.full_params,
+                precision=c.precision,
+            )
+        rows = sup.masked_rows
+        return float(np.sum(H[rows] / (self.prior_full[sup.ids[rows]] + self.lam_full)))
 
     def _eig_on(self, sup: ViewSupport, T_world_cam, with_grad: bool):
         from kinova_splat.camera import Camera
         from kinova_splat.splat.info.eig_grad import appearance_eig
 
         c = self.config
+        if c.geometry_eig == "full":
+            e = self._eig_full(sup, T_world_cam)
+            if not with_grad:
+                return e, None
+            # ∂EIG/∂ξ by forward differences over the camera twist (right perturbation,
+            # camera frame, linear then angular: the LOCAL Jacobian's convention)
+            import pinocchio as pin
+
+            T = np.asarray(T_world_cam, float)
+            g = np.zeros(6)
+            for k in range(6):
+                xi = np.zeros(6)
+                xi[k] = c.fd_eps
+                Tp = T @ pin.exp6(pin.Motion(xi)).homogeneous
+                g[k] = (self._eig_full(sup, Tp) - e) / c.fd_eps
+            return e, g
         with _numba_threads(c.threads):
             return appearance_eig(
                 sup.gmap,
