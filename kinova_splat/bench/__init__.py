@@ -8,6 +8,10 @@ The JSON written by ``--json PATH`` has the shape::
     {"suite": str,
      "results": [{"name": str, "params": {...}, "median_ms": float, "p90_ms": float, "n": int}],
      "ratios": {name: float}}
+
+A suite may also register figures (``Suite.figures``: name → a function that writes a PNG
+to the path it is given); with ``--json PATH`` they are written beside it, as
+``<PATH stem>_<name>.png``.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ class Suite:
     suite: str
     results: list[Result] = field(default_factory=list)
     ratios: dict[str, float] = field(default_factory=dict)
+    figures: dict[str, Callable[[Path], None]] = field(default_factory=dict)
 
     def get(self, name: str, **params) -> Result:
         for r in self.results:
@@ -106,4 +111,8 @@ def run_suite(name: str, quick: bool = False, json_path: str | None = None) -> S
     if json_path:
         Path(json_path).parent.mkdir(parents=True, exist_ok=True)
         Path(json_path).write_text(json.dumps(suite.to_json(), indent=2))
+        for fig, write in suite.figures.items():
+            out = Path(json_path).with_name(f"{Path(json_path).stem}_{fig}.png")
+            write(out)
+            print(f"figure {fig}: {out}")
     return suite

@@ -312,6 +312,7 @@ def _free_space_speed(suite: Suite, env, gmap, quick: bool) -> None:
     fractions: list[float] = []
     times: list[float] = []
     h_min, steps = np.inf, 0
+    every: list[tuple[float, float, bool, float]] = []  # (clearance, share, full ask, h_min)
     for k in range(4 if quick else 12):
         env.reset(r.configuration("home") + rng.normal(size=r.nq) * 0.05)
         target = np.asarray(TARGETS[k % len(TARGETS)])
@@ -322,9 +323,12 @@ def _free_space_speed(suite: Suite, env, gmap, quick: bool) -> None:
             times.append(res.step_ms)
             h_min = min(h_min, res.h_min)
             steps += 1
-            asks_full = np.max(np.abs(u_ref) / r.v_max) >= 0.99
-            if asks_full and true_clearance(env, distmax=0.2) >= 0.10:
-                fractions.append(float(np.max(np.abs(res.u) / r.v_max)))
+            asks_full = bool(np.max(np.abs(u_ref) / r.v_max) >= 0.99)
+            clearance = true_clearance(env, distmax=0.2)
+            share = float(np.max(np.abs(res.u) / r.v_max))
+            every.append((clearance, share, asks_full, float(res.h_min)))
+            if asks_full and clearance >= 0.10:
+                fractions.append(share)
             env.step(res.u)
     med = float(np.median(fractions)) if fractions else float("nan")
     t = np.array(times)
@@ -339,3 +343,33 @@ def _free_space_speed(suite: Suite, env, gmap, quick: bool) -> None:
         )
     )
     suite.ratios["free_space_velocity_fraction"] = med
+    suite.figures["free_space_speed"] = lambda path: _plot_free_space_speed(
+        path, np.array(every), med, float(h_min)
+    )
+
+
+def _plot_free_space_speed(path, data: np.ndarray, med: float, h_min: float) -> None:
+    """The share of the joint-velocity limit the filtered arm used at each step against its
+    true clearance (steps whose nominal asked for the full speed in colour), the 0.9 target
+    and the 0.10 m free-space line; the title gives the median share and the minimum h."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    if len(data):
+        clear = np.minimum(data[:, 0], 0.2)  # true_clearance is capped at its distmax
+        full = data[:, 2] > 0.5
+        ax.scatter(clear[~full], data[~full, 1], s=6, c="0.6", label="nominal below the limit")
+        ax.scatter(clear[full], data[full, 1], s=6, c="C0", label="nominal at the limit")
+    ax.axhline(0.9, color="C3", ls="--", lw=1, label="target 0.9")
+    ax.axvline(0.10, color="k", ls=":", lw=1, label="free space (≥ 0.10 m)")
+    ax.set_xlabel("true clearance [m] (capped at 0.2)")
+    ax.set_ylabel("max_i |u_i| / v_max,i")
+    ax.set_ylim(0, 1.05)
+    ax.set_title(f"filtered arm speed: median {med:.2f} in free space, min hard h = {h_min:.4f} m")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

@@ -36,3 +36,6 @@ def test_bench_safety_quick_json(tmp_path):
     fs = suite.get("free_space_speed")
     assert 0 < fs.extra["median_fraction"] <= 1 + 1e-9 and fs.extra["free_steps"] > 0
     assert fs.extra["min_h"] >= -1e-6
+    # the figure beside the JSON: the speed share against the true clearance
+    fig = tmp_path / "safety_free_space_speed.png"
+    assert fig.stat().st_size > 10_000
