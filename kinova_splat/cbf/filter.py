@@ -193,7 +193,9 @@ class FilterConfig:
     next_state_iters: int = 4  # re-solves with tightened rows before the brake
     next_state_tol: float = 1e-7  # [units of h] accepted shortfall of h(q + u dt)
     # the check's shortcuts: proven next-value bounds and value-only evaluation (False:
-    # every checked barrier is computed in full at q + u·dt; the same decisions, slower)
+    # every checked barrier is computed in full at q + u·dt, slower; the decisions of one
+    # check are the same, later values differ in the last digits through the soft-mins'
+    # warm start, below their pruning bound)
     next_state_bounds: bool = True
 
 

@@ -49,8 +49,9 @@ def test_values_equal_compute(robot, free_radius):
             h, valid = b.values(ctx)
             v = b.compute(ctx)
             np.testing.assert_array_equal(h, v.h, err_msg=b.label)
-            if v.valid is not None and valid is not None:
-                np.testing.assert_array_equal(valid, v.valid, err_msg=b.label)
+            live = np.ones(h.size, bool) if valid is None else valid  # None: every row live
+            ref = np.ones(v.h.size, bool) if v.valid is None else v.valid
+            np.testing.assert_array_equal(live, ref, err_msg=b.label)
             if b.label == "unknown_space" and v.info.softmin is None:
                 inside_seen = True  # a centre inside the obstacle region set h
     if free_radius < 0.3:
@@ -136,3 +137,80 @@ def test_filtered_commands_meet_the_next_state_condition_where_a_bound_proved_it
             q = q_next
     assert steps >= 150
     assert filt.next_state_proven > 0  # the bound settled some checks
+
+
+def test_unknown_space_bound_at_the_edge_of_a_grid_without_the_outside_shell(robot):
+    """Without the outside shell (``outside=False``) nothing is indexed beyond the grid box,
+    yet a centre beyond it counts as inside: a sphere 0.5 mm below the box's top face, pushed
+    up, must get no bound (or a true one), never one above the value at ``q + u·dt``."""
+    from kinova_splat.cbf.barriers.unknown_space import UnknownSpaceBarrier
+
+    q = robot.configuration("home")
+    robot.update(q)
+    moving = np.asarray(robot.spheres.moving, bool)
+    top = robot.sphere_centers()[moving][:, 2].max()
+    v = 0.02
+    lower = np.array([-0.7, -0.8, top + 0.0005 - 41 * v])
+    g = OccupancyGrid(lower=tuple(lower), upper=(0.9, 0.8, lower[2] + 41 * v), voxel=v)
+    g.log_odds[:] = -g.clamp  # all free but a far unknown block
+    g.touched[:] = True
+    g.log_odds[:3, :3, :3] = 0.0
+    g.touched[:3, :3, :3] = False
+    world = MapView(occupancy=g)
+    bar = UnknownSpaceBarrier(robot, outside=False)
+    dt = 0.02
+    ctx = StepContext(robot, np.zeros(robot.nu), world, dt)
+    value = bar.compute(ctx)
+    assert value.h[0] > 0.1
+    rng = np.random.default_rng(1)
+    lo, hi = robot.control_bounds()
+    left = 0
+    for scale in (0.1, 0.3, 1.0):
+        for _ in range(60):
+            u = scale * rng.uniform(lo, hi)
+            robot.update(q)
+            lb = bar.next_value_bound(ctx, value, u)
+            robot.update(q + dt * u)
+            out = bar.cells.inside(robot.sphere_centers()[moving]).any()
+            left += bool(out)
+            if lb is not None:
+                h1 = bar.compute(StepContext(robot, np.zeros(robot.nu), world, dt)).h[0]
+                assert lb[0] <= h1 + 1e-12, (scale, lb[0], h1)
+    assert left > 0  # some commands do take a centre out of the box
+
+
+def test_the_shortcuts_return_the_commands_of_the_full_check(robot):
+    """On the same states, a fresh filter with the next-state shortcuts and one without
+    (``next_state_bounds=False``) return the same commands (to the last digits the
+    soft-mins' warm start leaves), while the shortcut settles checks without evaluating
+    them."""
+    from kinova_splat.cbf import FilterConfig, SafetyFilter
+
+    rng = np.random.default_rng(12)
+    gmap = random_map(rng, 3000, lo=(0.6, -0.5, 0.0))
+    world = MapView(gmap, occupancy=_grid(robot, rng, 0.55, holes=0.0))
+    names = ("joint_limits", "self_collision", "environment", "unknown_space")
+
+    def make(flag):
+        bars = build_barriers([BarrierSpec(n) for n in names], robot)
+        cfg = FilterConfig(near_velocity_scale=1.0, next_state_bounds=flag)
+        return SafetyFilter(robot, bars, config=cfg, world=world)
+
+    home = robot.configuration("home")
+    states, q = [], home.copy()
+    goal = home + rng.normal(size=robot.nq) * 0.8
+    walker = make(True)
+    for _ in range(40):  # states along one filtered motion
+        u_ref = np.clip(10.0 * (goal - q), -robot.v_max, robot.v_max)
+        states.append((q.copy(), u_ref))
+        q = q + walker.config.dt * walker.solve(q, u_ref).u
+    proven = 0
+    for q, u_ref in states:
+        fast, full = make(True), make(False)
+        a, b = fast.solve(q, u_ref), full.solve(q, u_ref)
+        assert a.fallback == b.fallback
+        # the map view's grid indices (and the soft-mins' warm start in them) are shared by
+        # both filters, so the rows at q differ in the last digits (below the pruning bound)
+        np.testing.assert_allclose(a.u, b.u, atol=1e-5)
+        proven += fast.next_state_proven
+    assert proven > 0

@@ -306,9 +306,12 @@ def test_full_geometry_eig_against_the_observed_fisher(robot, shelf_map):
 
     rng = np.random.default_rng(4)
     n = len(shelf_map)
-    prior = FisherPrior(n)
+    prior = FisherPrior(n, pixels=160 * 120)  # a reference image larger than the barrier's
     seen = rng.uniform(size=n) > 0.1
     prior.H[:] = rng.lognormal(-4.0, 1.5, prior.H.shape) * seen[:, None]
+    # parameter groups on different scales, so that one λ per group differs from a global one
+    for k, sl in enumerate(param_columns(prior.params).values()):
+        prior.H[:, sl] *= 10.0 ** (2 * k - 3)
     world = MapView(shelf_map, prior)
     full = PerceptionBarrier(robot, PerceptionConfig(precision="float64", geometry_eig="full"))
     part = PerceptionBarrier(robot, PerceptionConfig(precision="float64"))

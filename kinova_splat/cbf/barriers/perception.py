@@ -182,7 +182,9 @@ class PerceptionConfig:
     damping: float = 1e-6  # absolute λ (FisherRF); the floor of the relative one
     damping_rel: float = 0.1  # λ = max(damping, damping_rel · median positive prior)
     gradient: str = "analytic"  # "analytic" or "fd"
-    fd_eps: float = 1e-4  # [rad] joint step of the FD gradient
+    # [rad] joint step of the FD gradient; with geometry_eig="full" also the twist step of
+    # its gradient ([m] for the linear, [rad] for the angular components)
+    fd_eps: float = 1e-4
     max_masked: int = 20000  # cap on the masked set (nearest to the path kept)
     cull_guard: float = 3.5  # σ band of the support window / frustum cull
     precision: str = "float32"  # raster precision of the EIG

@@ -117,7 +117,9 @@ class SelfCollisionBarrier(Barrier):
 
     def values(self, ctx: StepContext) -> tuple[np.ndarray, np.ndarray | None]:
         """The rows' values alone: coal's distances (no witness points, normals or
-        Jacobians) less the margin; the same numbers :meth:`compute` reports."""
+        Jacobians) less the margin; the same numbers :meth:`compute` reports (which also
+        raises where coal gives no normal; the values need none).  The witness points
+        of the last :meth:`compute` are left as they are."""
         robot = cast(ArmState, ctx.robot)
         robot.update_geometry()
         od = robot.geom_data.oMg

@@ -321,8 +321,17 @@ class UnknownSpaceBarrier(Barrier):
     def next_value_bound(self, ctx: StepContext, value: BarrierValue, u) -> np.ndarray | None:
         """:func:`~.environment.softmin_step_bound` with the moving spheres' displacement
         bounds under the command ``u``; None where a centre inside the obstacle region set
-        ``h``, or where a sphere could move as far as its own radius (a centre could then
-        pass into the region's interior, whose cells are not indexed)."""
+        ``h``, where a sphere could move as far as its own radius (a centre could then
+        pass into the region's interior, whose cells are not indexed), or where a centre
+        could leave the grid box (beyond it everything counts as inside, and the shell
+        cells there may be left out: ``outside=False``, or below a known plane).
+
+        Why that suffices: with the bound ``≥ 0`` every sphere keeps its radius from every
+        indexed cell centre at ``q + u·dt``; a centre that stays in the box and moves less
+        than its radius cannot have crossed a face between a non-obstacle and an obstacle
+        cell (such a cell is indexed, and the crossing point lies within ``½√3·v`` of its
+        centre), so it is not inside at ``q + u·dt`` and the value there is the soft-min the
+        bound bounds."""
         info = value.info
         # an arm's per-command displacement bound (RobotModel.point_step_bound's speeds)
         bound = getattr(ctx.robot, "sphere_step_bound", None)
@@ -333,6 +342,12 @@ class UnknownSpaceBarrier(Barrier):
         U, sums, pruned = info.softmin
         lam = bound(ctx.dt, speeds=u)[self._moving]
         if np.any(lam >= self.radii):
+            return None
+        grid = ctx.world.occupancy
+        P = ctx.robot.sphere_centers()[self._moving]
+        lo = np.asarray(grid.lower, float)
+        hi = lo + np.asarray(grid.shape, float) * grid.voxel
+        if np.any(np.minimum(P - lo, hi - P).min(axis=1) <= lam):
             return None
         return np.array([softmin_step_bound(U, sums, pruned, self.prune_error, lam, self.beta)])
 
