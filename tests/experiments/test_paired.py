@@ -94,8 +94,8 @@ def test_the_slack_weight_varies_over_a_closed_loop_episode(pair):
     reason=(
         "open (issue 12): the perception row does not yet gather more information along "
         "the path than the nominal; on this seeded pair (quick protocol, FisherRF, seed 0) "
-        "EIG along the path per frame is 520.9 (Splat-CBF) vs 552.2 (Safety-Only), while "
-        "the EIG of the motion frames over the whole map is 6925 vs 6367 "
+        "EIG along the path per frame is 545.0 (Splat-CBF) vs 552.4 (Safety-Only), while "
+        "the EIG of the motion frames over the whole map is 6809 vs 6365 "
         "(docs/protocol.md, 'Does the row gather more?')"
     ),
 )
