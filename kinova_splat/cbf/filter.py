@@ -556,9 +556,7 @@ class SafetyFilter:
                 out.append((b, sl, need))
         return out
 
-    def _shortfall(
-        self, ctx, q, u, hard: Constraint, checks, values=None
-    ) -> tuple[np.ndarray, float]:
+    def _shortfall(self, ctx, q, u, hard: Constraint, checks, values) -> tuple[np.ndarray, float]:
         """Per hard row, ``max(0, h + dt·b − h(q + u·dt))`` over the rows of ``checks``, and
         the smallest checked ``h(q + u·dt)`` (inf: none).  A barrier whose
         :meth:`~kinova_splat.cbf.barrier.Barrier.next_value_bound` proves every checked
@@ -568,7 +566,7 @@ class SafetyFilter:
         h_next = np.inf
         step = getattr(robot, "step", None)
         fast = self.config.next_state_bounds
-        if fast and step is None and values is not None:  # the bounds are for q + u·dt
+        if fast and step is None:  # the bounds are for q + u·dt
             todo = []
             for b, sl, need in checks:
                 lb = b.next_value_bound(ctx, values[b.label], u)

@@ -382,7 +382,7 @@ def plan_2d(
 
 
 # ---------------------------------------------------------------------------- 3-D map
-def _band_layers(grid: OccupancyGrid, z_band) -> tuple[int, int]:
+def band_layers(grid: OccupancyGrid, z_band) -> tuple[int, int]:
     """Voxel layers ``k0:k1`` of ``grid`` that overlap the height band ``z_band``."""
     zb = as_array("z_band", z_band, (2,))
     if not zb[1] > zb[0]:
@@ -414,7 +414,7 @@ def project_occupancy(grid: OccupancyGrid, z_band) -> tuple[np.ndarray, float, n
     """
     if not isinstance(grid, OccupancyGrid):
         raise ParameterError(f"grid: expected an OccupancyGrid, got {type(grid).__name__}")
-    k0, k1 = _band_layers(grid, z_band)
+    k0, k1 = band_layers(grid, z_band)
     band = grid.state()[:, :, k0:k1]
     occ2d = np.full(band.shape[:2], UNKNOWN, dtype=np.int8)
     occ2d[np.all(band == FREE, axis=2)] = FREE
@@ -520,7 +520,7 @@ class GroundTruthOccupancy:
     ) -> GroundTruthOccupancy:
         """The ground truth on ``grid``'s x–y cells, over the voxel layers that
         :func:`project_occupancy` takes for ``z_band``."""
-        k0, k1 = _band_layers(grid, z_band)
+        k0, k1 = band_layers(grid, z_band)
         lz, v = float(grid.lower[2]), grid.voxel
         hi = grid.lower[:2] + v * np.array(grid.shape[:2])
         return cls(scene, v, (lz + k0 * v, lz + k1 * v), (grid.lower[:2], hi))
@@ -629,6 +629,7 @@ class GroundTruthOccupancy:
 
 
 __all__ = [
+    "band_layers",
     "DEFAULT_Z_BAND",
     "INDOOR_SCENE",
     "GroundTruthOccupancy",

@@ -510,7 +510,7 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     from kinova_splat.nav.astar import (
         GroundTruthOccupancy,
         NoPathError,
-        _band_layers,
+        band_layers,
         nav_start_goal,
         path_length,
         plan_2d,
@@ -545,7 +545,7 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     lower = (float(org[0]), float(org[1]), 0.0)
     upper = (float(org[0] + nx * res_gt), float(org[1] + ny * res_gt), cfg.grid_top)
     grid = OccupancyGrid(lower=lower, upper=upper, voxel=cfg.voxel)
-    k0, k1 = _band_layers(grid, z_band)  # the planner's layers (project_occupancy)
+    k0, k1 = band_layers(grid, z_band)  # the planner's layers (project_occupancy)
     known_cols = gt.occupancy != UNKNOWN  # every ground-truth column (free or occupied)
 
     x0 = np.r_[start, 0.0] if cfg.robot == "bicycle" else start.copy()

@@ -55,6 +55,12 @@ def ctx(robot, q, world, u=U_TOWARD, motion=0):
     return StepContext.at(robot, q, u, world, motion=motion)
 
 
+def barrier_image(b, T):
+    """The whole barrier image (no support window) of the view ``T``: the reference camera."""
+    W, H = b.config.resolution
+    return Camera(intrinsics_from_fovy(b.config.fovy, W, H), W, H, T)
+
+
 def test_mask_is_the_union_of_balls(robot, shelf_map, world):
     cfg = PerceptionConfig(view_lookahead=(), min_lookahead=0.0)
     mask = TrajectoryMask(cfg)
@@ -108,8 +114,7 @@ def test_support_window_render_equals_full_render(robot, barrier_factory, shelf_
     assert len(sup.gmap) < len(shelf_map)
     eig, g = b.eig(T, with_grad=True)
     # reference: the whole map in the whole barrier image
-    W, H = b.config.resolution
-    cam = Camera(intrinsics_from_fovy(b.config.fovy, W, H), W, H, T)
+    cam = barrier_image(b, T)
     wc = np.zeros(len(shelf_map))
     wo = np.zeros(len(shelf_map))
     wc[b._index], wo[b._index] = b._w_color + b.range_weights(T[:3, 3]), b._w_opacity
@@ -135,8 +140,8 @@ def test_range_term_against_the_observed_fisher(robot, barrier_factory, shelf_ma
     T = robot.camera_pose(q)
     e_rng, _ = rng_b.eig(T)
     e_app, _ = app_b.eig(T)
+    cam = barrier_image(rng_b, T)
     W, H = rng_b.config.resolution
-    cam = Camera(intrinsics_from_fovy(rng_b.config.fovy, W, H), W, H, T)
     Hobs = observed_fisher(shelf_map, cam, weight_rgb=1.0, weight_depth=wd, precision="float64")
     prior = world.fisher_prior
     cols = param_columns(prior.params)
@@ -322,8 +327,8 @@ def test_full_geometry_eig_against_the_observed_fisher(robot, shelf_map):
     T = robot.camera_pose(q)
     e_full, _ = full.eig(T)
     e_part, _ = part.eig(T)
+    cam = barrier_image(full, T)
     W, H = full.config.resolution
-    cam = Camera(intrinsics_from_fovy(full.config.fovy, W, H), W, H, T)
     Hobs = observed_fisher(shelf_map, cam, params=prior.params, precision="float64")
     Hp = prior.H / prior.scale_for(W * H)
     lam = np.zeros(Hp.shape[1])

@@ -150,6 +150,18 @@ def softmin_step_bound(U, sums, pruned, prune_error, lam, beta) -> float:
     return float(_g_softmin(U, log_s, lam_k, beta, prune_error, 1.0))
 
 
+def softmin_next_value(robot, dt: float, u, softmin, prune_error: float, beta: float, subset):
+    """The composite soft-min's proven value bound at ``q + u·dt`` (robot at ``q``) and the
+    spheres' displacement bounds under ``u`` (``subset``: the barrier's spheres), or None
+    where there is none: no ``softmin`` state, or a robot without the arm's per-command
+    displacement bound (``RobotModel.point_step_bound``'s ``speeds``)."""
+    if softmin is None or getattr(robot, "point_step_bound", None) is None:
+        return None
+    U, sums, pruned = softmin
+    lam = robot.sphere_step_bound(dt, speeds=u)[subset]
+    return softmin_step_bound(U, sums, pruned, prune_error, lam, beta), lam
+
+
 @nb.njit(cache=True)
 def _softmin_scale_kernel(U, sums, pruned, prune_error, lam, beta, tol, iters):  # pragma: no cover
     log_s, lam_k, lmax = _softmin_terms(sums, pruned, lam)
@@ -414,15 +426,12 @@ class EnvironmentBarrier(Barrier):
         """Composite mode: :func:`softmin_step_bound` with each sphere's displacement bound
         under the command ``u`` (``robot.sphere_step_bound(dt, speeds=u)``)."""
         info = value.info
-        # an arm's per-command displacement bound (RobotModel.point_step_bound's speeds)
-        bound = getattr(ctx.robot, "sphere_step_bound", None)
-        if getattr(ctx.robot, "point_step_bound", None) is None:
+        if not isinstance(info, EnvironmentInfo):
             return None
-        if not isinstance(info, EnvironmentInfo) or info.softmin is None or bound is None:
-            return None
-        U, sums, pruned = info.softmin
-        lam = bound(ctx.dt, speeds=u)
-        return np.array([softmin_step_bound(U, sums, pruned, self.prune_error, lam, self.beta)])
+        out = softmin_next_value(
+            ctx.robot, ctx.dt, u, info.softmin, self.prune_error, self.beta, slice(None)
+        )
+        return None if out is None else np.array([out[0]])
 
     def scale_bound(self, ctx: StepContext, value: BarrierValue, tol: float, lam):
         """Composite mode: :func:`softmin_scale_bound` from each sphere's own displacement

@@ -268,7 +268,7 @@ class ViewSupport:
     height: int
     n_masked_in_view: int
     ids: np.ndarray  # [n] map indices of the sub-map's Gaussians
-    masked_rows: np.ndarray  # rows of the sub-map in the masked set
+    masked_rows: np.ndarray  # rows of the sub-map in the masked set ("full" EIG only)
 
 
 def _project(means, sigma, R, t, K, guard):
@@ -542,7 +542,7 @@ class PerceptionBarrier(Barrier):
             v1 - v0,
             int(ok.sum()),
             sub,
-            np.flatnonzero(np.isin(sub, idx)),
+            np.flatnonzero(np.isin(sub, idx)) if c.geometry_eig == "full" else sub[:0],
         )
 
     def range_weights(self, position) -> np.ndarray:

@@ -95,8 +95,8 @@ from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK, Diagnostics
 from kinova_splat.cbf.barriers.environment import (
     prune_bound,
     prune_delta,
+    softmin_next_value,
     softmin_scale_bound,
-    softmin_step_bound,
 )
 from kinova_splat.cbf.interface import MapView, StepContext
 from kinova_splat.cbf.registry import register_barrier
@@ -333,14 +333,14 @@ class UnknownSpaceBarrier(Barrier):
         centre), so it is not inside at ``q + u·dt`` and the value there is the soft-min the
         bound bounds."""
         info = value.info
-        # an arm's per-command displacement bound (RobotModel.point_step_bound's speeds)
-        bound = getattr(ctx.robot, "sphere_step_bound", None)
-        if getattr(ctx.robot, "point_step_bound", None) is None:
+        if not isinstance(info, UnknownSpaceInfo):
             return None
-        if not isinstance(info, UnknownSpaceInfo) or info.softmin is None or bound is None:
+        out = softmin_next_value(
+            ctx.robot, ctx.dt, u, info.softmin, self.prune_error, self.beta, self._moving
+        )
+        if out is None:
             return None
-        U, sums, pruned = info.softmin
-        lam = bound(ctx.dt, speeds=u)[self._moving]
+        bound, lam = out
         if np.any(lam >= self.radii):
             return None
         grid = ctx.world.occupancy
@@ -349,7 +349,7 @@ class UnknownSpaceBarrier(Barrier):
         hi = lo + np.asarray(grid.shape, float) * grid.voxel
         if np.any(np.minimum(P - lo, hi - P).min(axis=1) <= lam):
             return None
-        return np.array([softmin_step_bound(U, sums, pruned, self.prune_error, lam, self.beta)])
+        return np.array([bound])
 
     def scale_bound(self, ctx: StepContext, value: BarrierValue, tol: float, lam):
         """:func:`~.environment.softmin_scale_bound` over the moving spheres' own
