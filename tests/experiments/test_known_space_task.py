@@ -1,0 +1,39 @@
+"""The task pose and declared known space (docs/protocol.md, "Why no run reaches the task
+pose"): the task motion stops short because its posture swings the upper arm into the
+column above the robot's mount, which no wrist frame can observe.  A scene that declares
+that column known free (a ``known_free`` box site, docs/scenes.md) opens exactly that:
+the same protocol then reaches the task pose, with no contact and every hard row kept."""
+
+import numpy as np
+import pytest
+
+from kinova_splat.experiments.shelf import ShelfRun, quick_config
+from kinova_splat.sim.shelf_env import DEFAULT_SCENE
+
+COLUMN = '<site name="known_free_column" type="box" pos="0.1 0 0.7" size="0.35 0.35 0.45"/>'
+HARD = ("joint_limits", "self_collision", "singularity", "environment", "halfspace")
+
+
+@pytest.fixture(scope="module")
+def scene_with_column(tmp_path_factory):
+    text = DEFAULT_SCENE.read_text()
+    anchor = '<site name="robot_mount"'
+    assert text.count(anchor) == 1
+    path = tmp_path_factory.mktemp("scene") / "shelf_known_column.xml"
+    path.write_text(text.replace(anchor, COLUMN + "\n    " + anchor))
+    return path
+
+
+@pytest.mark.slow
+def test_a_declared_known_free_column_opens_the_task_pose(scene_with_column):
+    cfg = quick_config(scene_with_column)
+    cfg.heldout_views = 2
+    run = ShelfRun("random", "safety_only", 0, cfg)
+    row = run.run()
+    task = [s for s in run.steps if s["phase"] == "task"]
+    assert row["task_reached"], task[-1]["goal_error"]
+    assert task[-1]["goal_error"] < cfg.goal_tolerance
+    assert row["contacts"] == 0
+    for name in (*HARD, "unknown_space"):
+        h = np.array([s[f"h_{name}"] for s in run.steps], dtype=float)
+        assert np.nanmin(h) >= -1e-6, name
