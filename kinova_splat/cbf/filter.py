@@ -39,9 +39,13 @@ mechanisms make the step safe at the arm's full speed (``speed="adaptive"``, the
 
 *Speed scaling.*  The box is scaled each step by
 
-    s = min(velocity_scale, max(near_velocity_scale, min_b (h_b − tol) / Λ_b))
+    s = min(velocity_scale, max(near_velocity_scale, min_b s_b))
 
-where ``Λ_b`` (:meth:`~kinova_splat.cbf.barrier.Barrier.step_bound`) bounds how much
+with ``s_b`` (:meth:`~kinova_splat.cbf.barrier.Barrier.scale_bound`) the largest share of
+the box under which barrier ``b`` proves ``h_b(q⁺) ≥ tol`` whatever the command: by default
+``(h_b − tol) / Λ_b``, the composite soft-mins (environment, unknown space) bounding each
+sphere's own displacement instead (``environment.softmin_scale_bound``, docs/barriers.md).
+``Λ_b`` (:meth:`~kinova_splat.cbf.barrier.Barrier.step_bound`) bounds how much
 barrier ``b`` can drop in one period under *any* command of the full box: for the
 distance barriers (environment, unknown space, planes, per-Gaussian) the largest sphere
 displacement of one period (their soft-min is 1-Lipschitz in the sphere positions; the
@@ -168,7 +172,8 @@ class FilterConfig:
     pinv_damping: float = 1e-3  # damping of J⁺ [m]
     # the input box, as a share of the robot's limits (see "Speed" in the module docstring):
     # speed="adaptive" (default): s·limits with
-    # s = min(velocity_scale, max(near_velocity_scale, min_b (h_b − tol)/Λ_b));
+    # s = min(velocity_scale, max(near_velocity_scale, min_b scale_bound_b)),
+    # scale_bound_b by default (h_b − tol)/Λ_b;
     # speed="fixed": velocity_scale·limits always
     speed: str = "adaptive"
     velocity_scale: float = 1.0

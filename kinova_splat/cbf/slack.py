@@ -6,7 +6,10 @@ Soft rows are ``A u + δ ≥ b`` with cost ``½ ξ δ²``.  The weight follows::
     z_k  = μ δ̄_k + a exp(−d_k / d_0)            (urgency: neglect + frontier proximity)
     ξ_k  = ξ_min + (ξ_max − ξ_min)(1 − e^{−z_k}) (bounded, monotone)
 
-``d_k`` is the distance from the predicted path to the map frontier (``inf`` when unknown).
+``d_k`` is the perception row's frontier cue (``inf`` when unknown): by default the free run
+ahead of the motion to the first voxel not known free, with ``frontier_mode = "path"`` the
+paper's distance from the predicted path to the map frontier
+(:class:`~kinova_splat.cbf.barriers.perception.PerceptionConfig`).
 Modes: ``"adaptive"`` (above), ``"fixed"`` (ξ = ``xi_fixed``) and ``"hard"`` (no slack: soft
 rows become hard).  With a slack the perception multiplier is ``λ_p = ξ_k δ*`` (KKT).
 

@@ -9,13 +9,15 @@ are :data:`~kinova_splat.cbf.registry.DEFAULT_BARRIERS`), a
 shared :class:`~kinova_splat.cbf.interface.MapView`.
 
 * ``safety_only`` = every hard row: joint limits, self-collision, singularity, the AV@R
-  soft-min environment barrier over the current Gaussian map and a half-space barrier per
-  known plane of the scene;
+  soft-min environment barrier over the current Gaussian map, a half-space barrier per
+  known plane of the scene and the unknown-space row over the map view's occupancy grid;
 * ``splat_cbf`` = the same plus the soft perception row
   (:class:`~kinova_splat.cbf.barriers.perception.PerceptionBarrier`), whose frontier cue
-  ``d_k`` (the distance from the predicted camera path to the frontier of the map view's
-  occupancy grid: free voxels with an unknown face neighbour; inf without a grid or a
-  frontier) sets the adaptive slack weight.
+  ``d_k`` sets the adaptive slack weight: by default (``frontier_mode = "ahead"``) the
+  free run ahead of the motion, the arc length along the predicted camera path (continued
+  beyond its end) to the first voxel of the occupancy grid that is not known free, up to
+  ``frontier_range``; with ``"path"`` the paper's distance from the predicted path to the
+  grid's frontier (free voxels with an unknown face neighbour); inf without a grid.
 
 :meth:`step` returns the filter result and a flat per-step log: ``h_<label>`` (the minimum
 live ``h``) of every hard barrier and ``h_min`` over them, with ``log_rows`` every hard row

@@ -5,11 +5,14 @@ A run directory holds
 * ``results.jsonl``: one JSON object per finished run (selector × controller × seed),
   appended as soon as the run ends;
 * ``steps/<run_id>.csv``: the per-control-step log of that run (columns such as
-  ``t, h_environment, h_self_collision, h_joint_limits, h_singularity, h_p, delta_p, xi,
-  eig, solve_ms, cam_x, cam_y, cam_z``);
+  ``t, h_environment, h_self_collision, h_joint_limits, h_singularity, h_unknown_space,
+  h_p, delta_p, xi, eig, blocked, solve_ms, cam_x, cam_y, cam_z``);
 * ``evals/<run_id>.csv``: reconstruction quality after each planning iteration
-  (``frames, psnr, ssim, depth_rmse``);
-* ``config.json``: the configuration used.
+  (``frames, psnr, ssim, depth_rmse, depth_median, depth_inlier_rmse, completeness``);
+* ``plans/``, ``runlogs/``, ``maps/``: the goal plans, replayable run logs and final maps;
+  ``failures.jsonl``: runs that raised;
+* ``config.json``: the configuration used (docs/protocol.md, "Files", lists every file
+  and column).
 
 :func:`write_report` turns these into ``report.md`` and PNG plots beside it.
 The 95% confidence interval of a mean over ``n`` seeds is ``t_{0.975, n−1} · s / √n``

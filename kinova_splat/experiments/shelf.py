@@ -22,7 +22,9 @@ One run = (scene, selector, controller, seed):
    nominal command toward the view's camera pose, capturing ``transit_frames`` frames on
    the way and one at the end (so up to 9 frames per iteration with the defaults); each
    frame updates the map at once.  A motion ends when the camera is within tolerance of
-   its goal or after ``max_steps_per_view`` control steps.
+   its goal, when its budget runs out (:func:`motion_budget`: ``motion_time_base +
+   d / motion_speed`` seconds for a goal ``d`` m away, at most ``max_steps_per_view``
+   control steps) or after ``stall_steps`` blocked steps in a row.
 3. **Task pose**: the run ends with a motion to a view of the target object from
    ``task_standoff`` m (at most ``max_steps_task`` control steps; ``time_to_task_s`` is
    its duration when the camera gets within ``goal_tolerance``).

@@ -34,7 +34,8 @@ opacity) of the masked set and their **range** (position along the viewing ray),
 RGB and depth (see :mod:`kinova_splat.splat.info.eig_grad`): the observed Fisher
 information of these parameters is a function of the compositing weights alone, which
 makes an exact first-order (reverse-mode) camera-pose gradient possible.  The FisherRF
-*selector* scores views with all parameters.
+*selector* scores views with all parameters.  ``geometry_eig = "none"`` leaves the range
+term out (appearance only).
 
 Geometry (``geometry_eig = "range"``, the default).  Each masked Gaussian also carries
 its position along its viewing ray, ``zᵢ = dᵢ·μᵢ`` (``dᵢ`` the unit ray from the camera
@@ -71,13 +72,20 @@ Two documented changes, neither altering the paper's semantics ``h_p = I − I_c
 
       h_p = EIG / I_ref − κ          (same zero set as EIG − κ I_ref,  κ = info_ratio)
 
-  with ``I_ref`` a positive constant (floored at ``ref_floor``), so that ``h_p`` is
-  dimensionless and the slack weight ``ξ`` (in units of ``h_p⁻²``) means the same on every
-  map.  ``"run"`` (default): ``I_ref`` is the EIG of the first controlled view of the run
-  and is **never reset**: ``I_c = κ I_ref`` is the paper's fixed threshold, with its value
-  taken from the run's own first view instead of a number written for one scene.  As the
-  map improves, views hold less information, ``h_p`` falls below 0 and the row asks for
-  views that hold more (slack-arbitrated by ``ξ``).  ``"motion"`` (formerly
+  with ``I_ref`` positive (floored at ``ref_floor``) and held fixed within a step, so that
+  ``h_p`` is dimensionless and the slack weight ``ξ`` (in units of ``h_p⁻²``) means the
+  same on every map.  ``"goal"`` (default): ``I_ref`` is the EIG of the motion's *goal
+  view* (``ctx.goal``) over the same mask, evaluated every step, and ``κ`` fades linearly
+  to 0 within ``goal_radius`` of the goal: the row asks the camera to hold at least ``κ``
+  of the path information the goal view would give, and is satisfied at the goal, so a
+  motion can come to rest there (without a goal ``I_ref`` keeps its last value, the first
+  view's EIG if none was set, as in ``"run"``; the modes are compared in
+  docs/protocol.md).  ``"run"``: ``I_ref`` is the EIG of the
+  first controlled view of the run and is **never reset**: ``I_c = κ I_ref`` is the
+  paper's fixed threshold, with its value taken from the run's own first view instead of
+  a number written for one scene.  As the map improves, views hold less information,
+  ``h_p`` falls below 0 and the row asks for views that hold more (slack-arbitrated by
+  ``ξ``).  ``"motion"`` (formerly
   ``"relative"``, kept as an alias): ``I_ref`` is reset at every map update and at the start
   of every motion, so every segment starts satisfied (``κ < 1``) and the row only slows the
   loss of the current view's information; it never asks for new information (measured
@@ -357,7 +365,8 @@ class PerceptionBarrier(Barrier):
     (``ctx.world``; the prior's appearance columns are re-read when the map view's version
     changes), the nominal command (the trajectory mask) and the motion counter (in the
     ``"motion"`` threshold mode ``I_ref`` is reset on a new map and a new motion; in the
-    default ``"run"`` mode it is set once).  The frontier distance ``d_k`` of the adaptive
+    default ``"goal"`` mode it is the goal view's EIG, every step; in ``"run"`` it is set
+    once).  The frontier distance ``d_k`` of the adaptive
     slack weight (:meth:`frontier_distance`, from ``ctx.world.occupancy``) is returned in
     :class:`PerceptionInfo`.  The ``"fd"`` gradient
     needs a robot whose ``camera_pose(q)`` takes a configuration and whose state is the

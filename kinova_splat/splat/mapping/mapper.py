@@ -7,9 +7,12 @@
    pixel is *unexplained* when its observed depth is valid and either the rendered
    accumulated alpha is below ``seed_alpha`` (0.5) or the rendered depth lies behind the
    observed depth by more than ``seed_depth_factor`` (50) × the median absolute depth
-   error of the frame (at least ``seed_depth_min``).  Unexplained pixels on a
-   ``seed_stride`` grid (random offset per frame) are back-projected from the *observed*
-   depth, at most ``max_new_per_frame`` of them (a seeded random subset).  Each becomes an
+   error of the frame (clipped to [``seed_depth_min``, ``seed_depth_max``]: an occluder can
+   dominate the median).  Unexplained pixels on a grid of stride ``seed_stride`` (random
+   offset per frame) are back-projected from the *observed* depth.  The capacity is
+   ``max_new_per_frame`` and what ``max_gaussians`` leaves; a grid with more pixels than
+   that is coarsened (the smallest stride, up to 64, whose grid fits, so no random holes),
+   and only at stride 64 is a seeded random subset taken.  Each becomes an
    isotropic Gaussian with ``σ = seed_scale · stride · z / f`` (the pixel spacing of the
    grid at that depth; SplaTAM's ``z / f`` at stride 1), the pixel's colour and opacity
    ``init_opacity`` (0.5).

@@ -1,8 +1,11 @@
 """Observed space and the map frontier, from posed depth images.
 
-The adaptive perception slack (paper §III-C) needs ``d_k``, the distance from the
-predicted path to the *frontier*: the boundary between space the camera has seen to
-be free and space it has never observed.  :class:`OccupancyGrid` keeps that knowledge
+The unknown-space barrier needs to know which space the camera has observed to be free,
+and the adaptive perception slack (paper §III-C) a frontier cue ``d_k``: by default the free
+run ahead of the motion to the first voxel not known free (:meth:`free_at`), with the
+paper's ``frontier_mode = "path"`` the distance from the predicted path to the
+*frontier*, the boundary between space seen to be free and space never observed
+(:meth:`distance_to_frontier`).  :class:`OccupancyGrid` keeps that knowledge
 as a voxel grid over a workspace box, updated from every integrated RGB-D frame:
 
 * **free** evidence is projective (no gaps between rays): a voxel gets
