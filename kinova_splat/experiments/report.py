@@ -24,7 +24,7 @@ from __future__ import annotations
 import csv
 import json
 import math
-from collections import defaultdict
+from collections import Counter, defaultdict
 from pathlib import Path
 
 import numpy as np
@@ -219,6 +219,7 @@ PROTOCOL_METRICS = [
     ("views_reached", "views reached", 1),
     ("views_selected", "views selected", 1),
     ("task_reached", "task reached (share)", 2),
+    ("task_end_error", "task end error [m]", 3),
     ("blocked_steps", "blocked steps", 0),
     ("info_gain_per_frame", "EIG per motion frame ↑", 0),
     ("path_gain_per_frame", "EIG along the path per frame ↑", 0),
@@ -351,6 +352,29 @@ def paper_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def task_notes(rows: list[dict]) -> list[str]:
+    """Report lines on the task motions that did not reach the task pose: how many ended
+    held by which barriers (``task_blocked_by``) and the range of their end error."""
+    missed = [r for r in rows if "task_reached" in r and not r["task_reached"]]
+    if not missed:
+        return []
+    held = Counter(r.get("task_blocked_by") or "not held (budget)" for r in missed)
+    err = [float(r["task_end_error"]) for r in missed if r.get("task_end_error") is not None]
+    err = [e for e in err if np.isfinite(e)]
+    parts = ", ".join(f"{k}: {v}" for k, v in sorted(held.items()))
+    span = f"; the camera ended {min(err):.3f}–{max(err):.3f} m from the task pose" if err else ""
+    note = (
+        f"{len(missed)} of {len(rows)} task motions did not reach the task pose; at their "
+        f"last step they were held by {parts}{span}."
+    )
+    if any("unknown_space" in str(r.get("task_blocked_by")) for r in missed):
+        note += (
+            "  Held by `unknown_space`: the arm's way runs through space no frame has seen "
+            'free (docs/protocol.md, "Why no run reaches the task pose").'
+        )
+    return [note, ""]
+
+
 def write_report(run_dir: str | Path, title: str = "kinova_splat comparison") -> Path:
     """Write ``report.md`` and its plots into ``run_dir``; returns the report path."""
     run_dir = Path(run_dir)
@@ -369,6 +393,7 @@ def write_report(run_dir: str | Path, title: str = "kinova_splat comparison") ->
     lines = [f"# {title}", "", f"{len(rows)} runs; mean ± 95% CI over seeds (Student t).", ""]
     lines += [markdown_table(rows), ""]
     lines += ["## Protocol", "", markdown_table(rows, PROTOCOL_METRICS), ""]
+    lines += task_notes(rows)
     controllers = {r.get("controller") for r in rows}
     if {"splat_cbf", "safety_only"} <= controllers:
         lines += [

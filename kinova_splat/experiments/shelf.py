@@ -766,6 +766,8 @@ class ShelfRun:
         t_task = self.t_sim
         reached_task = self.move_to(task_pose(env, cfg.task_standoff), "task")
         time_to_task = self.t_sim - t_task if reached_task else float("nan")
+        task_steps = [s for s in self.steps if s["phase"] == "task"]
+        task_end = task_steps[-1] if task_steps else {}
         final = self.evaluate(len(plan.goals) + 1)
         self._notify("end")
         h_env = [
@@ -806,6 +808,12 @@ class ShelfRun:
             "stalled_motions": int(self.stalled_motions),
             "task_reached": bool(reached_task),
             "time_to_task_s": time_to_task,
+            # where the task motion ended: the camera's distance to the task pose, and the
+            # barriers whose active rows held it at its last step ("" when not held)
+            "task_end_error": float(task_end.get("goal_error", float("nan"))),
+            "task_blocked_by": str(task_end.get("blocked_by", ""))
+            if task_end.get("blocked")
+            else "",
             "sim_time_s": round(self.t_sim, 3),
             "fallback_steps": int(sum(s["fallback"] for s in self.steps)),
             "blocked_steps": int(sum(s["blocked"] for s in self.steps)),

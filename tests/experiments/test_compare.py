@@ -25,6 +25,9 @@ SCHEMA = {
     "frames",
     "steps",
     "wall_s",
+    "task_reached",
+    "task_end_error",
+    "task_blocked_by",
 }
 
 

@@ -6,7 +6,13 @@ import pytest
 from scipy import stats
 
 from kinova_splat.errors import KinovaSplatError
-from kinova_splat.experiments.report import load_results, markdown_table, mean_ci, write_report
+from kinova_splat.experiments.report import (
+    load_results,
+    markdown_table,
+    mean_ci,
+    task_notes,
+    write_report,
+)
 
 
 def test_mean_ci_matches_the_t_interval():
@@ -87,3 +93,20 @@ def test_paired_differences_match_scipy_and_the_verdicts():
     # reversed: worse, against the paper's direction
     flipped = [dict(x, psnr=-x["psnr"]) for x in rows]
     assert "| worse |" in paired_table(flipped) and "| no |" in paper_table(flipped)
+
+
+def test_task_notes_count_the_missed_task_motions_by_what_held_them():
+    rows = [
+        {"task_reached": False, "task_blocked_by": "unknown_space", "task_end_error": 0.116},
+        {"task_reached": False, "task_blocked_by": "unknown_space", "task_end_error": 0.105},
+        {"task_reached": False, "task_blocked_by": "", "task_end_error": 0.2},
+        {"task_reached": True, "task_blocked_by": "", "task_end_error": 0.01},
+    ]
+    (note, blank) = task_notes(rows)
+    assert blank == ""
+    assert note.startswith("3 of 4 task motions did not reach the task pose")
+    assert "not held (budget): 1, unknown_space: 2" in note
+    assert "0.105–0.200 m" in note and "Why no run reaches the task pose" in note
+    # nothing missed, or nothing held by unknown space: no note, or no pointer
+    assert task_notes(rows[3:]) == []
+    assert "Why no run" not in task_notes(rows[2:])[0]
