@@ -354,20 +354,22 @@ def paper_table(rows: list[dict]) -> str:
 
 def task_notes(rows: list[dict]) -> list[str]:
     """Report lines on the task motions that did not reach the task pose: how many ended
-    held by which barriers (``task_blocked_by``) and the range of their end error."""
+    limited by which barriers (``task_limited_by``), how many of them held there
+    (``task_held``), and the range of their end error."""
     missed = [r for r in rows if "task_reached" in r and not r["task_reached"]]
     if not missed:
         return []
-    held = Counter(r.get("task_blocked_by") or "not held (budget)" for r in missed)
+    limited = Counter(r.get("task_limited_by") or "–" for r in missed)
+    held = sum(bool(r.get("task_held")) for r in missed)
     err = [float(r["task_end_error"]) for r in missed if r.get("task_end_error") is not None]
     err = [e for e in err if np.isfinite(e)]
-    parts = ", ".join(f"{k}: {v}" for k, v in sorted(held.items()))
+    parts = ", ".join(f"{k} in {v}" for k, v in sorted(limited.items()))
     span = f"; the camera ended {min(err):.3f}–{max(err):.3f} m from the task pose" if err else ""
     note = (
         f"{len(missed)} of {len(rows)} task motions did not reach the task pose; at their "
-        f"last step they were held by {parts}{span}."
+        f"last step the limiting barrier was {parts} (the camera held there in {held}){span}."
     )
-    if any("unknown_space" in str(r.get("task_blocked_by")) for r in missed):
+    if any("unknown_space" in str(r.get("task_limited_by")) for r in missed):
         note += (
             "  Held by `unknown_space`: the arm's way runs through space no frame has seen "
             'free (docs/protocol.md, "Why no run reaches the task pose").'

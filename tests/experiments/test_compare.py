@@ -27,7 +27,8 @@ SCHEMA = {
     "wall_s",
     "task_reached",
     "task_end_error",
-    "task_blocked_by",
+    "task_held",
+    "task_limited_by",
 }
 
 

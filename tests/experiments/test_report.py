@@ -95,17 +95,21 @@ def test_paired_differences_match_scipy_and_the_verdicts():
     assert "| worse |" in paired_table(flipped) and "| no |" in paper_table(flipped)
 
 
-def test_task_notes_count_the_missed_task_motions_by_what_held_them():
+def test_task_notes_count_the_missed_task_motions_by_what_limited_them():
     rows = [
-        {"task_reached": False, "task_blocked_by": "unknown_space", "task_end_error": 0.116},
-        {"task_reached": False, "task_blocked_by": "unknown_space", "task_end_error": 0.105},
-        {"task_reached": False, "task_blocked_by": "", "task_end_error": 0.2},
-        {"task_reached": True, "task_blocked_by": "", "task_end_error": 0.01},
-    ]
+        {"task_reached": False, "task_limited_by": "unknown_space", "task_held": True,
+         "task_end_error": 0.116},
+        {"task_reached": False, "task_limited_by": "unknown_space", "task_held": False,
+         "task_end_error": 0.105},
+        {"task_reached": False, "task_limited_by": "environment", "task_held": False,
+         "task_end_error": 0.2},
+        {"task_reached": True, "task_limited_by": "environment", "task_held": False,
+         "task_end_error": 0.01},
+    ]  # fmt: skip
     (note, blank) = task_notes(rows)
     assert blank == ""
     assert note.startswith("3 of 4 task motions did not reach the task pose")
-    assert "not held (budget): 1, unknown_space: 2" in note
+    assert "environment in 1, unknown_space in 2 (the camera held there in 1)" in note
     assert "0.105–0.200 m" in note and "Why no run reaches the task pose" in note
     # nothing missed, or nothing held by unknown space: no note, or no pointer
     assert task_notes(rows[3:]) == []
