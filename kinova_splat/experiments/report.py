@@ -371,7 +371,7 @@ def task_notes(rows: list[dict]) -> list[str]:
     )
     if any("unknown_space" in str(r.get("task_limited_by")) for r in missed):
         note += (
-            "  Held by `unknown_space`: the arm's way runs through space no frame has seen "
+            "  Limited by `unknown_space`: the arm's way runs through space no frame has seen "
             'free (docs/protocol.md, "Why no run reaches the task pose").'
         )
     return [note, ""]
