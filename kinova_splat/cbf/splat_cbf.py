@@ -26,7 +26,8 @@ by name (``h[<row name>]``), the scalar diagnostics of every soft barrier (perce
 soft row (``lambda_p``), ``δ_p``, ``ξ``, the frontier distance, the solve/step times, the
 speed scale of the input box (and the barrier that set it), and ``blocked``: 1 when an
 active hard row holds the camera below 10 % of the speed the nominal asks for
-(:meth:`SplatCBFController._held`; ``blocked_by``: the barriers of the active rows).
+(:meth:`SplatCBFController._held`; ``blocked_by``: the labels of the barriers whose rows
+are active, ``;``-separated).
 
 Ablations: ``slack_mode="fixed"`` (ξ = ``xi_fixed``) and ``slack_mode="hard"`` (soft rows are
 hard; a conflict with the safety rows makes the QP infeasible and the filter brakes,
@@ -117,6 +118,13 @@ class SplatCBFController:
         self.motion += 1
         self.goal = None if goal is None else np.asarray(goal, float)
 
+    def _owners(self, rows) -> list[str]:
+        """Sorted labels of the hard barriers that own the QP rows named ``rows`` (a
+        barrier's row names need not start with its label: the joint-limit rows are
+        ``joint_upper[i]`` / ``joint_lower[i]``)."""
+        rows = set(rows)
+        return sorted({b.label for b in self.hard if rows.intersection(b.row_names())})
+
     def step(self, q, u_ref, perceive: bool = True) -> tuple[FilterResult, dict]:
         """One filtered step; ``perceive=False`` (no frame of this motion will be integrated)
         leaves the soft rows out (their log fields are then NaN, ``perceive`` = 0)."""
@@ -147,7 +155,7 @@ class SplatCBFController:
         blocked = bool(hard_active) and self._held(u_ref, res.u)
         log.update(
             blocked=int(blocked),
-            blocked_by=";".join(sorted({n.split("[")[0] for n in hard_active})) if blocked else "",
+            blocked_by=";".join(self._owners(hard_active)) if blocked else "",
             speed_scale=res.speed_scale,
             speed_limiter=res.speed_limiter,
             delta_p=float(res.slack.sum()) if res.slack.size else 0.0,

@@ -354,20 +354,27 @@ def paper_table(rows: list[dict]) -> str:
 
 def task_notes(rows: list[dict]) -> list[str]:
     """Report lines on the task motions that did not reach the task pose: how many ended
-    limited by which barriers (``task_limited_by``), how many of them held there
-    (``task_held``), and the range of their end error."""
-    missed = [r for r in rows if "task_reached" in r and not r["task_reached"]]
+    limited by which barriers (``task_limited_by``: the barriers holding the camera at the
+    last step, else the one that set the speed scale), how many of them were held there
+    (``task_held``), and the range of their end error.  Rows written before these fields
+    existed count as "not recorded"."""
+    done = [r for r in rows if r.get("task_reached") is not None]
+    missed = [r for r in done if not r["task_reached"]]
     if not missed:
         return []
-    limited = Counter(r.get("task_limited_by") or "–" for r in missed)
-    held = sum(bool(r.get("task_held")) for r in missed)
-    err = [float(r["task_end_error"]) for r in missed if r.get("task_end_error") is not None]
-    err = [e for e in err if np.isfinite(e)]
+    recorded = [r for r in missed if "task_limited_by" in r]
+    limited = Counter(r["task_limited_by"] or "nothing (the budget ran out)" for r in recorded)
+    if len(recorded) < len(missed):
+        limited["not recorded"] = len(missed) - len(recorded)
+    held = [bool(r["task_held"]) for r in missed if "task_held" in r]
+    err = [r.get("task_end_error") for r in missed]
+    err = [float(e) for e in err if e is not None and np.isfinite(float(e))]
     parts = ", ".join(f"{k} in {v}" for k, v in sorted(limited.items()))
+    held_part = f" (the camera held there in {sum(held)} of {len(held)})" if held else ""
     span = f"; the camera ended {min(err):.3f}–{max(err):.3f} m from the task pose" if err else ""
     note = (
-        f"{len(missed)} of {len(rows)} task motions did not reach the task pose; at their "
-        f"last step the limiting barrier was {parts} (the camera held there in {held}){span}."
+        f"{len(missed)} of {len(done)} task motions did not reach the task pose; at their "
+        f"last step they were limited by {parts}{held_part}{span}."
     )
     if any("unknown_space" in str(r.get("task_limited_by")) for r in missed):
         note += (

@@ -670,16 +670,14 @@ class ShelfRun:
         self._segment = None
         return reached
 
-    def _limiting(self, step: dict) -> str:
-        """The barriers whose active rows held the camera at ``step`` (``blocked_by``), else
-        the label of the hard barrier with the smallest ``h`` there ("" without a step)."""
-        if not step:
-            return ""
+    @staticmethod
+    def _limiting(step: dict) -> str:
+        """What limited the camera at ``step``: the labels of the barriers whose active rows
+        held it (``blocked_by``), else the barrier that set the speed scale of the input box
+        (``speed_limiter``); "" when neither (or without a step)."""
         if step.get("blocked") and step.get("blocked_by"):
             return str(step["blocked_by"])
-        hs = {b.label: step.get(f"h_{b.label}", np.nan) for b in self.ctrl.hard}
-        hs = {k: float(v) for k, v in hs.items() if np.isfinite(v)}
-        return min(hs, key=hs.__getitem__) if hs else ""
+        return str(step.get("speed_limiter") or "")
 
     def _views_event(self, candidate_poses, goals) -> dict:
         """The ``views`` event of an observer: candidates (objects with ``.camera``) and
@@ -820,11 +818,12 @@ class ShelfRun:
             "task_reached": bool(reached_task),
             "time_to_task_s": time_to_task,
             # where the task motion ended: the camera's distance to the task pose, whether
-            # an active hard row held the camera at its last step, and the limiting
-            # barrier there (those holding it, else the hard barrier of the smallest h)
+            # an active hard row held the camera at its last step, and (when the pose was
+            # not reached) what limited it there: the barriers holding it, else the one
+            # that set the speed scale
             "task_end_error": float(task_end.get("goal_error", float("nan"))),
             "task_held": bool(task_end.get("blocked", 0)),
-            "task_limited_by": self._limiting(task_end),
+            "task_limited_by": "" if reached_task else self._limiting(task_end),
             "sim_time_s": round(self.t_sim, 3),
             "fallback_steps": int(sum(s["fallback"] for s in self.steps)),
             "blocked_steps": int(sum(s["blocked"] for s in self.steps)),

@@ -180,7 +180,7 @@ def test_blocked_means_the_camera_is_held_even_when_the_arm_moves_in_the_null_sp
 
     env = shelf[0]
     ctrl = SplatCBFController(
-        env.robot, ControllerConfig(barriers=[BarrierSpec("test_camera_lock")])
+        env.robot, ControllerConfig(barriers=[BarrierSpec("test_camera_lock", {"label": "lock"})])
     )
     q = env.robot.configuration("home")
     env.robot.update(q)
@@ -190,7 +190,8 @@ def test_blocked_means_the_camera_is_held_even_when_the_arm_moves_in_the_null_sp
     res, log = ctrl.step(q, u_ref, perceive=False)
     assert np.linalg.norm(J[:3] @ res.u) < 1e-6  # the camera is held ...
     assert np.linalg.norm(res.u) > 0.3 * np.linalg.norm(u_ref)  # ... the arm is not
-    assert log["blocked"] == 1 and log["blocked_by"] == "test_camera_lock"
+    # blocked_by names the barrier by its label, not by its rows' names (test_camera_lock[i])
+    assert log["blocked"] == 1 and log["blocked_by"] == "lock"
     # the same lock with a nominal inside the null space: nothing is blocked
     res2, log2 = ctrl.step(q, 0.2 * k, perceive=False)
     assert log2["blocked"] == 0 and np.allclose(res2.u, 0.2 * k, atol=1e-6)

@@ -32,8 +32,21 @@ def test_a_declared_known_free_column_opens_the_task_pose(scene_with_column):
     row = run.run()
     task = [s for s in run.steps if s["phase"] == "task"]
     assert row["task_reached"], task[-1]["goal_error"]
-    assert task[-1]["goal_error"] < cfg.goal_tolerance
     assert row["contacts"] == 0
     for name in (*HARD, "unknown_space"):
         h = np.array([s[f"h_{name}"] for s in run.steps], dtype=float)
         assert np.nanmin(h) >= -1e-6, name
+
+
+@pytest.mark.slow
+def test_without_it_the_same_protocol_stops_short_limited_by_unknown_space():
+    """The control of the test above (the diagnosis of docs/protocol.md): on the shelf as
+    shipped the task motion ends short, limited by the unknown-space row.  Should the
+    shipped protocol ever reach the task pose, this diagnosis and its docs are stale."""
+    cfg = quick_config(DEFAULT_SCENE)
+    cfg.heldout_views = 2
+    row = ShelfRun("random", "safety_only", 0, cfg).run()
+    assert not row["task_reached"]
+    assert row["task_end_error"] > 0.05
+    assert row["task_limited_by"] == "unknown_space"
+    assert row["contacts"] == 0

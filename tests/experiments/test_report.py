@@ -101,16 +101,24 @@ def test_task_notes_count_the_missed_task_motions_by_what_limited_them():
          "task_end_error": 0.116},
         {"task_reached": False, "task_limited_by": "unknown_space", "task_held": False,
          "task_end_error": 0.105},
-        {"task_reached": False, "task_limited_by": "environment", "task_held": False,
+        {"task_reached": False, "task_limited_by": "", "task_held": False,
          "task_end_error": 0.2},
-        {"task_reached": True, "task_limited_by": "environment", "task_held": False,
+        {"task_reached": True, "task_limited_by": "", "task_held": False,
          "task_end_error": 0.01},
     ]  # fmt: skip
     (note, blank) = task_notes(rows)
     assert blank == ""
     assert note.startswith("3 of 4 task motions did not reach the task pose")
-    assert "environment in 1, unknown_space in 2 (the camera held there in 1)" in note
+    assert "nothing (the budget ran out) in 1, unknown_space in 2" in note
+    assert "(the camera held there in 1 of 3)" in note
     assert "0.105–0.200 m" in note and "Why no run reaches the task pose" in note
-    # nothing missed, or nothing held by unknown space: no note, or no pointer
+    # nothing missed, or nothing limited by unknown space: no note, or no pointer
     assert task_notes(rows[3:]) == []
     assert "Why no run" not in task_notes(rows[2:])[0]
+    # rows from before these fields: counted as not recorded, no held count
+    old = [{"task_reached": False}, {"task_reached": False, "task_end_error": None}, {}]
+    (note, _) = task_notes(old)
+    assert note == (
+        "2 of 2 task motions did not reach the task pose; at their last step they were "
+        "limited by not recorded in 2."
+    )
