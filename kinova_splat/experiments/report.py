@@ -367,8 +367,8 @@ def task_notes(rows: list[dict]) -> list[str]:
     if len(recorded) < len(missed):
         limited["not recorded"] = len(missed) - len(recorded)
     held = [bool(r["task_held"]) for r in missed if "task_held" in r]
-    err = [r.get("task_end_error") for r in missed]
-    err = [float(e) for e in err if e is not None and np.isfinite(float(e))]
+    ends = [r.get("task_end_error") for r in missed]
+    err = [float(e) for e in ends if e is not None and np.isfinite(float(e))]
     parts = ", ".join(f"{k} in {v}" for k, v in sorted(limited.items()))
     held_part = f" (the camera held there in {sum(held)} of {len(held)})" if held else ""
     span = f"; the camera ended {min(err):.3f}–{max(err):.3f} m from the task pose" if err else ""
