@@ -124,6 +124,18 @@ def test_support_window_render_equals_full_render(robot, barrier_factory, shelf_
     np.testing.assert_allclose(g, g_ref, rtol=1e-7, atol=1e-9 * np.abs(g_ref).max())
 
 
+def _eig_at_one_view(robot, world, *barriers):
+    """Each barrier's EIG at one view (``home`` + 0.05 rad, masks selected there): the
+    camera pose, the EIGs, the first barrier's image camera and its (W, H)."""
+    q = robot.configuration("home") + 0.05
+    c_ = ctx(robot, q, world)
+    for b in barriers:
+        b.select(c_)
+    T = robot.camera_pose(q)
+    eigs = tuple(b.eig(T)[0] for b in barriers)
+    return T, eigs, barrier_image(barriers[0], T), barriers[0].config.resolution
+
+
 def test_range_term_against_the_observed_fisher(robot, barrier_factory, shelf_map, world):
     """EIG(range) − EIG(none) = Σᵢ w_depth·H_obs[cᵢ]/w_rgb / (dᵢᵀ H_prior[μᵢ] dᵢ + λ_μ) over the
     masked set, with H_obs from the renderer's Fisher diagonal (a reference computation
@@ -133,15 +145,7 @@ def test_range_term_against_the_observed_fisher(robot, barrier_factory, shelf_ma
     wd = 0.7
     rng_b = barrier_factory(precision="float64", weight_depth=wd)
     app_b = barrier_factory(precision="float64", weight_depth=wd, geometry_eig="none")
-    q = robot.configuration("home") + 0.05
-    c_ = ctx(robot, q, world)
-    rng_b.select(c_)
-    app_b.select(c_)
-    T = robot.camera_pose(q)
-    e_rng, _ = rng_b.eig(T)
-    e_app, _ = app_b.eig(T)
-    cam = barrier_image(rng_b, T)
-    W, H = rng_b.config.resolution
+    T, (e_rng, e_app), cam, (W, H) = _eig_at_one_view(robot, world, rng_b, app_b)
     Hobs = observed_fisher(shelf_map, cam, weight_rgb=1.0, weight_depth=wd, precision="float64")
     prior = world.fisher_prior
     cols = param_columns(prior.params)
@@ -320,15 +324,7 @@ def test_full_geometry_eig_against_the_observed_fisher(robot, shelf_map):
     world = MapView(shelf_map, prior)
     full = PerceptionBarrier(robot, PerceptionConfig(precision="float64", geometry_eig="full"))
     part = PerceptionBarrier(robot, PerceptionConfig(precision="float64"))
-    q = robot.configuration("home") + 0.05
-    c_ = ctx(robot, q, world)
-    full.select(c_)
-    part.select(c_)
-    T = robot.camera_pose(q)
-    e_full, _ = full.eig(T)
-    e_part, _ = part.eig(T)
-    cam = barrier_image(full, T)
-    W, H = full.config.resolution
+    T, (e_full, e_part), cam, (W, H) = _eig_at_one_view(robot, world, full, part)
     Hobs = observed_fisher(shelf_map, cam, params=prior.params, precision="float64")
     Hp = prior.H / prior.scale_for(W * H)
     lam = np.zeros(Hp.shape[1])

@@ -11,7 +11,6 @@ from kinova_splat.experiments.shelf import ShelfRun, quick_config
 from kinova_splat.sim.shelf_env import DEFAULT_SCENE
 
 COLUMN = '<site name="known_free_column" type="box" pos="0.1 0 0.7" size="0.35 0.35 0.45"/>'
-HARD = ("joint_limits", "self_collision", "singularity", "environment", "halfspace")
 
 
 @pytest.fixture(scope="module")
@@ -24,18 +23,22 @@ def scene_with_column(tmp_path_factory):
     return path
 
 
-@pytest.mark.slow
-def test_a_declared_known_free_column_opens_the_task_pose(scene_with_column):
-    cfg = quick_config(scene_with_column)
+def _run(scene):
+    cfg = quick_config(scene)
     cfg.heldout_views = 2
     run = ShelfRun("random", "safety_only", 0, cfg)
-    row = run.run()
-    task = [s for s in run.steps if s["phase"] == "task"]
-    assert row["task_reached"], task[-1]["goal_error"]
+    return run, run.run()
+
+
+@pytest.mark.slow
+def test_a_declared_known_free_column_opens_the_task_pose(scene_with_column):
+    run, row = _run(scene_with_column)
+    assert row["task_reached"], row["task_end_error"]
     assert row["contacts"] == 0
-    for name in (*HARD, "unknown_space"):
-        h = np.array([s[f"h_{name}"] for s in run.steps], dtype=float)
-        assert np.nanmin(h) >= -1e-6, name
+    assert any(b.label == "unknown_space" for b in run.ctrl.hard)
+    for b in run.ctrl.hard:  # every hard row of the controller, unknown space included
+        h = np.array([s[f"h_{b.label}"] for s in run.steps], dtype=float)
+        assert np.nanmin(h) >= -1e-6, b.label
 
 
 @pytest.mark.slow
@@ -43,9 +46,7 @@ def test_without_it_the_same_protocol_stops_short_limited_by_unknown_space():
     """The control of the test above (the diagnosis of docs/protocol.md): on the shelf as
     shipped the task motion ends short, limited by the unknown-space row.  Should the
     shipped protocol ever reach the task pose, this diagnosis and its docs are stale."""
-    cfg = quick_config(DEFAULT_SCENE)
-    cfg.heldout_views = 2
-    row = ShelfRun("random", "safety_only", 0, cfg).run()
+    _, row = _run(DEFAULT_SCENE)
     assert not row["task_reached"]
     assert row["task_end_error"] > 0.05
     assert row["task_limited_by"] == "unknown_space"
