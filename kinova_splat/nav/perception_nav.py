@@ -250,7 +250,9 @@ def _scene_path(name: str):
 def perception_config(cfg: GroundNavConfig, robot_radius: float):
     """The perception row's settings for a ground robot's forward camera: the mask and the
     view look-ahead scaled to a room (metres, not the wrist camera's centimetres), the
-    run's fixed threshold ``I_c = κ I_ref`` (``info_threshold_mode = "run"``)."""
+    run's fixed threshold ``I_c = κ I_ref`` (``info_threshold_mode = "run"``), and
+    ``h_p = EIG / I_ref − κ`` (``h_scale = "reference"``, the scale these runs were measured
+    with; the arm's default divides by ``max(I_ref, EIG)``)."""
     from kinova_splat.cbf.barriers.perception import PerceptionConfig
 
     base: dict[str, Any] = dict(
@@ -265,6 +267,7 @@ def perception_config(cfg: GroundNavConfig, robot_radius: float):
         view_lookahead=(1.0, 2.0),
         info_threshold_mode="run",
         info_ratio=0.8,
+        h_scale="reference",  # h_p = EIG / I_ref − κ, as these runs were measured
         fovy=cfg.fovy,
         frontier_range=2.0,
     )

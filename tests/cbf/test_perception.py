@@ -216,7 +216,8 @@ def test_run_threshold_is_never_reset(robot, barrier_factory, world):
     for k, (qk, w) in enumerate([(q + 0.05, world), (q - 0.05, updated), (q, updated)]):
         v = b.compute(ctx(robot, qk, w, motion=k + 1))  # new motions, a map update
         assert v.info.eig_ref == ref
-        assert v.h[0] == pytest.approx(v.info.eig / ref - b.config.info_ratio)
+        scale = max(ref, v.info.eig)
+        assert v.h[0] == pytest.approx((v.info.eig - b.config.info_ratio * ref) / scale)
 
 
 def test_goal_threshold_is_satisfied_at_the_goal_and_asks_elsewhere(robot, barrier_factory, world):
@@ -233,7 +234,41 @@ def test_goal_threshold_is_satisfied_at_the_goal_and_asks_elsewhere(robot, barri
     v2 = b.compute(StepContext.at(robot, q, U_TOWARD, world, goal=goal))
     goal_eig, _ = b.eig(goal)
     assert v2.info.eig_ref == pytest.approx(max(goal_eig, 1.0), rel=1e-9)
-    assert v2.h[0] == pytest.approx(v2.info.eig / v2.info.eig_ref - b.config.info_ratio)
+    ref, kappa = v2.info.eig_ref, b.config.info_ratio
+    assert v2.h[0] == pytest.approx((v2.info.eig - kappa * ref) / max(ref, v2.info.eig))
+
+
+def test_bounded_scale_keeps_the_zero_set_and_bounds_h(robot, barrier_factory, world):
+    """``h_scale = "bounded"`` divides ``EIG − κ I_ref`` by ``max(I_ref, EIG)``: the sign of
+    the paper's ``EIG − I_c`` everywhere, ``h_p`` in ``[−κ, 1]``, and the reference scale's
+    value and gradient wherever the view holds less than the reference."""
+    bounded = barrier_factory(info_threshold_mode="goal")
+    plain = barrier_factory(info_threshold_mode="goal", h_scale="reference")
+    home = robot.configuration("home")
+    rng = np.random.default_rng(5)
+    kappa = bounded.config.info_ratio
+    above = below = 0
+    for _ in range(12):
+        goal = robot.camera_pose(home + rng.uniform(-0.5, 0.5, 7))  # goal views near and far
+        q = home + rng.uniform(-0.4, 0.4, 7)
+        c = StepContext.at(robot, q, U_TOWARD, world, goal=goal)
+        vb, vr = bounded.compute(c), plain.compute(c)
+        eig, ref = vb.info.eig, vb.info.eig_ref
+        assert vr.info.eig == eig and vr.info.eig_ref == ref
+        k = eig / ref - vr.h[0]  # κ after the goal fade
+        assert np.sign(vb.h[0]) == np.sign(eig - k * ref)
+        assert -kappa - 1e-12 <= vb.h[0] <= 1.0 + 1e-12
+        if eig <= ref:
+            assert vb.h[0] == pytest.approx(vr.h[0], rel=1e-12, abs=1e-15)
+            np.testing.assert_allclose(vb.grad, vr.grad, rtol=1e-12, atol=1e-15)
+            below += 1
+        else:  # the reference scale grows without bound; the bounded one is its ref/EIG
+            assert vr.h[0] > vb.h[0]
+            np.testing.assert_allclose(vb.grad * eig, vr.grad * ref, rtol=1e-9, atol=1e-12)
+            above += 1
+    assert above and below, (above, below)
+    with pytest.raises(UnknownNameError):
+        PerceptionBarrier(robot, PerceptionConfig(h_scale="max"))
 
 
 def test_goal_fade_gradient_matches_finite_differences(robot, barrier_factory):

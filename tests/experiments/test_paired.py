@@ -89,21 +89,15 @@ def test_the_slack_weight_varies_over_a_closed_loop_episode(pair):
     assert (delta < 1e-7).any() and (delta > 1e-3).any()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=(
-        "open (issue 12): the perception row does not yet gather more information along "
-        "the path than the nominal; on this seeded pair (quick protocol, FisherRF, seed 0) "
-        "EIG along the path per frame is 545.0 (Splat-CBF) vs 552.4 (Safety-Only), while "
-        "the EIG of the motion frames over the whole map is 6809 vs 6365 "
-        "(docs/protocol.md, 'Does the row gather more?')"
-    ),
-)
 def test_splat_cbf_integrates_more_eig_per_frame_along_its_path(pair):
     """The paired property the perception row is for: on the same goals, map and frame
     budget, the frames Splat-CBF takes along its motions hold more information about the
     Gaussians near the path (damped EIG against the prior before each frame) than
-    Safety-Only's."""
+    Safety-Only's.
+
+    On this pair the margin is small: 559.7–562.3 against 552.4 in three fresh processes
+    (with ``h_scale = "reference"`` 542.3, below).  Over the 15 pairs of the five-seed
+    protocol the difference is not significant (docs/protocol.md, "The scale of h_p")."""
     _, runs = pair
     (_, a), (_, b) = runs["safety_only"], runs["splat_cbf"]
     assert b["path_gain_per_frame"] > a["path_gain_per_frame"]

@@ -54,6 +54,10 @@ def _h_along(b, robot, x, u, T_goal=None):
     sup = b.support(robot.camera_pose(x))
     assert sup is not None and sup.n_masked_in_view > 0
 
+    # the divisor of h_p, held during the step (max(I_ref, EIG at x) with h_scale="bounded")
+    eig_x, _ = b._eig_on(sup, robot.camera_pose(x), False)
+    div = max(b.reference, eig_x) if c.h_scale == "bounded" and b.reference else b.reference
+
     def h(T):
         eig, _ = b._eig_on(sup, T, False)
         if c.info_threshold_mode == "absolute":
@@ -61,7 +65,7 @@ def _h_along(b, robot, x, u, T_goal=None):
         kappa = c.info_ratio
         if T_goal is not None:
             kappa, _ = b._goal_fade_position(T, T_goal)
-        return eig / b.reference - kappa
+        return (eig - kappa * b.reference) / div
 
     hp = h(robot.camera_pose(robot.step(x, u, TAU)))
     hm = h(robot.camera_pose(robot.step(x, u, -TAU)))

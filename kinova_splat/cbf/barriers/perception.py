@@ -70,13 +70,22 @@ Two documented changes, neither altering the paper's semantics ``h_p = I − I_c
   "typical observations' worth of information".  ``damping_rel = 0`` gives FisherRF's λ.
 * ``info_threshold_mode`` fixes the threshold ``I_c`` and the scale of the row::
 
-      h_p = EIG / I_ref − κ          (same zero set as EIG − κ I_ref,  κ = info_ratio)
+      h_p = (EIG − κ I_ref) / max(I_ref, EIG)     (same zero set as EIG − κ I_ref)
 
-  with ``I_ref`` positive (floored at ``ref_floor``) and held fixed within a step, so that
-  ``h_p`` is dimensionless and the slack weight ``ξ`` (in units of ``h_p⁻²``) means the
-  same on every map.  ``"goal"`` (default): ``I_ref`` is the EIG of the motion's *goal
-  view* (``ctx.goal``) over the same mask, evaluated every step, and ``κ`` fades linearly
-  to 0 within ``goal_radius`` of the goal: the row asks the camera to hold at least ``κ``
+  (``κ = info_ratio``) with ``I_ref`` positive (floored at ``ref_floor``) and the divisor
+  held fixed within a step, so that ``h_p`` is dimensionless, lies in ``[−κ, 1]``, and the
+  slack weight ``ξ`` (in units of ``h_p⁻²``) means the same on every map.  Where the view
+  holds less than the reference (``EIG ≤ I_ref``) this is ``EIG / I_ref − κ``.  Dividing
+  by ``I_ref`` alone (``h_scale = "reference"``) leaves ``h_p`` unbounded above: when the
+  reference view sees little of the mask (the goal view of a motion whose path runs far
+  from the goal's target: ``I_ref`` at its floor), ``h_p`` read 400–700 with a gradient of
+  1e4, and the row, though satisfied, forbade any loss of the current view's information
+  faster than ``γ/h_p`` (≈ 2 % per second), as the ``"motion"`` mode would; measured
+  against the bounded scale in docs/protocol.md ("The scale of h_p").
+
+  ``"goal"`` (default): ``I_ref`` is the EIG of the motion's *goal view* (``ctx.goal``)
+  over the same mask, evaluated every step, and ``κ`` fades linearly to 0 within
+  ``goal_radius`` of the goal: the row asks the camera to hold at least ``κ``
   of the path information the goal view would give, and is satisfied at the goal, so a
   motion can come to rest there (without a goal ``I_ref`` keeps its last value, the first
   view's EIG if none was set, as in ``"run"``; the modes are compared in
@@ -177,6 +186,9 @@ class PerceptionConfig:
     goal_radius: float = 0.1  # [m] "goal" mode: κ fades linearly to 0 within this of the goal
     info_threshold: float = 0.0  # I_c of the absolute mode (EIG units)
     ref_floor: float = 1.0  # floor of I_ref (EIG units)
+    # scale of h_p in the goal / run / motion modes: "bounded" divides EIG − κ I_ref by
+    # max(I_ref, EIG) (h_p in [−κ, 1]); "reference" divides by I_ref alone (unbounded above)
+    h_scale: str = "bounded"
     resolution: tuple[int, int] = (40, 30)  # EIG render size (W, H)
     fovy: float = GEN3_WRIST_FOVY  # [deg] used when the map view has no K
     weight_rgb: float = 1.0
@@ -411,6 +423,8 @@ class PerceptionBarrier(Barrier):
             )
         if c.geometry_eig == "range" and not c.weight_rgb > 0:
             raise ConfigError("perception: geometry_eig='range' needs weight_rgb > 0")
+        if c.h_scale not in ("bounded", "reference"):
+            raise UnknownNameError(f"unknown h_scale {c.h_scale!r}; use 'bounded' or 'reference'")
         if c.frontier_mode not in ("ahead", "path"):
             raise UnknownNameError(
                 f"unknown frontier_mode {c.frontier_mode!r}; use 'ahead' or 'path'"
@@ -732,10 +746,12 @@ class PerceptionBarrier(Barrier):
                 kappa, dkappa, dkappa_drift = self._goal_fade(robot, T, ctx.goal)
             elif self.reference is None:
                 self.reference = max(float(eig), c.ref_floor)
-            h = eig / self.reference - kappa
-            grad = grad / self.reference - dkappa
+            ref = self.reference
+            scale = max(ref, float(eig)) if c.h_scale == "bounded" else ref
+            h = (eig - kappa * ref) / scale
+            grad = (grad - dkappa * ref) / scale
             if drift is not None:
-                drift = drift / self.reference - dkappa_drift
+                drift = (drift - dkappa_drift * ref) / scale
         info = PerceptionInfo(
             h=float(h),
             eig=float(eig),
