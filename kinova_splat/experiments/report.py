@@ -384,6 +384,29 @@ def task_notes(rows: list[dict]) -> list[str]:
     return [note, ""]
 
 
+def view_notes(rows: list[dict]) -> list[str]:
+    """A report line on the runs that selected no view (``views_selected == 0``): how many,
+    and how many candidates their goal plans kept (``candidates_kept``; rows written before
+    that field count as "not recorded")."""
+    done = [r for r in rows if r.get("views_selected") is not None]
+    none = [r for r in done if int(r["views_selected"]) == 0]
+    if not none:
+        return []
+    kept = [int(r["candidates_kept"]) for r in none if r.get("candidates_kept") is not None]
+    note = f"{len(none)} of {len(done)} runs selected no view"
+    if not kept:
+        return [note + " (their candidates were not recorded).", ""]
+    partial = f" (recorded for {len(kept)})" if len(kept) < len(none) else ""
+    if any(kept):
+        return [note + f": their goal plans kept {min(kept)}–{max(kept)} candidates{partial}.", ""]
+    note += (
+        f": their goal plans kept no candidate{partial}.  A candidate is kept only when its "
+        "filtered approach leaves the planned state: here none did, so the comparison has no "
+        'views on this scene (docs/protocol.md, "Scenes where no view is reachable").'
+    )
+    return [note, ""]
+
+
 def write_report(run_dir: str | Path, title: str = "kinova_splat comparison") -> Path:
     """Write ``report.md`` and its plots into ``run_dir``; returns the report path."""
     run_dir = Path(run_dir)
@@ -402,6 +425,7 @@ def write_report(run_dir: str | Path, title: str = "kinova_splat comparison") ->
     lines = [f"# {title}", "", f"{len(rows)} runs; mean ± 95% CI over seeds (Student t).", ""]
     lines += [markdown_table(rows), ""]
     lines += ["## Protocol", "", markdown_table(rows, PROTOCOL_METRICS), ""]
+    lines += view_notes(rows)
     lines += task_notes(rows)
     controllers = {r.get("controller") for r in rows}
     if {"splat_cbf", "safety_only"} <= controllers:

@@ -813,6 +813,9 @@ class ShelfRun:
             "views_reached": int(reached_views),
             "views_selected": int(self.views_selected),
             "views_unseen": int(self.views_unseen),  # selected while in unknown space
+            # candidates the goal plan kept (each with a filtered approach that leaves the
+            # planned state), over all iterations
+            "candidates_kept": int(sum(len(c) for c in plan.candidates)),
             "grid_frames": int(self.grid_frames),
             "stalled_motions": int(self.stalled_motions),
             "task_reached": bool(reached_task),

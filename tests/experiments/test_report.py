@@ -11,6 +11,7 @@ from kinova_splat.experiments.report import (
     markdown_table,
     mean_ci,
     task_notes,
+    view_notes,
     write_report,
 )
 
@@ -122,3 +123,21 @@ def test_task_notes_count_the_missed_task_motions_by_what_limited_them():
         "2 of 2 task motions did not reach the task pose; at their last step they were "
         "limited by not recorded in 2."
     )
+
+
+def test_view_notes_name_the_runs_that_selected_no_view():
+    rows = [
+        {"views_selected": 0, "candidates_kept": 0},
+        {"views_selected": 0, "candidates_kept": 0},
+        {"views_selected": 9, "candidates_kept": 48},
+    ]
+    (note, blank) = view_notes(rows)
+    assert blank == ""
+    assert note.startswith("2 of 3 runs selected no view: their goal plans kept no candidate")
+    assert "Scenes where no view is reachable" in note
+    assert view_notes(rows[2:]) == []  # every run selected views: no note
+    # rows from before the field: counted, not explained
+    old = view_notes([{"views_selected": 0}, {"views_selected": 3}])
+    assert old[0] == "1 of 2 runs selected no view (their candidates were not recorded)."
+    part = view_notes([{"views_selected": 0, "candidates_kept": 0}, {"views_selected": 0}])
+    assert "kept no candidate (recorded for 1)" in part[0]

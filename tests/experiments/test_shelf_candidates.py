@@ -9,6 +9,7 @@ from kinova_splat.experiments.shelf import (
     ShelfRun,
     derived_start_views,
     generate_candidates,
+    plan_goals,
     quick_config,
 )
 
@@ -90,3 +91,23 @@ def test_task_pose_looks_at_the_target_from_the_robot_side(scene):
     assert np.hypot(off[0], off[1]) == pytest.approx(0.3) and off[2] == pytest.approx(0.05)
     base = env.robot.T_world_base[:3, 3]
     assert np.linalg.norm(eye[:2] - base[:2]) < np.linalg.norm(target[:2] - base[:2])
+
+
+def test_a_scene_whose_arm_unknown_space_holds_keeps_no_candidate():
+    """On test/side_wall no start view sees the space beside the links, so from ``home`` no
+    filtered approach leaves the start pose: the plan keeps no candidate, the run selects
+    no view and its row says so (``candidates_kept``).  Without the unknown-space row the
+    same sampling keeps candidates: it is that row, not the sampling, that holds the arm."""
+    cfg = quick_config("scenes/test/side_wall.xml")
+    cfg.heldout_views = 1
+    plan = plan_goals("random", 0, cfg)
+    assert plan.n_goals == 0 and [len(c) for c in plan.candidates] == [0]
+    row = ShelfRun("random", "safety_only", 0, cfg).run(plan=plan)
+    assert row["views_selected"] == 0 and row["candidates_kept"] == 0
+    assert row["contacts"] == 0
+    free = quick_config("scenes/test/side_wall.xml")
+    free.heldout_views = 1
+    free.barriers = {
+        k: [b for b in v if b.name != "unknown_space"] for k, v in free.barriers.items()
+    }
+    assert len(plan_goals("random", 0, free).candidates[0]) > 0
