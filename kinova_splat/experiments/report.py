@@ -400,8 +400,9 @@ def view_notes(rows: list[dict]) -> list[str]:
     if any(kept):
         return [note + f": their goal plans kept {min(kept)}–{max(kept)} candidates{partial}.", ""]
     note += (
-        f": their goal plans kept no candidate{partial}.  A candidate is kept only when its "
-        "filtered approach leaves the planned state: here none did, so the comparison has no "
+        f": their goal plans kept no candidate{partial}.  A candidate is kept only when it "
+        "passes the plan's checks (an IK solution, a filtered approach that leaves the "
+        "planned state, the hard rows at its end): here none did, so the comparison has no "
         'views on this scene (docs/protocol.md, "Scenes where no view is reachable").'
     )
     return [note, ""]

@@ -247,16 +247,18 @@ def test_bounded_scale_keeps_the_zero_set_and_bounds_h(robot, barrier_factory, w
     home = robot.configuration("home")
     rng = np.random.default_rng(5)
     kappa = bounded.config.info_ratio
-    above = below = 0
-    for _ in range(12):
-        goal = robot.camera_pose(home + rng.uniform(-0.5, 0.5, 7))  # goal views near and far
+    above = below = faded_above = 0
+    for k in range(16):
         q = home + rng.uniform(-0.4, 0.4, 7)
+        # goal views far away and (every other state) within the fade of goal_radius
+        spread = 0.5 if k % 2 else 0.03
+        goal = robot.camera_pose((home if k % 2 else q) + rng.uniform(-spread, spread, 7))
         c = StepContext.at(robot, q, U_TOWARD, world, goal=goal)
         vb, vr = bounded.compute(c), plain.compute(c)
         eig, ref = vb.info.eig, vb.info.eig_ref
         assert vr.info.eig == eig and vr.info.eig_ref == ref
-        k = eig / ref - vr.h[0]  # κ after the goal fade
-        assert np.sign(vb.h[0]) == np.sign(eig - k * ref)
+        kap = eig / ref - vr.h[0]  # κ after the goal fade
+        assert np.sign(vb.h[0]) == np.sign(eig - kap * ref)
         assert -kappa - 1e-12 <= vb.h[0] <= 1.0 + 1e-12
         if eig <= ref:
             assert vb.h[0] == pytest.approx(vr.h[0], rel=1e-12, abs=1e-15)
@@ -264,9 +266,11 @@ def test_bounded_scale_keeps_the_zero_set_and_bounds_h(robot, barrier_factory, w
             below += 1
         else:  # the reference scale grows without bound; the bounded one is its ref/EIG
             assert vr.h[0] > vb.h[0]
+            assert vb.h[0] * eig == pytest.approx(vr.h[0] * ref, rel=1e-9)
             np.testing.assert_allclose(vb.grad * eig, vr.grad * ref, rtol=1e-9, atol=1e-12)
             above += 1
-    assert above and below, (above, below)
+            faded_above += int(kap < kappa - 1e-9)  # inside the fade: ∇κ ≠ 0
+    assert below and faded_above, (above, below, faded_above)
     with pytest.raises(UnknownNameError):
         PerceptionBarrier(robot, PerceptionConfig(h_scale="max"))
 

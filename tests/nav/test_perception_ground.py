@@ -77,27 +77,30 @@ def _bicycle_states():
     return [np.r_[rng.uniform(-0.1, 0.1, 2), rng.uniform(-0.2, 0.2), 0.4] for _ in range(3)]
 
 
-@pytest.mark.parametrize("mode", ["absolute", "run", "goal"])
+@pytest.mark.parametrize("mode", ["absolute", "run", "goal", "goal_behind"])
 def test_bicycle_rate_with_drift_matches_differences_along_the_dynamics(world, mode):
     robot = Bicycle(**CAM)
-    kw = {"info_threshold_mode": mode}
+    kw = {"info_threshold_mode": mode.split("_")[0]}
     if mode == "absolute":
         kw["info_threshold"] = 0.0  # h is the raw EIG
-    if mode == "goal":
+    if mode.startswith("goal"):
         kw["goal_radius"] = 0.3
     for x in _bicycle_states():
         b = _barrier(robot, **kw)
         goal = None
-        if mode == "goal":  # a goal view 10 cm ahead: inside the fade
-            goal = robot.camera_pose(x + np.array([0.1 * np.cos(x[2]), 0.1 * np.sin(x[2]), 0, 0]))
+        if mode.startswith("goal"):  # a goal view 10 cm ahead (behind): inside the fade
+            d = 0.1 if mode == "goal" else -0.1
+            goal = robot.camera_pose(x + np.array([d * np.cos(x[2]), d * np.sin(x[2]), 0, 0]))
         ctx = StepContext.at(robot, x, np.zeros(2), world, goal=goal)
         v = b.compute(ctx)
         assert v.info.eig > 0
+        if mode == "goal_behind":  # the goal view holds less: h_p divides by the view's EIG
+            assert v.info.eig > v.info.eig_ref
         assert v.drift is not None and v.drift.shape == (1,)
         drift = float(v.drift[0])
         if mode == "absolute":
             assert v.h[0] == pytest.approx(v.info.eig, rel=1e-12)
-        if mode == "goal":
+        if mode.startswith("goal"):
             assert 0 < b._goal_fade_position(robot.camera_pose(x), goal)[0] < b.config.info_ratio
         scale = abs(drift) + float(np.linalg.norm(v.grad))
         # at v = 0.4 the camera moves at zero input: the drift is a real part of the rate

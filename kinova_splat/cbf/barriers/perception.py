@@ -79,9 +79,10 @@ Two documented changes, neither altering the paper's semantics ``h_p = I − I_c
   by ``I_ref`` alone (``h_scale = "reference"``) leaves ``h_p`` unbounded above: when the
   reference view sees little of the mask (the goal view of a motion whose path runs far
   from the goal's target: ``I_ref`` at its floor), ``h_p`` read 400–700 with a gradient of
-  1e4, and the row, though satisfied, forbade any loss of the current view's information
-  faster than ``γ/h_p`` (≈ 2 % per second), as the ``"motion"`` mode would; measured
-  against the bounded scale in docs/protocol.md ("The scale of h_p").
+  1e4, and the row, though satisfied, in effect forbade any loss of the current view's
+  information faster than ``γ/h_p`` (≈ 2 % per second; the slack could pay for more, at a
+  cost far above a deviation's), as the ``"motion"`` mode would; measured against the
+  bounded scale in docs/protocol.md ("The scale of h_p").
 
   ``"goal"`` (default): ``I_ref`` is the EIG of the motion's *goal view* (``ctx.goal``)
   over the same mask, evaluated every step, and ``κ`` fades linearly to 0 within
@@ -122,9 +123,11 @@ The support is held fixed during one step (the FD mode evaluates the same functi
 
 ``∂h_p/∂q = (∂h_p/∂ξ) · J_cam(q)`` with ``ξ`` the camera twist (right perturbation,
 camera frame) and ``J_cam`` Pinocchio's LOCAL Jacobian of the camera frame.
-``gradient="fd"`` instead differentiates ``h_p`` by central finite differences over the
-joints (the paper's approach; ``2·nv`` EIG evaluations), for comparison and tests.
-The map, the prior, the mask, the support and ``I_ref`` are held fixed during one step.
+``gradient="fd"`` instead differentiates the EIG by central finite differences over the
+joints (the paper's approach; ``2·nv`` EIG evaluations), for comparison and tests; both
+modes then scale it as the value (``(∇EIG − I_ref ∇κ) / max(I_ref, EIG)``).  The map, the
+prior, the mask, the support, ``I_ref`` and the divisor ``max(I_ref, EIG)`` are held fixed
+during one step.
 A robot whose camera moves at zero input (the kinematic bicycle: ``ξ = ξ₀ + J_cam u`` with
 ``ξ₀ = robot.camera_drift()``) also gets the drift ``L_f h_p = (∂h_p/∂ξ) · ξ₀``, scaled as
 the gradient (in the ``"goal"`` mode less the fade's rate along the camera's drift
