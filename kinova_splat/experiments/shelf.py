@@ -813,8 +813,8 @@ class ShelfRun:
             "views_reached": int(reached_views),
             "views_selected": int(self.views_selected),
             "views_unseen": int(self.views_unseen),  # selected while in unknown space
-            # candidates the goal plan kept (each with a filtered approach that leaves the
-            # planned state), over all iterations
+            # candidates the goal plan kept over all its iterations (those that passed its
+            # checks: IK, the approach rollout when enabled, the hard rows)
             "candidates_kept": int(sum(len(c) for c in plan.candidates)),
             "grid_frames": int(self.grid_frames),
             "stalled_motions": int(self.stalled_motions),

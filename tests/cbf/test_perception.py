@@ -247,7 +247,7 @@ def test_bounded_scale_keeps_the_zero_set_and_bounds_h(robot, barrier_factory, w
     home = robot.configuration("home")
     rng = np.random.default_rng(5)
     kappa = bounded.config.info_ratio
-    above = below = faded_above = 0
+    below = faded_above = 0
     for k in range(16):
         q = home + rng.uniform(-0.4, 0.4, 7)
         # goal views far away and (every other state) within the fade of goal_radius
@@ -268,9 +268,8 @@ def test_bounded_scale_keeps_the_zero_set_and_bounds_h(robot, barrier_factory, w
             assert vr.h[0] > vb.h[0]
             assert vb.h[0] * eig == pytest.approx(vr.h[0] * ref, rel=1e-9)
             np.testing.assert_allclose(vb.grad * eig, vr.grad * ref, rtol=1e-9, atol=1e-12)
-            above += 1
             faded_above += int(kap < kappa - 1e-9)  # inside the fade: ∇κ ≠ 0
-    assert below and faded_above, (above, below, faded_above)
+    assert below and faded_above, (below, faded_above)
     with pytest.raises(UnknownNameError):
         PerceptionBarrier(robot, PerceptionConfig(h_scale="max"))
 

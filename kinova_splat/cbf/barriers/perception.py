@@ -169,6 +169,7 @@ from kinova_splat.splat.render import NEAR
 
 GEN3_WRIST_FOVY = 41.83792730009236  # [deg] the Gen3 wrist camera (robots/kinova_gen3/gen3.xml)
 THRESHOLD_MODES = ("goal", "run", "motion", "relative", "absolute")
+H_SCALES = ("bounded", "reference")  # the divisor of h_p: max(I_ref, EIG) | I_ref
 
 
 @dataclass
@@ -426,8 +427,8 @@ class PerceptionBarrier(Barrier):
             )
         if c.geometry_eig == "range" and not c.weight_rgb > 0:
             raise ConfigError("perception: geometry_eig='range' needs weight_rgb > 0")
-        if c.h_scale not in ("bounded", "reference"):
-            raise UnknownNameError(f"unknown h_scale {c.h_scale!r}; use 'bounded' or 'reference'")
+        if c.h_scale not in H_SCALES:
+            raise UnknownNameError(f"unknown h_scale {c.h_scale!r}; use one of {list(H_SCALES)}")
         if c.frontier_mode not in ("ahead", "path"):
             raise UnknownNameError(
                 f"unknown frontier_mode {c.frontier_mode!r}; use 'ahead' or 'path'"
