@@ -355,7 +355,13 @@ def _run_pool(jobs, on_result, on_failure, workers, bar, start_method) -> None:
                 if running and (alone or any(a for _, _, a in running.values())):
                     break
                 pending.pop()
-                running[pool.submit(run_payload, to_payload(job))] = (job, pool, alone)
+                try:
+                    fut = pool.submit(run_payload, to_payload(job))
+                except BrokenProcessPool:  # a worker died since the last wait: its run
+                    pool.shutdown(wait=False, cancel_futures=True)  # comes back broken (and
+                    pool = new_pool()  # is retried alone); this one goes to a new pool
+                    fut = pool.submit(run_payload, to_payload(job))
+                running[fut] = (job, pool, alone)
                 if alone:
                     break
             done, _ = wait(list(running), return_when=FIRST_COMPLETED)
