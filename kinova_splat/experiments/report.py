@@ -379,7 +379,7 @@ def task_notes(rows: list[dict]) -> list[str]:
     if any("unknown_space" in str(r.get("task_limited_by")) for r in missed):
         note += (
             "  Limited by `unknown_space`: the arm's way runs through space no frame has seen "
-            'free (docs/protocol.md, "Why no run reaches the task pose").'
+            'free (docs/protocol.md, "Why no shelf run reaches the task pose").'
         )
     return [note, ""]
 

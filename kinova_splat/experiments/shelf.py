@@ -78,12 +78,14 @@ KNOWN_SPACE_VOXEL = 0.02  # [m] occupancy voxel when the unknown-space row is on
 _START_VIEW_CACHE: dict[tuple, list[np.ndarray]] = {}
 
 
-def derived_start_views(env: ShelfEnv, n: int, seed: int = 0) -> list[np.ndarray]:
-    """:func:`~kinova_splat.experiments.start_views.start_views` of ``env`` (``n`` views,
-    rule seed ``seed``), cached per scene file so every run of a grid starts alike."""
-    key = (str(Path(env.scene_path).resolve()), int(n), int(seed))
+def derived_start_views(env: ShelfEnv, cfg: ShelfConfig) -> list[np.ndarray]:
+    """:func:`~kinova_splat.experiments.start_views.start_views` of ``env`` with the
+    protocol's ``n_start_views``, ``start_view_shell`` and ``start_view_candidates`` (rule
+    seed 0), cached per scene file so every run of a grid starts alike."""
+    n, shell, most = cfg.n_start_views, cfg.start_view_shell, cfg.start_view_candidates
+    key = (str(Path(env.scene_path).resolve()), int(n), float(shell), int(most))
     if key not in _START_VIEW_CACHE:
-        _START_VIEW_CACHE[key] = start_views(env, n=n, seed=seed)
+        _START_VIEW_CACHE[key] = start_views(env, n=n, robot_shell=shell, max_candidates=most)
     return [q.copy() for q in _START_VIEW_CACHE[key]]
 
 
@@ -111,6 +113,11 @@ class ShelfConfig:
     view_distance: tuple = (0.28, 0.45)  # [m] candidate camera–look-at distance
     candidate_margin: float = 0.03  # [m] min environment / self-collision h of a candidate
     n_start_views: int = 6  # start frames of the initial map (derived: start_views.py)
+    # the start views' region of interest also holds the shell of this width [m] around the
+    # robot at home (the space its first motions move into; 0: the shoulder–target capsule
+    # only), and a cramped scene draws up to start_view_candidates poses (start_views.py)
+    start_view_shell: float = 0.15
+    start_view_candidates: int = 200
     # the robot's own volume at each start configuration, inflated by this clearance [m], is
     # known free (the scene contract of docs/scenes.md, "Known space": checked at start)
     start_clearance: float = 0.06
@@ -703,7 +710,7 @@ class ShelfRun:
     def initial_map(self) -> None:
         """Capture the start views (teleported) and return the arm to home."""
         env = self.env
-        for q0 in derived_start_views(env, self.cfg.n_start_views):
+        for q0 in derived_start_views(env, self.cfg):
             env.reset(q0)
             if self._known_space:
                 self.mark_start_volume()

@@ -40,6 +40,30 @@ beside the arm's sweep, outside the ROI and outside every candidate's frustum, o
 from all of them, stays unknown — which is what the test scenes under ``scenes/test/`` are
 built to exercise.
 
+Around the robot
+----------------
+With the rule above the space right beside the links at ``home`` is seen only where the
+capsule reaches it.  Under the unknown-space row the arm then cannot leave its start volume
+in a scene whose walls keep the start views from seeing beside it (test/side_wall: two of
+the 22 solved poses were kept, and no filtered approach from ``home`` moved the camera
+3 cm).  ``robot_shell`` > 0 (the shelf protocol's ``start_view_shell``, 0.15 m) extends
+the rule:
+
+* the ROI also holds every voxel within ``robot_shell`` of the surface of a collision
+  sphere of the robot at ``home`` (:func:`roi_mask`): the space its first motions enter;
+* a share ``shell_share`` (35 %) of the look-at points lies in that shell (a random
+  sphere, a random direction, a random depth), seen from an eye at any azimuth around the
+  shoulder and an elevation of −15°…+60° of the target's direction (the space beside and
+  behind the links is seen from the other side of the robot);
+* ``max_candidates`` (the protocol's ``start_view_candidates``, 200): while fewer than
+  ``2 n`` candidates are kept, another ``n_candidates`` poses are drawn, up to
+  ``max_candidates`` (on an open scene the first 40 poses keep enough and nothing more is
+  drawn).
+
+The defaults (``robot_shell = 0``, ``max_candidates = None``) are the rule above, draw for
+draw: the seeded safety episodes (:mod:`~kinova_splat.experiments.episodes`), whose test
+scenes keep their hidden obstacles beside the arm unseen on purpose, use them.
+
 >>> from kinova_splat.sim.shelf_env import ShelfEnv
 >>> env = ShelfEnv("scenes/test/pillar.xml", width=80, height=60)   # doctest: +SKIP
 >>> qs = start_views(env, n=4)                                        # doctest: +SKIP
@@ -93,11 +117,31 @@ def segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.nda
     return np.linalg.norm(points - (a + t[:, None] * ab), axis=1)
 
 
-def roi_mask(grid: OccupancyGrid, env: ShelfEnv, radius: float = 0.25) -> np.ndarray:
-    """Boolean grid mask of the voxels within ``radius`` of the segment shoulder → target."""
+def home_spheres(env: ShelfEnv) -> tuple[np.ndarray, np.ndarray]:
+    """Centres [K, 3] and radii [K] of the robot's collision spheres at ``home``."""
+    robot = env.robot
+    robot.update(robot.configuration("home"))
+    c, r = robot.sphere_centers().copy(), np.array(robot.spheres.radius, float)
+    robot.update(env.q_ref)
+    return c, r
+
+
+def roi_mask(
+    grid: OccupancyGrid, env: ShelfEnv, radius: float = 0.25, robot_shell: float = 0.0
+) -> np.ndarray:
+    """Boolean grid mask of the voxels within ``radius`` of the segment shoulder → target
+    and, with ``robot_shell`` > 0, of those within ``robot_shell`` of the surface of a
+    collision sphere of the robot at ``home`` (the space every first motion moves into)."""
+    from scipy.spatial import cKDTree
+
     idx = np.indices(grid.shape).reshape(3, -1).T
-    d = segment_distance(grid.centers(idx), shoulder_point(env), env.target)
-    return (d <= radius).reshape(grid.shape)
+    p = grid.centers(idx)
+    mask = segment_distance(p, shoulder_point(env), env.target) <= radius
+    if robot_shell > 0:
+        c, r = home_spheres(env)
+        d, j = cKDTree(c).query(p)
+        mask |= d - r[j] <= robot_shell
+    return mask.reshape(grid.shape)
 
 
 def frame_coverage(env: ShelfEnv, q: np.ndarray, grid_like: OccupancyGrid, width, height):
@@ -126,22 +170,39 @@ class StartViewInfo:
     solved: int = 0  # of which IK found a configuration
 
 
-def _candidate_poses(env: ShelfEnv, rng: np.random.Generator, n: int, roi_radius: float):
+def _candidate_poses(
+    env: ShelfEnv,
+    rng: np.random.Generator,
+    n: int,
+    roi_radius: float,
+    robot_shell: float = 0.0,
+    shell_share: float = 0.35,
+):
     s, t = shoulder_point(env), env.target
     d = t - s
     az0 = np.arctan2(d[1], d[0])
     el0 = np.arctan2(d[2], np.hypot(d[0], d[1]))
+    spheres = home_spheres(env) if robot_shell > 0 else None
     out: list[tuple[np.ndarray, np.ndarray]] = []
     tries = 0
     while len(out) < n and tries < 20 * n:
         tries += 1
-        if rng.random() < 0.7:
-            look = s + rng.uniform(0.3, 1.0) * d
-        else:
+        if spheres is not None and rng.random() < shell_share:
+            # a point of the shell around the robot, seen from any side
+            c, r = spheres
+            k = rng.integers(len(r))
             v = rng.normal(size=3)
-            look = t + 0.5 * roi_radius * rng.uniform() ** (1 / 3) * v / np.linalg.norm(v)
-        az = az0 + np.deg2rad(rng.uniform(-75.0, 75.0))
-        el = el0 + np.deg2rad(rng.uniform(-15.0, 45.0))
+            look = c[k] + (r[k] + rng.uniform(0.0, robot_shell)) * v / np.linalg.norm(v)
+            az = az0 + np.deg2rad(rng.uniform(-180.0, 180.0))
+            el = el0 + np.deg2rad(rng.uniform(-15.0, 60.0))
+        else:
+            if rng.random() < 0.7:
+                look = s + rng.uniform(0.3, 1.0) * d
+            else:
+                v = rng.normal(size=3)
+                look = t + 0.5 * roi_radius * rng.uniform() ** (1 / 3) * v / np.linalg.norm(v)
+            az = az0 + np.deg2rad(rng.uniform(-75.0, 75.0))
+            el = el0 + np.deg2rad(rng.uniform(-15.0, 45.0))
         rho = rng.uniform(0.40, 0.75)
         eye = s + rho * np.array([np.cos(el) * np.cos(az), np.cos(el) * np.sin(az), np.sin(el)])
         if np.linalg.norm(look - eye) < 0.15:
@@ -160,6 +221,8 @@ def start_views(
     roi_radius: float = 0.25,
     min_clearance: float = 0.06,
     info: StartViewInfo | None = None,
+    robot_shell: float = 0.0,
+    max_candidates: int | None = None,
 ) -> list[np.ndarray]:
     """``n`` collision-free joint configurations whose wrist frames cover the space
     between the robot and the target (the rule: see the module docstring).
@@ -167,6 +230,11 @@ def start_views(
     A view keeps ``min_clearance`` [m] to the scene (the default, 6 cm, is the known-space
     precondition of :func:`~kinova_splat.experiments.shelf.mark_start_volume`: the robot's
     volume at a start view, inflated by that much, is known free).
+    ``robot_shell`` [m] > 0 adds the shell around the robot at ``home`` to the region of
+    interest and draws a share of the look-at points there (module docstring, "Around the
+    robot").  ``max_candidates`` > ``n_candidates``: while fewer than ``2 n`` candidates
+    are kept, another ``n_candidates`` poses are drawn, up to ``max_candidates`` in all
+    (a cramped scene, where most poses touch it, still gets a choice of views).
     Deterministic for a given ``seed``.  ``info``, when given, is filled with the kept
     candidates, the picks and their gains.  The environment is left at ``home``.
     """
@@ -176,27 +244,34 @@ def start_views(
     home = robot.configuration("home")
     seeds = [robot.configuration(k) for k in ("home", "retract", "vertical")]
     grid = make_grid(env)
-    roi = roi_mask(grid, env, roi_radius)
+    roi = roi_mask(grid, env, roi_radius, robot_shell)
     info.roi_voxels = int(roi.sum())
-    poses = _candidate_poses(env, rng, n_candidates, roi_radius)
-    info.tried = len(poses)
-    qs: list[np.ndarray] = [home]
-    looks: list[np.ndarray] = [env.target.copy()]
-    for T, look in poses:
-        q = solve_camera_ik(robot, T, seeds)
-        if q is None:
-            continue
-        info.solved += 1
-        qs.append(q)
-        looks.append(np.asarray(look))
+    limit = max(n_candidates, max_candidates or 0)
+    batch: list[tuple[np.ndarray, np.ndarray]] = [(home, env.target.copy())]  # (q, look)
     covers = []
-    for q, look in zip(qs, looks):
-        env.reset(q)
-        if env.contacts() or true_clearance(env) < min_clearance:
-            continue
-        info.candidates.append(q)
-        info.look_at.append(look)
-        covers.append(frame_coverage(env, q, grid, width, height))
+    while True:
+        for q, look in batch:
+            env.reset(q)
+            if env.contacts() or true_clearance(env) < min_clearance:
+                continue
+            info.candidates.append(q)
+            info.look_at.append(np.asarray(look))
+            covers.append(frame_coverage(env, q, grid, width, height))
+        if len(info.candidates) >= 2 * n or info.tried >= limit:
+            break
+        poses = _candidate_poses(
+            env, rng, min(n_candidates, limit - info.tried), roi_radius, robot_shell
+        )
+        info.tried += len(poses)
+        batch = []
+        for T, look in poses:
+            q_ik = solve_camera_ik(robot, T, seeds)
+            if q_ik is None:
+                continue
+            info.solved += 1
+            batch.append((q_ik, look))
+        if not poses:
+            break
     covered = np.zeros(grid.shape, dtype=bool)
     for _ in range(min(n, len(covers))):
         best, best_key = -1, (0, 0)

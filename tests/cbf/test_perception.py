@@ -195,7 +195,7 @@ def test_relative_damping_and_threshold(robot, barrier_factory, world):
     updated = MapView(world.gmap, world.fisher_prior)
     updated.update(world.gmap, world.fisher_prior)
     v4 = b.compute(ctx(robot, q, updated, motion=1))
-    assert v4.info.eig_ref == pytest.approx(max(v1.info.eig, 1.0))
+    assert v4.info.eig_ref == pytest.approx(v1.info.eig)  # bounded scale: I_ref unfloored
     # absolute mode: the paper's form in EIG units, FisherRF's λ
     a = barrier_factory(info_threshold_mode="absolute", info_threshold=5.0, damping_rel=0.0)
     va = a.compute(ctx(robot, q, world))
@@ -210,13 +210,13 @@ def test_run_threshold_is_never_reset(robot, barrier_factory, world):
     q = robot.configuration("home")
     v1 = b.compute(ctx(robot, q, world))
     ref = b.reference
-    assert ref == pytest.approx(max(v1.info.eig, 1.0))
+    assert ref == pytest.approx(v1.info.eig)
     updated = MapView(world.gmap, world.fisher_prior)
     updated.update(world.gmap, world.fisher_prior)
     for k, (qk, w) in enumerate([(q + 0.05, world), (q - 0.05, updated), (q, updated)]):
         v = b.compute(ctx(robot, qk, w, motion=k + 1))  # new motions, a map update
         assert v.info.eig_ref == ref
-        scale = max(ref, v.info.eig)
+        scale = max(ref, v.info.eig, b.config.ref_floor)
         assert v.h[0] == pytest.approx((v.info.eig - b.config.info_ratio * ref) / scale)
 
 
@@ -233,34 +233,49 @@ def test_goal_threshold_is_satisfied_at_the_goal_and_asks_elsewhere(robot, barri
     assert np.linalg.norm(robot.camera_pose(q)[:3, 3] - goal[:3, 3]) > b.config.goal_radius
     v2 = b.compute(StepContext.at(robot, q, U_TOWARD, world, goal=goal))
     goal_eig, _ = b.eig(goal)
-    assert v2.info.eig_ref == pytest.approx(max(goal_eig, 1.0), rel=1e-9)
+    assert v2.info.eig_ref == pytest.approx(goal_eig, rel=1e-9)
     ref, kappa = v2.info.eig_ref, b.config.info_ratio
-    assert v2.h[0] == pytest.approx((v2.info.eig - kappa * ref) / max(ref, v2.info.eig))
+    scale = max(ref, v2.info.eig, b.config.ref_floor)
+    assert v2.h[0] == pytest.approx((v2.info.eig - kappa * ref) / scale)
 
 
 def test_bounded_scale_keeps_the_zero_set_and_bounds_h(robot, barrier_factory, world):
-    """``h_scale = "bounded"`` divides ``EIG − κ I_ref`` by ``max(I_ref, EIG)``: the sign of
-    the paper's ``EIG − I_c`` everywhere, ``h_p`` in ``[−κ, 1]``, and the reference scale's
-    value and gradient wherever the view holds less than the reference."""
+    """``h_scale = "bounded"``: ``h_p = (EIG − κ I_ref) / max(I_ref, EIG, ref_floor)`` with
+    ``I_ref`` the goal view's EIG, not floored.  The sign of the paper's ``EIG − I_c``
+    everywhere, ``h_p`` in ``[−κ, 1]``, the reference scale's value and gradient wherever
+    both have the same ``I_ref`` and the view holds less than it, and a goal view that holds
+    less than ``ref_floor`` still satisfies the row (the reference scale's floored threshold
+    ``κ·ref_floor`` puts such a goal outside its safe set)."""
     bounded = barrier_factory(info_threshold_mode="goal")
     plain = barrier_factory(info_threshold_mode="goal", h_scale="reference")
+    floor = bounded.config.ref_floor
     home = robot.configuration("home")
     rng = np.random.default_rng(5)
     kappa = bounded.config.info_ratio
-    below = faded_above = 0
-    for k in range(16):
-        q = home + rng.uniform(-0.4, 0.4, 7)
+    below = faded_above = poor_goal = 0
+    away = home.copy()
+    away[0] += np.pi  # the base turned round: the camera looks away from the map
+    for k in range(20):
+        # every fifth state and its goal look (half) away from the map: EIGs below the floor
+        poor = k % 5 == 4
+        q = (0.5 * (home + away) if poor else home) + rng.uniform(-0.4, 0.4, 7)
         # goal views far away and (every other state) within the fade of goal_radius
         spread = 0.5 if k % 2 else 0.03
-        goal = robot.camera_pose((home if k % 2 else q) + rng.uniform(-spread, spread, 7))
+        base = away if poor else (home if k % 2 else q)
+        goal = robot.camera_pose(base + rng.uniform(-spread, spread, 7))
         c = StepContext.at(robot, q, U_TOWARD, world, goal=goal)
         vb, vr = bounded.compute(c), plain.compute(c)
         eig, ref = vb.info.eig, vb.info.eig_ref
-        assert vr.info.eig == eig and vr.info.eig_ref == ref
-        kap = eig / ref - vr.h[0]  # κ after the goal fade
+        goal_eig, _ = bounded.eig(goal)
+        assert ref == pytest.approx(goal_eig, rel=1e-12, abs=1e-12)
+        assert vr.info.eig == eig and vr.info.eig_ref == pytest.approx(max(goal_eig, floor))
+        kap = eig / vr.info.eig_ref - vr.h[0]  # κ after the goal fade
         assert np.sign(vb.h[0]) == np.sign(eig - kap * ref)
         assert -kappa - 1e-12 <= vb.h[0] <= 1.0 + 1e-12
-        if eig <= ref:
+        if goal_eig < floor:  # the goal satisfies the row; the floored threshold did not
+            assert vb.h[0] >= 0.0
+            poor_goal += int(eig < kap * floor and vr.h[0] < 0)
+        elif eig <= ref:
             assert vb.h[0] == pytest.approx(vr.h[0], rel=1e-12, abs=1e-15)
             np.testing.assert_allclose(vb.grad, vr.grad, rtol=1e-12, atol=1e-15)
             below += 1
@@ -269,7 +284,7 @@ def test_bounded_scale_keeps_the_zero_set_and_bounds_h(robot, barrier_factory, w
             assert vb.h[0] * eig == pytest.approx(vr.h[0] * ref, rel=1e-9)
             np.testing.assert_allclose(vb.grad * eig, vr.grad * ref, rtol=1e-9, atol=1e-12)
             faded_above += int(kap < kappa - 1e-9)  # inside the fade: ∇κ ≠ 0
-    assert below and faded_above, (below, faded_above)
+    assert below and faded_above and poor_goal, (below, faded_above, poor_goal)
     with pytest.raises(UnknownNameError):
         PerceptionBarrier(robot, PerceptionConfig(h_scale="max"))
 

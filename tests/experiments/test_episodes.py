@@ -91,6 +91,41 @@ def test_start_views_are_free_and_observe_the_space_before_the_target(pillar):
     assert np.allclose(start_views(env, n=3, n_candidates=16)[0], qs[0])  # seeded
 
 
+def test_start_views_around_the_robot_see_beside_its_links():
+    """test/side_wall boxes the arm in: of the capsule rule's 40 poses two are kept and the
+    space beside the links stays unseen.  With the shell around the robot (``robot_shell``:
+    in the ROI and a share of the look-at points there) and more draws in a cramped scene
+    (``max_candidates``) the rule keeps more views, still free, and they see a quarter of
+    that shell or more; the capsule's ROI is kept."""
+    env = ShelfEnv(SCENES_DIR / "test" / "side_wall.xml", width=80, height=60)
+    try:
+        grid = make_grid(env)
+        capsule = roi_mask(grid, env)
+        both = roi_mask(grid, env, robot_shell=0.15)
+        shell = both & ~capsule
+        assert np.all(both >= capsule) and shell.sum() > 0.1 * capsule.sum()
+
+        def seen(**kw):
+            info = StartViewInfo()
+            qs = start_views(env, n=6, info=info, **kw)
+            covered = np.zeros(grid.shape, dtype=bool)
+            for q in qs:
+                env.reset(q)
+                assert env.contacts() == [] and true_clearance(env) >= 0.06
+                covered |= frame_coverage(env, q, grid, 80, 60)
+            return info, int((covered & shell).sum())
+
+        plain, plain_shell = seen()
+        wide, wide_shell = seen(robot_shell=0.15, max_candidates=200)
+        assert plain.tried == 40 and len(plain.candidates) < 12  # 2n: more are drawn
+        assert 40 < wide.tried <= 200 and len(wide.candidates) > len(plain.candidates)
+        # measured: 10 and 733 of 2102 shell voxels (21 without the look-at points there)
+        assert plain_shell < 0.05 * shell.sum() < 0.25 * shell.sum() < wide_shell
+        assert wide.roi_voxels == int(both.sum())
+    finally:
+        env.close()
+
+
 def test_episode_targets_are_seeded_reachable_and_of_every_kind(pillar):
     env = pillar
     goals = episode_targets(env, 9, np.random.default_rng(3))

@@ -1,4 +1,4 @@
-"""The task pose and declared known space (docs/protocol.md, "Why no run reaches the task
+"""The task pose and declared known space (docs/protocol.md, "Why no shelf run reaches the task
 pose"): the task motion stops short because its posture swings the upper arm into the
 column above the robot's mount, which no wrist frame can observe.  A scene that declares
 that column known free (a ``known_free`` box site, docs/scenes.md) opens exactly that:

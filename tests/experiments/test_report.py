@@ -112,7 +112,7 @@ def test_task_notes_count_the_missed_task_motions_by_what_limited_them():
     assert note.startswith("3 of 4 task motions did not reach the task pose")
     assert "nothing (the budget ran out) in 1, unknown_space in 2" in note
     assert "(the camera held there in 1 of 3)" in note
-    assert "0.105–0.200 m" in note and "Why no run reaches the task pose" in note
+    assert "0.105–0.200 m" in note and "Why no shelf run reaches the task pose" in note
     # nothing missed, or nothing limited by unknown space: no note, or no pointer
     assert task_notes(rows[3:]) == []
     assert "Why no run" not in task_notes(rows[2:])[0]

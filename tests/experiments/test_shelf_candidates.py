@@ -21,7 +21,7 @@ def test_rollout_candidates_are_known_free_and_reached(scene):
     cfg = quick_config(scene)
     run = ShelfRun("random", "safety_only", 0, cfg)
     env = run.env
-    for q0 in derived_start_views(env, cfg.n_start_views):
+    for q0 in derived_start_views(env, cfg):
         env.reset(q0)
         run.mark_start_volume()
         run.capture("start")
@@ -93,21 +93,36 @@ def test_task_pose_looks_at_the_target_from_the_robot_side(scene):
     assert np.linalg.norm(eye[:2] - base[:2]) < np.linalg.norm(target[:2] - base[:2])
 
 
-def test_a_scene_whose_arm_unknown_space_holds_keeps_no_candidate():
-    """On test/side_wall no start view sees the space beside the links, so from ``home`` no
-    filtered approach leaves the start pose: the plan keeps no candidate, the run selects
-    no view and its row says so (``candidates_kept``).  Without the unknown-space row the
-    same sampling keeps candidates: it is that row, not the sampling, that holds the arm."""
-    cfg = quick_config("scenes/test/side_wall.xml")
-    cfg.heldout_views = 1
-    plan = plan_goals("random", 0, cfg)
+def test_start_views_around_the_robot_open_a_cramped_scene():
+    """On test/side_wall the capsule start views (``start_view_shell = 0``) see nothing
+    beside the links, so from ``home`` no filtered approach leaves the start pose: the plan
+    keeps no candidate, the run selects no view and its row says so (``candidates_kept``).
+    Without the unknown-space row the same sampling keeps candidates: it is that row, not
+    the sampling, that holds the arm.  With the protocol's start views around the robot
+    (the default ``start_view_shell``) the plan keeps candidates in known-free space and the
+    run reaches its views without contact."""
+    capsule = quick_config("scenes/test/side_wall.xml")
+    capsule.heldout_views = 1
+    capsule.start_view_shell, capsule.start_view_candidates = 0.0, 0
+    plan = plan_goals("random", 0, capsule)
     assert plan.n_goals == 0 and [len(c) for c in plan.candidates] == [0]
-    row = ShelfRun("random", "safety_only", 0, cfg).run(plan=plan)
+    row = ShelfRun("random", "safety_only", 0, capsule).run(plan=plan)
     assert row["views_selected"] == 0 and row["candidates_kept"] == 0
     assert row["contacts"] == 0
     free = quick_config("scenes/test/side_wall.xml")
     free.heldout_views = 1
+    free.start_view_shell, free.start_view_candidates = 0.0, 0
     free.barriers = {
         k: [b for b in v if b.name != "unknown_space"] for k, v in free.barriers.items()
     }
     assert len(plan_goals("random", 0, free).candidates[0]) > 0
+
+    cfg = quick_config("scenes/test/side_wall.xml")
+    cfg.heldout_views = 1
+    assert cfg.start_view_shell > 0
+    plan = plan_goals("random", 0, cfg)
+    assert plan.n_goals == cfg.views_per_iteration and plan.unseen == 0
+    row = ShelfRun("random", "safety_only", 0, cfg).run(plan=plan)
+    assert row["candidates_kept"] >= cfg.views_per_iteration
+    assert row["views_reached"] == row["views_selected"] == cfg.views_per_iteration
+    assert row["contacts"] == 0

@@ -70,13 +70,19 @@ Two documented changes, neither altering the paper's semantics ``h_p = I − I_c
   "typical observations' worth of information".  ``damping_rel = 0`` gives FisherRF's λ.
 * ``info_threshold_mode`` fixes the threshold ``I_c`` and the scale of the row::
 
-      h_p = (EIG − κ I_ref) / max(I_ref, EIG)     (same zero set as EIG − κ I_ref)
+      h_p = (EIG − κ I_ref) / max(I_ref, EIG, ref_floor)     (zero set of EIG − κ I_ref)
 
-  (``κ = info_ratio``) with ``I_ref`` positive (floored at ``ref_floor``) and the divisor
-  held fixed within a step, so that ``h_p`` is dimensionless, lies in ``[−κ, 1]``, and the
-  slack weight ``ξ`` (in units of ``h_p⁻²``) means the same on every map.  Where the view
-  holds less than the reference (``EIG ≤ I_ref``) this is ``EIG / I_ref − κ``.  Dividing
-  by ``I_ref`` alone (``h_scale = "reference"``) leaves ``h_p`` unbounded above: when the
+  (``κ = info_ratio``) with the divisor floored at ``ref_floor`` (no division by 0) and
+  held fixed within a step, and ``I_ref`` itself not floored: the goal view then always
+  satisfies the row (``EIG_goal ≥ κ EIG_goal``).  With ``I_ref`` floored as well (as the
+  reference scale has it), a goal view that sees less than ``ref_floor`` of the mask put
+  the goal outside the row's safe set: on test/side_wall ``I_ref`` sat at the floor on
+  75 % of the Splat-CBF view steps, the row held the camera on its zero set short of the
+  goal and 8 of 54 motions stalled there (docs/protocol.md, "The floor of I_ref").  So
+  ``h_p`` is dimensionless, lies in ``[−κ, 1]``, and the slack weight ``ξ`` (in units of
+  ``h_p⁻²``) means the same on every map.  Where the view holds less than the reference
+  (``ref_floor ≤ EIG ≤ I_ref``) this is ``EIG / I_ref − κ``.  Dividing by ``I_ref``
+  alone (``h_scale = "reference"``) leaves ``h_p`` unbounded above: when the
   reference view sees little of the mask (the goal view of a motion whose path runs far
   from the goal's target: ``I_ref`` at its floor), ``h_p`` read 400–700 with a gradient of
   1e4, and the row, though satisfied, in effect forbade any loss of the current view's
@@ -189,7 +195,7 @@ class PerceptionConfig:
     info_ratio: float = 0.8  # κ of the "goal", "run" and "motion" modes
     goal_radius: float = 0.1  # [m] "goal" mode: κ fades linearly to 0 within this of the goal
     info_threshold: float = 0.0  # I_c of the absolute mode (EIG units)
-    ref_floor: float = 1.0  # floor of I_ref (EIG units)
+    ref_floor: float = 1.0  # floor of h_p's divisor (bounded scale), of I_ref (reference)
     # scale of h_p in the goal / run / motion modes: "bounded" divides EIG − κ I_ref by
     # max(I_ref, EIG) (h_p in [−κ, 1]); "reference" divides by I_ref alone (unbounded above)
     h_scale: str = "bounded"
@@ -743,15 +749,22 @@ class PerceptionBarrier(Barrier):
             h = eig - c.info_threshold
         else:
             kappa, dkappa, dkappa_drift = c.info_ratio, np.zeros(robot.nu), 0.0
+            # the bounded scale floors only the divisor: I_ref itself is the reference
+            # view's EIG, so the goal view always satisfies the row (EIG ≥ κ EIG); the
+            # reference scale floors I_ref (its threshold κ·ref_floor may exclude the goal)
+            floor = 0.0 if c.h_scale == "bounded" else c.ref_floor
             if c.info_threshold_mode == "goal" and ctx.goal is not None:
                 # the goal view's EIG over this step's mask (held fixed during the step)
                 goal_eig, _ = self.eig(ctx.goal)
-                self.reference = max(float(goal_eig), c.ref_floor)
+                self.reference = max(float(goal_eig), floor)
                 kappa, dkappa, dkappa_drift = self._goal_fade(robot, T, ctx.goal)
             elif self.reference is None:
-                self.reference = max(float(eig), c.ref_floor)
+                self.reference = max(float(eig), floor)
             ref = self.reference
-            scale = max(ref, float(eig)) if c.h_scale == "bounded" else ref
+            if c.h_scale == "bounded":
+                scale = max(ref, float(eig), c.ref_floor)
+            else:
+                scale = ref
             h = (eig - kappa * ref) / scale
             grad = (grad - dkappa * ref) / scale
             if drift is not None:
