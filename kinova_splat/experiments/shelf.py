@@ -4,8 +4,9 @@ One run = (scene, selector, controller, seed):
 
 1. **Initial map**: the arm captures wrist frames from ``n_start_views`` start views
    derived from the robot and the scene (:func:`~kinova_splat.experiments.start_views.start_views`:
-   views of the space between the robot's shoulder and the scene's target, nothing written
-   for one shelf), integrated by the :class:`~kinova_splat.splat.mapping.OnlineMapper`
+   views of the space between the robot's shoulder and the scene's target and of the shell
+   of ``start_view_shell`` m around the robot at ``home``, nothing written for one shelf),
+   integrated by the :class:`~kinova_splat.splat.mapping.OnlineMapper`
    and the :class:`~kinova_splat.splat.mapping.occupancy.OccupancyGrid`.  With the
    ``unknown_space`` barrier (a default hard row) the grid spans the robot's reach
    (:func:`workspace_box`) and knows the robot's volume at every start view

@@ -27,7 +27,7 @@ The rule
 3. **Kept** when the simulator, at that configuration (``env.reset(q)``), reports no
    contact (``env.contacts()`` empty: neither the scene nor the arm itself) and the true
    clearance (:func:`~kinova_splat.experiments.evaluation.true_clearance`) is at least
-   ``min_clearance`` (2 cm).  The start views are teleported, as in the shelf protocol,
+   ``min_clearance`` (6 cm).  The start views are teleported, as in the shelf protocol,
    so only the configurations themselves need to be free.
 4. **Greedy selection.**  Each kept candidate's wrist frame (robot hidden, ``width`` ×
    ``height``) is ray-cast into an empty occupancy grid; its *coverage* is the set of
@@ -49,8 +49,9 @@ the 22 solved poses were kept, and no filtered approach from ``home`` moved the 
 3 cm).  ``robot_shell`` > 0 (the shelf protocol's ``start_view_shell``, 0.15 m) extends
 the rule:
 
-* the ROI also holds every voxel within ``robot_shell`` of the surface of a collision
-  sphere of the robot at ``home`` (:func:`roi_mask`): the space its first motions enter;
+* the ROI also holds every voxel within ``robot_shell`` of the surface of the collision
+  sphere of the robot at ``home`` whose centre is nearest (:func:`roi_mask`): the space
+  its first motions enter;
 * a share ``shell_share`` (35 %) of the look-at points lies in that shell (a random
   sphere, a random direction, a random depth), seen from an eye at any azimuth around the
   shoulder and an elevation of −15°…+60° of the target's direction (the space beside and
@@ -130,8 +131,9 @@ def roi_mask(
     grid: OccupancyGrid, env: ShelfEnv, radius: float = 0.25, robot_shell: float = 0.0
 ) -> np.ndarray:
     """Boolean grid mask of the voxels within ``radius`` of the segment shoulder → target
-    and, with ``robot_shell`` > 0, of those within ``robot_shell`` of the surface of a
-    collision sphere of the robot at ``home`` (the space every first motion moves into)."""
+    and, with ``robot_shell`` > 0, of those within ``robot_shell`` of the surface of the
+    robot's collision sphere (at ``home``) whose centre is nearest (the space every first
+    motion moves into)."""
     from scipy.spatial import cKDTree
 
     idx = np.indices(grid.shape).reshape(3, -1).T

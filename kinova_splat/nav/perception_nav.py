@@ -252,7 +252,7 @@ def perception_config(cfg: GroundNavConfig, robot_radius: float):
     view look-ahead scaled to a room (metres, not the wrist camera's centimetres), the
     run's fixed threshold ``I_c = κ I_ref`` (``info_threshold_mode = "run"``), and
     ``h_p = EIG / I_ref − κ`` (``h_scale = "reference"``, the scale these runs were measured
-    with; the arm's default divides by ``max(I_ref, EIG)``)."""
+    with; the arm's default divides by ``max(I_ref, EIG, ref_floor)``)."""
     from kinova_splat.cbf.barriers.perception import PerceptionConfig
 
     base: dict[str, Any] = dict(

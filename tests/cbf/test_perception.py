@@ -7,7 +7,7 @@ import pytest
 from kinova_splat.camera import Camera, intrinsics_from_fovy
 from kinova_splat.cbf.barriers.perception import PerceptionBarrier, PerceptionConfig, TrajectoryMask
 from kinova_splat.cbf.interface import MapView, StepContext
-from kinova_splat.errors import UnknownNameError
+from kinova_splat.errors import ConfigError, UnknownNameError
 from kinova_splat.splat.info.eig_grad import appearance_eig
 from kinova_splat.splat.info.fisher import FisherPrior, param_columns
 
@@ -162,7 +162,7 @@ def test_range_term_against_the_observed_fisher(robot, barrier_factory, shelf_ma
 
 
 def test_geometry_eig_checks_its_inputs(robot, shelf_map):
-    from kinova_splat.errors import ConfigError, KinovaSplatError
+    from kinova_splat.errors import KinovaSplatError
 
     with pytest.raises(UnknownNameError, match="geometry_eig"):
         PerceptionBarrier(robot, PerceptionConfig(geometry_eig="bogus"))
@@ -195,7 +195,7 @@ def test_relative_damping_and_threshold(robot, barrier_factory, world):
     updated = MapView(world.gmap, world.fisher_prior)
     updated.update(world.gmap, world.fisher_prior)
     v4 = b.compute(ctx(robot, q, updated, motion=1))
-    assert v4.info.eig_ref == pytest.approx(v1.info.eig)  # bounded scale: I_ref unfloored
+    assert v4.info.eig_ref == pytest.approx(max(v1.info.eig, 1.0))
     # absolute mode: the paper's form in EIG units, FisherRF's λ
     a = barrier_factory(info_threshold_mode="absolute", info_threshold=5.0, damping_rel=0.0)
     va = a.compute(ctx(robot, q, world))
@@ -210,7 +210,7 @@ def test_run_threshold_is_never_reset(robot, barrier_factory, world):
     q = robot.configuration("home")
     v1 = b.compute(ctx(robot, q, world))
     ref = b.reference
-    assert ref == pytest.approx(v1.info.eig)
+    assert ref == pytest.approx(max(v1.info.eig, 1.0))
     updated = MapView(world.gmap, world.fisher_prior)
     updated.update(world.gmap, world.fisher_prior)
     for k, (qk, w) in enumerate([(q + 0.05, world), (q - 0.05, updated), (q, updated)]):
@@ -287,6 +287,8 @@ def test_bounded_scale_keeps_the_zero_set_and_bounds_h(robot, barrier_factory, w
     assert below and faded_above and poor_goal, (below, faded_above, poor_goal)
     with pytest.raises(UnknownNameError):
         PerceptionBarrier(robot, PerceptionConfig(h_scale="max"))
+    with pytest.raises(ConfigError, match="ref_floor"):
+        PerceptionBarrier(robot, PerceptionConfig(ref_floor=0.0))
 
 
 def test_goal_fade_gradient_matches_finite_differences(robot, barrier_factory):

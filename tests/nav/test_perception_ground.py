@@ -54,9 +54,12 @@ def _h_along(b, robot, x, u, T_goal=None):
     sup = b.support(robot.camera_pose(x))
     assert sup is not None and sup.n_masked_in_view > 0
 
-    # the divisor of h_p, held during the step (max(I_ref, EIG at x) with h_scale="bounded")
+    # the divisor of h_p, held during the step (max(I_ref, EIG at x, ref_floor) with
+    # h_scale="bounded")
     eig_x, _ = b._eig_on(sup, robot.camera_pose(x), False)
-    div = max(b.reference, eig_x) if c.h_scale == "bounded" and b.reference else b.reference
+    div = b.reference
+    if c.h_scale == "bounded" and b.reference is not None:  # (no I_ref in the absolute mode)
+        div = max(b.reference, eig_x, c.ref_floor)
 
     def h(T):
         eig, _ = b._eig_on(sup, T, False)

@@ -73,15 +73,17 @@ Two documented changes, neither altering the paper's semantics ``h_p = I − I_c
       h_p = (EIG − κ I_ref) / max(I_ref, EIG, ref_floor)     (zero set of EIG − κ I_ref)
 
   (``κ = info_ratio``) with the divisor floored at ``ref_floor`` (no division by 0) and
-  held fixed within a step, and ``I_ref`` itself not floored: the goal view then always
-  satisfies the row (``EIG_goal ≥ κ EIG_goal``).  With ``I_ref`` floored as well (as the
+  held fixed within a step, and the goal mode's ``I_ref`` (the goal view's EIG) not
+  floored: the goal view then always satisfies the row (``EIG_goal ≥ κ EIG_goal``).  The
+  run and motion modes floor their ``I_ref`` (a first view that sees nothing still sets
+  a threshold).  With ``I_ref`` floored as well (as the
   reference scale has it), a goal view that sees less than ``ref_floor`` of the mask put
   the goal outside the row's safe set: on test/side_wall ``I_ref`` sat at the floor on
   75 % of the Splat-CBF view steps, the row held the camera on its zero set short of the
   goal and 8 of 54 motions stalled there (docs/protocol.md, "The floor of I_ref").  So
   ``h_p`` is dimensionless, lies in ``[−κ, 1]``, and the slack weight ``ξ`` (in units of
   ``h_p⁻²``) means the same on every map.  Where the view holds less than the reference
-  (``ref_floor ≤ EIG ≤ I_ref``) this is ``EIG / I_ref − κ``.  Dividing by ``I_ref``
+  (``EIG ≤ I_ref`` with ``I_ref ≥ ref_floor``) this is ``EIG / I_ref − κ``.  Dividing by ``I_ref``
   alone (``h_scale = "reference"``) leaves ``h_p`` unbounded above: when the
   reference view sees little of the mask (the goal view of a motion whose path runs far
   from the goal's target: ``I_ref`` at its floor), ``h_p`` read 400–700 with a gradient of
@@ -131,9 +133,9 @@ The support is held fixed during one step (the FD mode evaluates the same functi
 camera frame) and ``J_cam`` Pinocchio's LOCAL Jacobian of the camera frame.
 ``gradient="fd"`` instead differentiates the EIG by central finite differences over the
 joints (the paper's approach; ``2·nv`` EIG evaluations), for comparison and tests; both
-modes then scale it as the value (``(∇EIG − I_ref ∇κ) / max(I_ref, EIG)``).  The map, the
-prior, the mask, the support, ``I_ref`` and the divisor ``max(I_ref, EIG)`` are held fixed
-during one step.
+modes then scale it as the value (``(∇EIG − I_ref ∇κ) / max(I_ref, EIG, ref_floor)``).
+The map, the prior, the mask, the support, ``I_ref`` and the divisor are held fixed during
+one step.
 A robot whose camera moves at zero input (the kinematic bicycle: ``ξ = ξ₀ + J_cam u`` with
 ``ξ₀ = robot.camera_drift()``) also gets the drift ``L_f h_p = (∂h_p/∂ξ) · ξ₀``, scaled as
 the gradient (in the ``"goal"`` mode less the fade's rate along the camera's drift
@@ -175,7 +177,7 @@ from kinova_splat.splat.render import NEAR
 
 GEN3_WRIST_FOVY = 41.83792730009236  # [deg] the Gen3 wrist camera (robots/kinova_gen3/gen3.xml)
 THRESHOLD_MODES = ("goal", "run", "motion", "relative", "absolute")
-H_SCALES = ("bounded", "reference")  # the divisor of h_p: max(I_ref, EIG) | I_ref
+H_SCALES = ("bounded", "reference")  # h_p's divisor: max(I_ref, EIG, ref_floor) | I_ref
 
 
 @dataclass
@@ -197,7 +199,7 @@ class PerceptionConfig:
     info_threshold: float = 0.0  # I_c of the absolute mode (EIG units)
     ref_floor: float = 1.0  # floor of h_p's divisor (bounded scale), of I_ref (reference)
     # scale of h_p in the goal / run / motion modes: "bounded" divides EIG − κ I_ref by
-    # max(I_ref, EIG) (h_p in [−κ, 1]); "reference" divides by I_ref alone (unbounded above)
+    # max(I_ref, EIG, ref_floor) (h_p in [−κ, 1]); "reference" divides by I_ref alone
     h_scale: str = "bounded"
     resolution: tuple[int, int] = (40, 30)  # EIG render size (W, H)
     fovy: float = GEN3_WRIST_FOVY  # [deg] used when the map view has no K
@@ -435,6 +437,8 @@ class PerceptionBarrier(Barrier):
             raise ConfigError("perception: geometry_eig='range' needs weight_rgb > 0")
         if c.h_scale not in H_SCALES:
             raise UnknownNameError(f"unknown h_scale {c.h_scale!r}; use one of {list(H_SCALES)}")
+        if not c.ref_floor > 0:
+            raise ConfigError(f"perception: ref_floor must be > 0 (got {c.ref_floor})")
         if c.frontier_mode not in ("ahead", "path"):
             raise UnknownNameError(
                 f"unknown frontier_mode {c.frontier_mode!r}; use 'ahead' or 'path'"
@@ -749,17 +753,17 @@ class PerceptionBarrier(Barrier):
             h = eig - c.info_threshold
         else:
             kappa, dkappa, dkappa_drift = c.info_ratio, np.zeros(robot.nu), 0.0
-            # the bounded scale floors only the divisor: I_ref itself is the reference
-            # view's EIG, so the goal view always satisfies the row (EIG ≥ κ EIG); the
-            # reference scale floors I_ref (its threshold κ·ref_floor may exclude the goal)
-            floor = 0.0 if c.h_scale == "bounded" else c.ref_floor
             if c.info_threshold_mode == "goal" and ctx.goal is not None:
-                # the goal view's EIG over this step's mask (held fixed during the step)
+                # the goal view's EIG over this step's mask (held fixed during the step);
+                # the bounded scale floors only the divisor, so the goal view always
+                # satisfies the row (EIG ≥ κ EIG); the reference scale floors I_ref (its
+                # threshold κ·ref_floor may put the goal outside the row's safe set)
                 goal_eig, _ = self.eig(ctx.goal)
+                floor = 0.0 if c.h_scale == "bounded" else c.ref_floor
                 self.reference = max(float(goal_eig), floor)
                 kappa, dkappa, dkappa_drift = self._goal_fade(robot, T, ctx.goal)
-            elif self.reference is None:
-                self.reference = max(float(eig), floor)
+            elif self.reference is None:  # a first view that sees nothing still asks
+                self.reference = max(float(eig), c.ref_floor)
             ref = self.reference
             if c.h_scale == "bounded":
                 scale = max(ref, float(eig), c.ref_floor)
