@@ -403,7 +403,7 @@ def view_notes(rows: list[dict]) -> list[str]:
         f": their goal plans kept no candidate{partial}.  A candidate is kept only when it "
         "passes the plan's checks (an IK solution, a filtered approach that leaves the "
         "planned state, the hard rows at its end): here none did, so the comparison has no "
-        'views on this scene (docs/protocol.md, "Scenes where no view is reachable").'
+        'views on this scene (docs/protocol.md, "Start views around the robot").'
     )
     return [note, ""]
 

@@ -134,7 +134,7 @@ def test_view_notes_name_the_runs_that_selected_no_view():
     (note, blank) = view_notes(rows)
     assert blank == ""
     assert note.startswith("2 of 3 runs selected no view: their goal plans kept no candidate")
-    assert "Scenes where no view is reachable" in note
+    assert "Start views around the robot" in note
     assert view_notes(rows[2:]) == []  # every run selected views: no note
     # rows from before the field: counted, not explained
     old = view_notes([{"views_selected": 0}, {"views_selected": 3}])
