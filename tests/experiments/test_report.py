@@ -115,7 +115,7 @@ def test_task_notes_count_the_missed_task_motions_by_what_limited_them():
     assert "0.105–0.200 m" in note and "Why no shelf run reaches the task pose" in note
     # nothing missed, or nothing limited by unknown space: no note, or no pointer
     assert task_notes(rows[3:]) == []
-    assert "Why no run" not in task_notes(rows[2:])[0]
+    assert "Why no shelf run" not in task_notes(rows[2:])[0]
     # rows from before these fields: counted as not recorded, no held count
     old = [{"task_reached": False}, {"task_reached": False, "task_end_error": None}, {}]
     (note, _) = task_notes(old)

@@ -76,12 +76,12 @@ Two documented changes, neither altering the paper's semantics ``h_p = I − I_c
   held fixed within a step, and the goal mode's ``I_ref`` (the goal view's EIG) not
   floored: the goal view then always satisfies the row (``EIG_goal ≥ κ EIG_goal``).  The
   run and motion modes floor their ``I_ref`` (a first view that sees nothing still sets
-  a threshold).  With ``I_ref`` floored as well (as the
-  reference scale has it), a goal view that sees less than ``ref_floor`` of the mask put
-  the goal outside the row's safe set: on test/side_wall ``I_ref`` sat at the floor on
-  75 % of the Splat-CBF view steps, the row held the camera on its zero set short of the
-  goal and 8 of 54 motions stalled there (docs/protocol.md, "The floor of I_ref").  So
-  ``h_p`` is dimensionless, lies in ``[−κ, 1]``, and the slack weight ``ξ`` (in units of
+  a threshold).  With the goal's ``I_ref`` floored too (as the reference scale has it), a
+  goal view that sees less than ``κ·ref_floor`` of the mask lies outside the row's safe
+  set: on test/side_wall ``I_ref`` sat at the floor on 75 % of the Splat-CBF view steps,
+  the row held the camera on its zero set short of the goal, and 8 of 54 motions ended
+  short of it, 5 of them stalled (docs/protocol.md, "The floor of I_ref").  ``h_p`` is
+  dimensionless, lies in ``[−κ, 1]``, and the slack weight ``ξ`` (in units of
   ``h_p⁻²``) means the same on every map.  Where the view holds less than the reference
   (``EIG ≤ I_ref`` with ``I_ref ≥ ref_floor``) this is ``EIG / I_ref − κ``.  Dividing by ``I_ref``
   alone (``h_scale = "reference"``) leaves ``h_p`` unbounded above: when the
