@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 export MUJOCO_GL ?= egl
 
-.PHONY: compare demo test lint format bench clean
+.PHONY: compare demo test lint format bench mutation clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -34,6 +34,10 @@ test: $(VENV)/.installed-dev
 	$(VENV)/bin/mypy
 	$(PY) -m pytest -n 2 --dist loadfile
 
+## Mutation testing of the safety rows (mutmut; not part of `make test`): runs/mutation/report.md
+mutation: $(VENV)/.installed-dev
+	$(PY) tools/mutation.py
+
 lint: $(VENV)/.installed-dev
 	$(VENV)/bin/ruff check .
 
@@ -44,4 +48,4 @@ bench: $(VENV)/.installed-run
 	$(PY) -m kinova_splat bench sim
 
 clean:
-	rm -rf $(VENV) runs out .pytest_cache .ruff_cache
+	rm -rf $(VENV) runs out mutants .pytest_cache .ruff_cache

@@ -65,10 +65,17 @@ from kinova_splat.errors import ConfigError, ShapeError
 class Diagnostics:
     """Typed diagnostics of one barrier evaluation (subclasses are dataclasses).
 
-    :meth:`log` gives the scalar fields a controller writes to its per-step log."""
+    :meth:`log` gives the scalar fields a controller writes to its per-step log;
+    :meth:`branches` names the branches of the barrier's code that produced the value
+    (a barrier with several ways of computing ``h`` declares them in ``Barrier.branches``),
+    so that a test can check that a finite-difference check visited the branch it claims
+    (``tests/cbf/helpers.py``, ``fd_check_branch``)."""
 
     def log(self) -> dict[str, float]:
         return {}
+
+    def branches(self) -> frozenset[str]:
+        return frozenset()
 
 
 @dataclass(frozen=True)
@@ -221,6 +228,9 @@ class Barrier(ABC):
 
     name: str = "barrier"
     candidate_check: bool = False
+    # the ways the barrier computes h (its info's ``branches()`` name those taken); a test
+    # checks the gradient on every one of them (tests/cbf/test_branches.py)
+    branches: tuple[str, ...] = ()
     # the filter's next-state check evaluates the rows again at q + u·dt and compares them
     # row by row: False for rows that are exact in discrete time (linear in q) or whose row
     # set is re-selected every step

@@ -43,3 +43,38 @@ def ctx_at(robot, q, gmap=None, u_ref=None):
     from kinova_splat.cbf import MapView, StepContext
 
     return StepContext.at(robot, q, u_ref, MapView(gmap))
+
+
+def fd_check_branch(bar, robot, q, world, branch, eps=1e-6, atol=1e-6, rtol=1e-4, live=1e-2):
+    """Central finite differences of ``bar``'s rows at ``q`` against its analytic gradient,
+    on the code branch ``branch`` (a name of ``bar.branches``): the branch must have
+    produced the value at ``q`` *and* at every point of the difference stencil (otherwise
+    the check would compare two branches' numbers and prove nothing about either).
+    ``live``: the smallest largest |gradient entry| accepted (a vanishing gradient checks
+    nothing).  Returns the value at ``q``."""
+    assert branch in bar.branches, f"{type(bar).__name__} declares no branch {branch!r}"
+    v = bar.evaluate(robot, q, world)
+    assert branch in v.info.branches(), f"at q the value came from {set(v.info.branches())}"
+    taken, terms = [], []
+
+    def h(x):
+        w = bar.evaluate(robot, x, world)
+        taken.append(w.info.branches())
+        terms.append(getattr(w.info, "n_terms", None))
+        return w.h
+
+    G = fd_grad(h, q, eps)
+    robot.update(q)
+    off = [sorted(b) for b in taken if branch not in b]
+    assert not off, f"the stencil left branch {branch!r}: {off[:3]}"
+    # a pruned soft-min is smooth only while the summed pairs stay the same: a pair that
+    # crosses the cut inside the stencil moves h by up to e^{-βΔ}/β, which a difference
+    # over 2·eps would read as a gradient error
+    n0 = getattr(v.info, "n_terms", None)
+    assert all(t == n0 for t in terms), f"the summed pairs changed in the stencil: {set(terms)}"
+    rows = np.isfinite(v.h)
+    assert rows.any()
+    if live is not None:
+        assert np.abs(v.grad[rows]).max() > live, "a vanishing gradient checks nothing"
+    np.testing.assert_allclose(v.grad[rows], G[rows], atol=atol, rtol=rtol)
+    return v

@@ -147,6 +147,7 @@ def test_panda_sphere_self_collision_matches_coal():
     _check_grad(panda, bar, q)
 
 
+@pytest.mark.slow
 def test_panda_barriers_gradients(shelf_map):
     from kinova_splat.robot.model import RobotModel
 

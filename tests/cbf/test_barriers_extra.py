@@ -15,7 +15,9 @@ def test_halfspace_value_bounds_and_fd_gradient(robot):
         q = robot.random_configuration(rng)
         v = b.evaluate(robot, q)
         P = robot.sphere_centers(q)
-        rho = (P @ n - 0.05 - b.radii)[moving]
+        # the plane n·x = 0.05 of the unnormalised normal: offset 0.05/|n| for the unit one
+        assert b.offsets[0] == 0.05 / np.linalg.norm([0.3, 0.1, 1.0])
+        rho = (P @ n - b.offsets[0] - b.radii)[moving]
         assert rho.min() - np.log(rho.size) / b.beta <= v.h[0] <= rho.min() + 1e-12
         eps = 1e-6
         fd = np.array(

@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.special import logsumexp
 
 from kinova_splat.cbf.barriers.environment import (
     EnvironmentBarrier,
@@ -89,6 +90,33 @@ def test_pruning_error_bound_on_random_maps(robot, seed):
         n_far = rho.size - v.info.n_terms
         assert ref - 1e-12 <= h_kept <= ref + prune_bound(bar.beta, n_far, bar.delta) + 1e-12
         assert v.h[0] <= ref + 1e-12
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_cut_sums_exactly_the_pairs_within_delta(robot, seed):
+    """On a fresh barrier (the reference ``U`` is the exact minimum) the composite pass sums
+    exactly the pairs with ``ρ ≤ min ρ + Δ`` (brute force): their count, the kept value
+    ``−(1/β) log Σ_kept e^{−βρ}`` and each sphere's exact minimum.  A cut that keeps fewer
+    pairs passes the looser error-bound test above; it fails here."""
+    rng = np.random.default_rng(40 + seed)
+    gmap = random_map(rng, 3000)
+    q = robot.configuration("home") + rng.normal(size=7) * 0.3
+    for tol in (1e-2, 1e-4):
+        bar = EnvironmentBarrier(robot, prune_tol=tol)
+        v = bar.evaluate(robot, q, MapView(gmap))
+        P = robot.sphere_centers()
+        _, _, rho = composite_reference(
+            P, bar.radii, gmap.means, gmap.max_sigma(), bar.c_eps, bar.beta
+        )
+        kept = rho <= rho.min() + bar.delta
+        assert 0 < kept.sum() < rho.size
+        assert v.info.n_terms == int(kept.sum())
+        h_kept = -logsumexp(-bar.beta * rho[kept]) / bar.beta
+        assert abs(v.h[0] + bar.prune_error - h_kept) < 1e-12
+        per = rho.min(axis=1)
+        fin = np.isfinite(v.info.per_sphere_min)
+        np.testing.assert_allclose(v.info.per_sphere_min[fin], per[fin], atol=1e-12)
+        assert np.all(per[~fin] > rho.min() + bar.delta - 1e-12)
 
 
 def test_prune_delta_inverts_bound():

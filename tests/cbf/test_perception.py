@@ -104,6 +104,7 @@ def test_mask_at_rest_reaches_ahead(robot, world):
     np.testing.assert_allclose(full.path, ms.path, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_support_window_render_equals_full_render(robot, barrier_factory, shelf_map, world):
     b = barrier_factory(precision="float64")
     q = robot.configuration("home")
@@ -136,6 +137,7 @@ def _eig_at_one_view(robot, world, *barriers):
     return T, eigs, barrier_image(barriers[0], T), barriers[0].config.resolution
 
 
+@pytest.mark.slow
 def test_range_term_against_the_observed_fisher(robot, barrier_factory, shelf_map, world):
     """EIG(range) − EIG(none) = Σᵢ w_depth·H_obs[cᵢ]/w_rgb / (dᵢᵀ H_prior[μᵢ] dᵢ + λ_μ) over the
     masked set, with H_obs from the renderer's Fisher diagonal (a reference computation
@@ -176,6 +178,7 @@ def test_geometry_eig_checks_its_inputs(robot, shelf_map):
         )
 
 
+@pytest.mark.slow
 def test_relative_damping_and_threshold(robot, barrier_factory, world):
     b = barrier_factory(info_threshold_mode="motion")
     q = robot.configuration("home")
@@ -239,6 +242,7 @@ def test_goal_threshold_is_satisfied_at_the_goal_and_asks_elsewhere(robot, barri
     assert v2.h[0] == pytest.approx((v2.info.eig - kappa * ref) / scale)
 
 
+@pytest.mark.slow
 def test_bounded_scale_keeps_the_zero_set_and_bounds_h(robot, barrier_factory, world):
     """``h_scale = "bounded"``: ``h_p = (EIG − κ I_ref) / max(I_ref, EIG, ref_floor)`` with
     ``I_ref`` the goal view's EIG, not floored.  The sign of the paper's ``EIG − I_c``

@@ -14,6 +14,8 @@ from kinova_splat.sim.shelf_env import ShelfEnv
 from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
 from kinova_splat.splat.mapping.occupancy import OccupancyGrid
 
+pytestmark = pytest.mark.slow  # the module's shelf fixture maps three views (~25 s)
+
 START_OFFSETS = (  # three close views around home (the paper's setting: start views offsets)
     (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
     (0.3, 0.0, 0.0, 0.0, 0.0, -0.1, 0.0),

@@ -87,6 +87,39 @@ def test_row_predicts_the_derivative_of_psi_along_the_dynamics(beta):
         assert pred == pytest.approx(fd, rel=1e-4, abs=1e-5)
 
 
+@pytest.mark.parametrize("mode", ["composite", "per_sphere"])
+def test_each_curvature_branch_against_the_analytic_hessian(mode):
+    """``composite`` gives the exact curvature (the barrier's own), ``per_sphere`` has none
+    and takes the central difference of the gradient: both equal vᵀ∇²h v = (‖v‖² −
+    (nᵀv)²)/‖p‖ of one Gaussian, and the drift is that plus α₁ḣ; at rest the term is 0.
+    A row beyond the per-sphere activation distance is padding: ψ = +inf, no gradient,
+    no drift."""
+    robot = DoubleIntegrator(radius=0.1)
+    world = MapView(_one_gaussian())
+    bar = _barrier(robot, mode=mode, activation=1.0)
+    branch = "exact_curvature" if mode == "composite" else "difference_curvature"
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        p = rng.normal(size=3)
+        p *= rng.uniform(0.3, 0.9) / np.linalg.norm(p)
+        v = rng.normal(size=3)
+        val = _psi(bar, robot, world, np.r_[p, v])
+        assert val.info.branches() == {branch}
+        d = np.linalg.norm(p)
+        n = p / d
+        curv = (v @ v - (n @ v) ** 2) / d
+        assert val.info.curvature[0] == pytest.approx(curv, rel=1e-6, abs=1e-9)
+        assert val.drift[0] == pytest.approx(curv + 5.0 * (n @ v), rel=1e-6, abs=1e-9)
+        np.testing.assert_allclose(val.grad[0], n, atol=1e-9)
+        rest = _psi(bar, robot, world, np.r_[p, 0.0, 0.0, 0.0])
+        assert rest.info.branches() == {"at_rest_curvature"}
+        assert rest.info.curvature[0] == 0.0 and rest.drift[0] == 0.0
+    if mode == "per_sphere":
+        far = _psi(bar, robot, world, np.r_[2.0, 0.0, 0.0, 0.3, -0.2, 0.1])
+        assert not far.valid[0] and np.isinf(far.h[0])
+        assert not np.any(far.grad) and far.drift[0] == 0.0
+
+
 def _episode(filt, robot, world_truth, start, goal, steps=240, dt=0.05, v_max=1.0, a_max=2.0):
     """PD toward ``goal`` (SAFER-Splat's nominal, clamped), filtered; the true clearances."""
     x = np.r_[start, np.zeros(3)]
@@ -155,3 +188,106 @@ def test_configuration_errors():
         build_barriers([BarrierSpec("second_order", {})], robot)
     with pytest.raises(ConfigError):
         build_barriers([BarrierSpec("second_order", {"inner": {"name": "nope"}})], robot)
+
+
+class _Recorder(EnvironmentBarrier):
+    """An environment barrier that records the contexts it is evaluated in."""
+
+    def __init__(self, robot, **kw):
+        super().__init__(robot, **kw)
+        self.seen = []
+
+    def compute(self, ctx):
+        self.seen.append(ctx)
+        return super().compute(ctx)
+
+
+def test_the_inner_barrier_sees_the_step_on_the_kinematic_view():
+    """The inner barrier is evaluated on the first-order view at p, with the velocity as its
+    reference command and every other field of the step context passed through (a barrier
+    with per-motion state or a step bound reads them)."""
+    robot = DoubleIntegrator(radius=0.1)
+    robot.update(np.r_[0.4, 0.1, 0.2, 0.3, -0.2, 0.1])
+    inner = _Recorder(robot.kinematic(), mode="per_sphere")  # no exact curvature: 3 calls
+    bar = SecondOrderBarrier(inner)
+    goal = np.array([1.0, 2.0, 3.0])
+    ctx = StepContext(robot, np.zeros(3), MapView(_one_gaussian()), 0.037, 4, False, goal)
+    bar.compute(ctx)
+    assert len(inner.seen) == 3
+    for k in inner.seen:
+        assert k.world is ctx.world and k.dt == 0.037 and k.motion == 4
+        assert k.perceive is False and k.goal is goal
+        np.testing.assert_array_equal(k.u_ref, robot.velocity)
+        assert k.robot.nu == 3 and not hasattr(k.robot, "velocity")
+    # the kinematic view is back at p after the difference
+    np.testing.assert_array_equal(inner.seen[-1].robot.q, robot.position)
+
+
+def test_parameters_defaults_and_labels():
+    robot = DoubleIntegrator()
+    inner = EnvironmentBarrier(robot.kinematic(), label="env_a")
+    bar = SecondOrderBarrier(inner)
+    # the documented defaults: α₁ = 5 s⁻¹, α₂ linear with γ = 1, η = 1e-4 m
+    assert bar.alpha1 == 5.0 and bar.fd_step == 1e-4
+    assert bar.alpha(np.array([2.0]))[0] == pytest.approx(2.0)
+    assert bar.label == "env_a" and bar.row_names() == inner.row_names()
+    assert bar.n_rows() == inner.n_rows()
+    assert SecondOrderBarrier(inner, label="mine").label == "mine"
+    from kinova_splat.cbf.barrier import LinearClassK
+
+    assert SecondOrderBarrier(inner, alpha=LinearClassK(3.0)).alpha(np.array([1.0]))[0] == 3.0
+    from kinova_splat.errors import ParameterError
+
+    for kw in ({"alpha1": 0.0}, {"alpha1": -1.0}, {"fd_step": 0.0}, {"fd_step": -1e-4}):
+        (name,) = kw
+        with pytest.raises(ParameterError, match=name):
+            SecondOrderBarrier(inner, **kw)
+    with pytest.raises(ConfigError, match="must be a Barrier"):
+        SecondOrderBarrier("environment")
+    soft = EnvironmentBarrier(robot.kinematic())
+    soft.soft = True
+    with pytest.raises(ConfigError, match="hard"):
+        SecondOrderBarrier(soft)
+
+
+def test_from_spec_builds_the_inner_barrier_on_the_kinematic_view():
+    from kinova_splat.cbf import SceneInfo
+    from kinova_splat.cbf.barriers.halfspace import HalfSpaceBarrier
+    from kinova_splat.cbf.registry import build_barrier
+
+    robot = DoubleIntegrator(radius=0.1)
+    floor = [((0.0, 0.0, 1.0), 0.0)]
+    spec = BarrierSpec(
+        "second_order",
+        {"inner": {"name": "halfspace", "params": {}}, "alpha1": 2.0, "fd_step": 1e-3},
+    )
+    bar = build_barrier(spec, robot, SceneInfo(planes=floor))
+    assert isinstance(bar, SecondOrderBarrier) and isinstance(bar.inner, HalfSpaceBarrier)
+    assert bar.alpha1 == 2.0 and bar.fd_step == 1e-3 and bar.label == bar.inner.label
+    # the scene's plane reached the inner barrier: h = z − r at height 0.5
+    robot.update(np.r_[0.0, 0.0, 0.5, 0.0, 0.0, -0.4])
+    v = bar.compute(StepContext(robot, np.zeros(3), MapView(), 0.05))
+    assert v.info.h[0] == pytest.approx(0.5 - bar.inner.radii[0], abs=1e-9)
+    assert bar.inner.radii[0] == pytest.approx(0.1 + 0.01)  # r + the default margin
+    assert v.h[0] == pytest.approx(-0.4 + 2.0 * v.info.h[0], abs=1e-9)
+    # an already-built spec object works as the inner spec, a labelled one keeps its label
+    spec2 = BarrierSpec(
+        "second_order",
+        {"inner": BarrierSpec("halfspace"), "label": "floor2"},
+    )
+    bar2 = build_barrier(spec2, robot, SceneInfo(planes=floor))
+    assert isinstance(bar2.inner, HalfSpaceBarrier) and bar2.label == "floor2"
+    with pytest.raises(ConfigError, match="inner"):
+        build_barrier(BarrierSpec("second_order", {}), robot)
+
+
+def test_second_order_log_has_the_inner_diagnostics():
+    robot = DoubleIntegrator(radius=0.1)
+    robot.update(np.r_[0.5, 0.0, 0.0, 0.0, 0.0, 0.0])
+    bar = _barrier(robot)
+    v = bar.compute(StepContext(robot, np.zeros(3), MapView(_one_gaussian()), 0.05))
+    log = v.info.log()
+    assert log["h0_min"] == pytest.approx(v.info.h[0])
+    assert set(log) == {"h0_min", "env_min_rho", "env_terms"}
+    empty = SecondOrderInfo(np.array([np.inf]), np.zeros(1), np.zeros(1), None)
+    assert empty.log() == {"h0_min": np.inf}

@@ -264,6 +264,19 @@ class EnvironmentInfo(Diagnostics):
     delta: float  # cut Δ [m]
     # composite mode: (U, per-sphere sums S_s [S], pruned mass) for softmin_scale_bound
     softmin: tuple | None = None
+    path: str = "composite"  # composite, per_sphere, one_sphere or empty (no Gaussian)
+    n_pairs: int = 0  # pairs before pruning (spheres × Gaussians)
+
+    def branches(self) -> frozenset[str]:
+        """The pass that computed h (``composite``, ``per_sphere``, ``one_sphere``,
+        ``empty``), with ``pruned`` when the cut left out pairs and ``inactive_rows`` when a
+        per-sphere row was padding."""
+        out = {self.path}
+        if self.path != "empty" and self.n_terms < self.n_pairs:
+            out.add("pruned")
+        if self.path == "per_sphere" and not np.all(np.isfinite(self.per_sphere_min)):
+            out.add("inactive_rows")
+        return frozenset(out)
 
     def log(self) -> dict[str, float]:
         return {"env_min_rho": self.min_rho, "env_terms": float(self.n_terms)}
@@ -282,6 +295,7 @@ class EnvironmentBarrier(Barrier):
     """
 
     candidate_check = True
+    branches = ("composite", "per_sphere", "one_sphere", "empty", "pruned", "inactive_rows")
 
     def __init__(
         self,
@@ -365,7 +379,9 @@ class EnvironmentBarrier(Barrier):
         P = robot.sphere_centers()
         nu = robot.nu
         if len(ctx.world.gmap) == 0:
-            info = EnvironmentInfo(np.inf, np.full(self.n_spheres, np.inf), 0, 0.0, self.delta)
+            info = EnvironmentInfo(
+                np.inf, np.full(self.n_spheres, np.inf), 0, 0.0, self.delta, path="empty"
+            )
             return BarrierValue(
                 np.full(self.n_rows(), np.inf),
                 np.zeros((self.n_rows(), nu)),
@@ -387,6 +403,8 @@ class EnvironmentBarrier(Barrier):
                 self.prune_error,
                 self.delta,
                 (float(U), S, float(np.expm1(self.beta * self.prune_error))),
+                "composite",
+                self.n_spheres * len(ctx.world.gmap),
             )
             return BarrierValue(
                 np.array([h]), grad.sum(axis=0)[None, :], np.ones(1, dtype=bool), info=info
@@ -402,7 +420,15 @@ class EnvironmentBarrier(Barrier):
         g[finite] = G[finite] / S[finite, None]
         grad = robot.point_rows(self._bodies, P, g)
         m = float(best[finite].min()) if finite.any() else np.inf
-        info = EnvironmentInfo(m, best, int(cnt.sum()), self.prune_error, self.delta)
+        info = EnvironmentInfo(
+            m,
+            best,
+            int(cnt.sum()),
+            self.prune_error,
+            self.delta,
+            path="per_sphere",
+            n_pairs=int(finite.sum()) * len(ctx.world.gmap),
+        )
         return BarrierValue(h, grad, finite, info=info)
 
     def values(self, ctx: StepContext) -> tuple[np.ndarray, np.ndarray | None]:
@@ -490,6 +516,8 @@ class EnvironmentBarrier(Barrier):
             self.prune_error,
             self.delta,
             (m, np.array([S]), float(np.expm1(self.beta * self.prune_error))),
+            "one_sphere",
+            len(means),
         )
         return BarrierValue(np.array([h]), grad.sum(axis=0)[None, :], np.ones(1, bool), info=info)
 

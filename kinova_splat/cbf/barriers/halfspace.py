@@ -50,10 +50,13 @@ class HalfSpaceBarrier(Barrier):
             if len(plane) != 2:
                 raise ShapeError(f"planes[{k}]: expected (normal [3], offset), got {plane!r}")
             n = as_array(f"planes[{k}] normal", plane[0], (3,))
-            if np.linalg.norm(n) < 1e-9:
+            norm = float(np.linalg.norm(n))
+            if norm < 1e-9:
                 raise ParameterError(f"planes[{k}] normal: must be non-zero")
-            normals.append(n / np.linalg.norm(n))
-            offsets.append(float(plane[1]))
+            # the plane n·x = d given with any |n|: unit normal n/|n|, offset d/|n| (as the
+            # unknown-space row's plane rule reads it)
+            normals.append(n / norm)
+            offsets.append(float(plane[1]) / norm)
         self.normals = np.array(normals).reshape(-1, 3)
         self.offsets = np.array(offsets)
         self.beta = check_scalar("beta", beta, lo=0.0, lo_open=True)

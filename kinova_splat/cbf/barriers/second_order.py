@@ -68,6 +68,12 @@ class SecondOrderInfo(Diagnostics):
     hdot: np.ndarray  # [m] ∇hᵀv
     curvature: np.ndarray  # [m] vᵀ∇²h v (central difference)
     inner: Diagnostics | None = None
+    # how vᵀ∇²h v was found: "exact" (the inner barrier's own), "difference" (central
+    # difference of its gradient), "at_rest" (v = 0: the term is 0)
+    curvature_from: str = "difference"
+
+    def branches(self) -> frozenset[str]:
+        return frozenset({f"{self.curvature_from}_curvature"})
 
     def log(self) -> dict[str, float]:
         h = self.h[np.isfinite(self.h)]
@@ -88,6 +94,7 @@ class SecondOrderBarrier(Barrier):
     """
 
     next_state_check = False  # the check integrates q + u·dt: not this robot's dynamics
+    branches = ("exact_curvature", "difference_curvature", "at_rest_curvature")
 
     def __init__(
         self,
@@ -137,9 +144,12 @@ class SecondOrderBarrier(Barrier):
         speed = float(np.linalg.norm(v))
         exact = getattr(self.inner, "curvature", None)
         exact = None if exact is None or speed == 0.0 else exact(kctx, val, v)
+        source = "at_rest"
         if exact is not None:
             curv = np.where(live, exact, 0.0)
+            source = "exact"
         elif speed > 0.0:
+            source = "difference"
             p = kin.q
             step = self.fd_step * v / speed
             try:
@@ -157,7 +167,7 @@ class SecondOrderBarrier(Barrier):
         h0 = np.where(live, val.h, np.inf)
         psi = np.where(live, hdot + self.alpha1 * val.h, np.inf)
         drift = np.where(live, curv + self.alpha1 * hdot, 0.0)
-        info = SecondOrderInfo(h0, np.where(live, hdot, 0.0), curv, val.info)
+        info = SecondOrderInfo(h0, np.where(live, hdot, 0.0), curv, val.info, source)
         return BarrierValue(psi, np.where(live[:, None], G, 0.0), live, drift, info)
 
     def step_bound(self, ctx: StepContext, value: BarrierValue) -> float | None:

@@ -188,6 +188,18 @@ class UnknownSpaceInfo(Diagnostics):
     # (U, per-moving-sphere sums, pruned mass) for softmin_scale_bound; None when a
     # centre inside the obstacle region set h
     softmin: tuple | None = None
+    n_pairs: int = 0  # pairs before pruning (moving spheres × indexed cells)
+
+    def branches(self) -> frozenset[str]:
+        """``inactive`` (no grid, no obstacle cell), ``inside`` (a centre inside the
+        obstacle region set h), else ``softmin``; with ``pruned`` when the cut left out
+        pairs."""
+        if self.n_cells == 0:
+            return frozenset({"inactive"})
+        out = {"softmin" if self.softmin is not None else "inside"}
+        if self.n_terms < self.n_pairs:
+            out.add("pruned")
+        return frozenset(out)
 
     def log(self) -> dict[str, float]:
         return {
@@ -211,6 +223,7 @@ class UnknownSpaceBarrier(Barrier):
     """
 
     candidate_check = True
+    branches = ("softmin", "inside", "pruned", "inactive")
     spec_params = (
         "beta",
         "margin",
@@ -424,6 +437,7 @@ class UnknownSpaceBarrier(Barrier):
             self.prune_error,
             self.delta,
             softmin,
+            self.n_spheres * len(index),
         )
         return BarrierValue(np.array([h]), grad[None, :], np.ones(1, dtype=bool), info=info)
 

@@ -1,0 +1,256 @@
+"""Mutation testing of the safety rows: run mutmut, then report the score and the survivors.
+
+    python tools/mutation.py            # mutmut run (resumes an interrupted run), then report
+    python tools/mutation.py report     # the report of the last run only
+
+The scope and the fast test subset are ``[tool.mutmut]`` in ``pyproject.toml``.  The report
+(``runs/mutation/report.md`` and ``survivors.json``) gives, per file, the mutants mutmut
+made and how many the tests detected, and lists every surviving mutant with its diff and
+the reason it is left (``tools/mutation_equivalents.toml``: a mutant that changes nothing
+a caller can observe, or only a diagnostic).  A survivor without a listed reason is
+"unexplained": the script exits with 1 when any is left, so a run shows at a glance
+whether the tests still catch what they must.
+
+A listed reason matches a survivor by file, function and a fragment of the mutated
+line (``+`` side of the diff), so the list survives renumbering of the mutants.  mutmut
+does not mutate decorated functions (the numba kernels): their mutants are the
+hand-written ones of ``tests/cbf/test_mutation_smoke.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10
+    import tomli as tomllib
+
+ROOT = Path(__file__).resolve().parents[1]
+EQUIVALENTS = ROOT / "tools" / "mutation_equivalents.toml"
+DETECTED = {"killed", "timeout", "segfault", "caught by type check", "suspicious"}
+
+
+def _mutmut_api():
+    """mutmut's own readers (pinned in the dev extra): results per file and diffs."""
+    from mutmut.mutation.data import SourceFileMutationData
+    from mutmut.mutation.diff_apply import get_diff_for_mutant
+    from mutmut.stats import status_by_exit_code
+    from mutmut.utils.file_utils import walk_mutatable_files
+
+    return SourceFileMutationData, get_diff_for_mutant, status_by_exit_code, walk_mutatable_files
+
+
+def function_of(key: str) -> str:
+    """``Class.method`` or ``function`` of a mutant key
+    (``pkg.mod.xǁClassǁmethod__mutmut_3`` / ``pkg.mod.x_function__mutmut_3``)."""
+    name = key.rpartition(".")[2].rpartition("__mutmut_")[0]
+    if name.startswith("xǁ"):
+        _, cls, meth = name.split("ǁ", 2)
+        return f"{cls}.{meth}"
+    return name[2:]
+
+
+def changed_lines(diff: str) -> tuple[list[str], list[str]]:
+    """The removed and added lines of a unified diff (stripped)."""
+    minus, plus = [], []
+    for line in diff.splitlines():
+        if line.startswith(("---", "+++")):
+            continue
+        if line.startswith("-"):
+            minus.append(line[1:].strip())
+        elif line.startswith("+"):
+            plus.append(line[1:].strip())
+    return minus, plus
+
+
+def load_equivalents(path: Path = EQUIVALENTS) -> list[dict]:
+    """Entries ``{file, function, match, reason}`` (``match``: a fragment of the mutated
+    line; ``function``: ``*`` for any)."""
+    if not path.exists():
+        return []
+    data = tomllib.loads(path.read_text("utf-8"))
+    out = data.get("survivor", [])
+    for k, e in enumerate(out):
+        for field in ("file", "function", "match", "reason"):
+            if not isinstance(e.get(field), str) or not e[field]:
+                raise SystemExit(f"{path}: survivor[{k}] needs a non-empty {field!r}")
+    return out
+
+
+_STRING = re.compile(r"""[rbfu]*("[^"\\]*(?:\\.[^"\\]*)*"|'[^'\\]*(?:\\.[^'\\]*)*')""")
+_MESSAGE = re.compile(r"\braise\b|Error\(|\blog\.(debug|info|warning|error)\(|warnings\.warn\(")
+
+
+def _without_strings(line: str) -> str:
+    out = _STRING.sub("", line)
+    out = re.sub(r"\bNone\b", "", out)
+    return re.sub(r",\s*\)", ")", re.sub(r"\(\s*,", "(", out)).replace(" ", "")
+
+
+def message_only(minus: list[str], plus: list[str]) -> bool:
+    """The mutant changes only the text of an error or log message (a string literal in
+    a ``raise``, an exception's constructor or a ``log``/``warnings`` call, or that
+    argument replaced by None): what is raised or logged, and when, is unchanged."""
+    if not minus or len(minus) != len(plus):
+        return False
+    if not any(_MESSAGE.search(m) for m in minus):
+        return False
+    return all(_without_strings(a) == _without_strings(b) for a, b in zip(minus, plus))
+
+
+AUTO_REASON = (
+    "message text only: an error or log message's words changed; the error's type and the "
+    "condition that raises or logs it are unchanged (and tested)"
+)
+
+
+def explain(
+    file: str, function: str, minus: list[str], plus: list[str], entries: list[dict]
+) -> str | None:
+    """The listed reason of a survivor, or None."""
+    text = "\n".join(plus)
+    for e in entries:
+        if e["file"] != file or e["function"] not in ("*", function):
+            continue
+        if e["match"] in text:
+            return e["reason"]
+    if message_only(minus, plus):
+        return AUTO_REASON
+    return None
+
+
+def collect() -> tuple[dict[str, Counter], list[dict]]:
+    """Status counts per file and the survivors (key, file, function, diff)."""
+    SourceFileMutationData, get_diff, status_by_exit_code, walk = _mutmut_api()
+    counts: dict[str, Counter] = {}
+    survivors = []
+    for path in walk():
+        m = SourceFileMutationData(path=path)
+        m.load()
+        if not m.exit_code_by_key:
+            continue
+        c = counts.setdefault(str(path), Counter())
+        for key, code in sorted(m.exit_code_by_key.items()):
+            status = status_by_exit_code[code]
+            c[status] += 1
+            if status in ("survived", "no tests"):
+                diff = get_diff(key, path=m.path)
+                survivors.append(
+                    {
+                        "key": key,
+                        "file": str(path),
+                        "function": function_of(key),
+                        "status": status,
+                        "diff": diff,
+                    }
+                )
+    return counts, survivors
+
+
+def score(c: Counter) -> tuple[int, int, float]:
+    """(detected, judged, share): ``judged`` leaves out mutants not run (skipped,
+    interrupted, not checked)."""
+    detected = sum(c[s] for s in DETECTED)
+    judged = detected + c["survived"] + c["no tests"]
+    return detected, judged, (detected / judged if judged else float("nan"))
+
+
+def group_score(counts: dict[str, Counter], prefix: str) -> tuple[int, int, float]:
+    total: Counter = Counter()
+    for f, c in counts.items():
+        if f.startswith(prefix):
+            total.update(c)
+    return score(total)
+
+
+GROUPS = (
+    ("barriers (kinova_splat/cbf/barriers/)", "kinova_splat/cbf/barriers/"),
+    ("filter (kinova_splat/cbf/filter.py)", "kinova_splat/cbf/filter.py"),
+    ("all of kinova_splat/cbf/", "kinova_splat/cbf/"),
+    ("navigation (kinova_splat/nav/)", "kinova_splat/nav/"),
+)
+
+
+def report(out: Path, wall: float | None = None) -> int:
+    counts, survivors = collect()
+    if not counts:
+        print("no mutation results: run `make mutation` first", file=sys.stderr)
+        return 2
+    entries = load_equivalents()
+    used = set()
+    for s in survivors:
+        minus, plus = changed_lines(s["diff"])
+        reason = explain(s["file"], s["function"], minus, plus, entries)
+        s["reason"] = reason
+        if reason is not None:
+            used.add(reason)
+    unexplained = [s for s in survivors if s["reason"] is None]
+    out.mkdir(parents=True, exist_ok=True)
+    lines = ["# Mutation testing of the safety rows", ""]
+    if wall is not None:
+        lines += [f"mutmut run: {wall:.0f} s on this machine.", ""]
+    lines += ["| group | detected | judged | score |", "|---|---|---|---|"]
+    for name, prefix in GROUPS:
+        d, j, sc = group_score(counts, prefix)
+        lines.append(f"| {name} | {d} | {j} | {100 * sc:.1f} % |")
+    lines += [
+        "",
+        "| file | killed | timeout | survived | no tests | other | score |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for f in sorted(counts):
+        c = counts[f]
+        other = sum(
+            v for k, v in c.items() if k not in ("killed", "timeout", "survived", "no tests")
+        )
+        lines.append(
+            f"| {f} | {c['killed']} | {c['timeout']} | {c['survived']} | {c['no tests']} "
+            f"| {other} | {100 * score(c)[2]:.1f} % |"
+        )
+    lines += ["", f"## Survivors ({len(survivors)}; unexplained: {len(unexplained)})", ""]
+    for s in survivors:
+        minus, plus = changed_lines(s["diff"])
+        why = s["reason"] or "**UNEXPLAINED**"
+        lines.append(f"- `{s['function']}` ({s['file']}, {s['status']}): {why}")
+        for a, b in zip(minus, plus):
+            lines.append(f"  - `{a}` → `{b}`")
+    (out / "report.md").write_text("\n".join(lines) + "\n", "utf-8")
+    (out / "survivors.json").write_text(json.dumps(survivors, indent=1, ensure_ascii=False))
+    for name, prefix in GROUPS:
+        d, j, sc = group_score(counts, prefix)
+        print(f"{name}: {d}/{j} detected ({100 * sc:.1f} %)")
+    print(f"survivors: {len(survivors)}, unexplained: {len(unexplained)}")
+    print(f"report: {out / 'report.md'}")
+    stale = [e for e in entries if e["reason"] not in used]
+    if stale:
+        print(f"note: {len(stale)} listed reasons matched no survivor (killed since?)")
+    return 1 if unexplained else 0
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("what", nargs="?", choices=("run", "report"), default="run")
+    p.add_argument("--out", type=Path, default=ROOT / "runs" / "mutation")
+    a = p.parse_args(argv)
+    wall = None
+    if a.what == "run":
+        t0 = time.perf_counter()
+        mutmut = Path(sys.executable).with_name("mutmut")
+        rc = subprocess.call([str(mutmut), "run"], cwd=ROOT)
+        wall = time.perf_counter() - t0
+        if rc != 0:
+            print(f"mutmut run exited with {rc}", file=sys.stderr)
+            return rc
+    return report(a.out, wall)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
