@@ -86,10 +86,18 @@ def _apply(monkeypatch, m: Mutant) -> None:
 
 
 def _fails(check: Callable[[dict], None], fixtures: dict) -> BaseException | None:
+    # pytest explains a failing comparison in the (rewritten) test module with a diff of
+    # its operands; for the large sets some checks compare that diff takes minutes, and
+    # the kill needs only the failure, so the explanation hook is off while a check runs
+    from _pytest.assertion import util
+
+    hook, util._reprcompare = util._reprcompare, None
     try:
         check(fixtures)
     except (AssertionError, FloatingPointError, ValueError, np.linalg.LinAlgError) as exc:
         return exc
+    finally:
+        util._reprcompare = hook
     return None
 
 
