@@ -29,7 +29,7 @@ def test_the_fallback_result_is_complete_and_logged(robot, caplog):
     with caplog.at_level(logging.WARNING):
         res = f.solve(q, np.ones(robot.nv), soft_rows=soft, frontier_distance=0.7)
     wall_ms = (time.perf_counter() - w0) * 1e3
-    assert res.fallback and res.status == "PROXQP_MAX_ITER_REACHED" or res.fallback
+    assert res.fallback and res.status == "PROXQP_MAX_ITER_REACHED"
     nv = robot.nv
     np.testing.assert_array_equal(res.u, np.zeros(nv))
     assert res.slack.shape == (1,) and not np.any(res.slack)
