@@ -73,7 +73,7 @@ def changed_lines(diff: str) -> tuple[list[str], list[str]]:
 
 def load_equivalents(path: Path = EQUIVALENTS) -> list[dict]:
     """Entries ``{file, function, match, reason}`` (``match``: a fragment of the mutated
-    line; ``function``: ``*`` for any)."""
+    lines, or with ``exact = true`` all of them, stripped; ``function``: ``*`` for any)."""
     if not path.exists():
         return []
     data = tomllib.loads(path.read_text("utf-8"))
@@ -118,9 +118,9 @@ def explain(
     """The listed reason of a survivor, or None."""
     text = "\n".join(plus)
     for e in entries:
-        if e["file"] != file or e["function"] not in ("*", function):
+        if e["file"] not in ("*", file) or e["function"] not in ("*", function):
             continue
-        if e["match"] in text:
+        if (text == e["match"]) if e.get("exact") else (e["match"] in text):
             return e["reason"]
     if message_only(minus, plus):
         return AUTO_REASON

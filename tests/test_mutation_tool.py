@@ -1,0 +1,47 @@
+"""tools/mutation.py: how a survivor is matched to its listed reason."""
+
+import importlib.util
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _tool():
+    spec = importlib.util.spec_from_file_location("mutation_tool", ROOT / "tools" / "mutation.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_reasons_match_by_file_function_and_fragment_or_exactly():
+    t = _tool()
+    entries = [
+        {"file": "a.py", "function": "F.g", "match": "x + 1", "reason": "frag"},
+        {"file": "a.py", "function": "*", "match": ")", "exact": True, "reason": "exact"},
+        {"file": "*", "function": "*", "match": ".reshape(-2, ", "reason": "any"},
+    ]
+    assert t.explain("a.py", "F.g", ["y = x - 1"], ["y = x + 1"], entries) == "frag"
+    assert t.explain("b.py", "F.g", ["y = x - 1"], ["y = x + 1"], entries) is None
+    assert t.explain("a.py", "H.k", ["dtype=bool,", ")"], [")"], entries) == "exact"
+    assert t.explain("a.py", "H.k", ["f(a)"], ["f(b)"], entries) is None  # ')' only inside
+    assert t.explain("c.py", "k", ["a.reshape(-1, 3)"], ["a.reshape(-2, 3)"], entries) == "any"
+
+
+def test_message_text_only_is_recognised_and_nothing_else():
+    t = _tool()
+    raise_ = ['raise ParameterError(f"beta: must be > 0")']
+    assert t.message_only(raise_, ['raise ParameterError(f"XXbeta: must be > 0XX")'])
+    assert t.message_only(raise_, ["raise ParameterError(None)"])
+    assert not t.message_only(raise_, ['raise ValueError(f"beta: must be > 0")'])
+    assert not t.message_only(['key = ("grid", c)'], ['key = ("GRID", c)'])  # not a message
+    assert t.explain("a.py", "f", raise_, ["raise ParameterError(None)"], []) == t.AUTO_REASON
+
+
+def test_every_listed_reason_is_well_formed():
+    t = _tool()
+    entries = t.load_equivalents()
+    assert len(entries) > 50
+    kinds = ("equivalent", "conservative", "diagnostic", "message text only", "left")
+    for e in entries:
+        assert e["reason"].startswith(kinds), e
+        assert e["file"] == "*" or (ROOT / e["file"]).exists(), e
