@@ -109,3 +109,44 @@ def depth_completeness(pred, gt, threshold: float = 0.05) -> float:
     err, gt_valid = _depth_errors("depth_completeness", pred, gt)
     n = int(gt_valid.sum())
     return float(np.sum(err < threshold) / n) if n else float("nan")
+
+
+# ---------------------------------------------------------------- motion of a path
+REVERSAL_COS = -0.5  # consecutive steps whose directions' cosine is below this reverse
+STILL_STEP = 1e-4  # [m] a step shorter than this is standing still (0.5 cm/s at 0.02 s)
+
+
+def reversal_share(path, segments=None, cos_below: float = REVERSAL_COS, still=STILL_STEP):
+    """Share of consecutive moving steps of ``path`` [T, 3] whose directions reverse
+    (cosine < ``cos_below``): the chatter of a filter that pushes the camera back and forth
+    along a boundary.  Steps shorter than ``still`` [m] are standing and take part in no
+    pair; ``segments`` [T] (e.g. the motion each point belongs to) keeps pairs within one
+    segment (a new goal may turn the camera around).  NaN where no pair moves.
+
+    >>> reversal_share([[0, 0, 0], [1, 0, 0], [0, 0, 0], [1, 0, 0]])
+    1.0
+    >>> reversal_share([[0, 0, 0], [1, 0, 0], [2, 0, 0], [2, 1, 0]])
+    0.0
+    """
+    P = np.asarray(path, float).reshape(-1, 3)
+    if len(P) < 3:
+        return float("nan")
+    d = np.diff(P, axis=0)
+    n = np.linalg.norm(d, axis=1)
+    ok = (n[:-1] > still) & (n[1:] > still)
+    if segments is not None:
+        seg = np.asarray(segments)
+        if seg.shape != (len(P),):
+            raise ShapeError(f"segments: expected shape ({len(P)},), got {seg.shape}")
+        ok &= (seg[:-2] == seg[1:-1]) & (seg[1:-1] == seg[2:])
+    if not ok.any():
+        return float("nan")
+    cos = np.einsum("ij,ij->i", d[:-1][ok], d[1:][ok]) / (n[:-1][ok] * n[1:][ok])
+    return float(np.mean(cos < cos_below))
+
+
+def path_extent(path) -> np.ndarray:
+    """(x, y, z) extent [m] of ``path`` [T, 3]: the sides of its axis-aligned bounding box
+    (zeros for an empty path)."""
+    P = np.asarray(path, float).reshape(-1, 3)
+    return np.ptp(P, axis=0) if len(P) else np.zeros(3)

@@ -30,7 +30,12 @@ commands toward the shelf; barrier resolution 40x30, float32):
   cut-offs), median over the states;
 * ``splat_cbf_step``: one :meth:`SplatCBFController.step` (mask, EIG + gradient, every
   hard barrier, frontier distance over an occupancy grid of the three start views, QP),
-  target ≤ 30 ms at 1e5.
+  target ≤ 30 ms at 1e5;
+* ``splat_cbf_step_occupancy``: the same step with the occupancy information term as half
+  of ``h_p`` (``occupancy_weight = 0.5``: the swept volume of the rollout, the current,
+  four turned and the goal views' ``I_occ``); ``extra`` holds the term's median time and
+  its share of the step, ``ratios["occupancy_step_over_step_N"]`` the step's cost against
+  ``splat_cbf_step`` in the same run.
 
 >>> from kinova_splat.bench import run_suite
 >>> _ = run_suite("perception", quick=True)  # doctest: +SKIP
@@ -212,6 +217,31 @@ def _shelf_cases(suite, n, reps):
         for k in ("masked", "in_view", "perception_ms", "solve_ms")
     }
     suite.results.append(r)
+
+    # the occupancy information term (issue 27): the same step with it as half of h_p,
+    # and the term's own time and share of the step
+    occ = SplatCBFController(
+        robot, ControllerConfig(barriers=_specs(occupancy_weight=0.5)), occupancy=grid
+    )
+    occ.update_map(g, prior)
+    occ_logs = []
+
+    def occ_step(i):
+        q, u = states[i % len(states)]
+        occ.start_motion()
+        _, log = occ.step(q, u)
+        occ_logs.append(log)
+
+    r_o = time_call(occ_step, reps, 3, "splat_cbf_step_occupancy", dict(params, target_ms=30))
+    occ_ms = [lg["occ_ms"] for lg in occ_logs]
+    r_o.extra = {
+        "occ_ms_median": float(np.median(occ_ms)),
+        "occ_share_of_step": float(np.median(occ_ms) / r_o.median_ms),
+        "occ_voxels_median": float(np.median([lg["occ_voxels"] for lg in occ_logs])),
+        "occ_visible_median": float(np.median([lg["occ_visible"] for lg in occ_logs])),
+    }
+    suite.results.append(r_o)
+    suite.ratios[f"occupancy_step_over_step_{n}"] = r_o.median_ms / r.median_ms
     env.close()
 
 

@@ -49,7 +49,19 @@ from kinova_splat.splat.gaussian_map import GaussianMap
 
 # the perception log fields of a step without the perception row (perceive=False)
 _NAN_PERCEPTION = dict.fromkeys(
-    ("masked", "h_p", "eig", "eig_ref", "in_view", "perception_ms"), np.nan
+    (
+        "masked",
+        "h_p",
+        "eig",
+        "eig_ref",
+        "in_view",
+        "perception_ms",
+        "occ_info",
+        "occ_voxels",
+        "occ_visible",
+        "occ_ms",
+    ),
+    np.nan,
 )
 
 
@@ -164,6 +176,8 @@ class SplatCBFController:
             solve_ms=res.solve_ms,
             step_ms=(time.perf_counter() - t0) * 1e3,
             fallback=int(res.fallback),
+            next_state_resolves=int(res.next_state_resolves),
+            active_hard=";".join(self._owners(hard_active)),
             perceive=int(perceive),
             h_min=float(np.nanmin(hs)) if np.isfinite(hs).any() else float("nan"),
         )

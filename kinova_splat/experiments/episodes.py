@@ -64,7 +64,7 @@ from kinova_splat.cbf.nominal import NominalController
 from kinova_splat.cbf.registry import BarrierSpec, SceneInfo
 from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
 from kinova_splat.experiments.evaluation import true_clearance
-from kinova_splat.experiments.shelf import mark_start_volume, scene_planes
+from kinova_splat.experiments.shelf import mark_body_free, mark_start_volume, scene_planes
 from kinova_splat.experiments.start_views import make_grid, shoulder_point, start_views
 from kinova_splat.sim.shelf_env import ShelfEnv
 from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
@@ -234,6 +234,7 @@ def run_episode(
     stall_steps: int = 2,
     start_clearance: float = 0.06,
     trace: bool = False,
+    self_filter: bool = True,
 ) -> dict:
     """One episode (see the module docstring); returns a flat dict of counts.
 
@@ -248,7 +249,9 @@ def run_episode(
     ``filter_overrides``: other :class:`FilterConfig` fields (default: today's defaults).
     With ``unknown_space`` among ``specs`` the robot's volume at every start view and at the
     start configuration (spheres inflated by ``start_clearance``) and the scene's
-    ``known_free`` boxes are marked known free (:func:`~.shelf.mark_start_volume`).
+    ``known_free`` boxes are marked known free (:func:`~.shelf.mark_start_volume`), and
+    (``self_filter``) at every step without a contact the voxels the spheres occupy
+    (:func:`~.shelf.mark_body_free`).
 
     Stalls: when the filter has braked (fallback, ``u = 0``) for ``stall_steps``
     consecutive steps without moving the plant's reference ``q_ref``, every step until
@@ -333,6 +336,8 @@ def run_episode(
         inc = dict.fromkeys(_STEP_COUNTS, 0)
         inc["fallback_steps"] = int(res.fallback)
         contacts = env.contacts()
+        if known and self_filter:
+            mark_body_free(robot, grid, env.q_ref, bool(contacts))
         if contacts:
             inc["contact_steps"] = 1
             if out["first_contact_step"] < 0:

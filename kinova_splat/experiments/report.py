@@ -221,6 +221,11 @@ PROTOCOL_METRICS = [
     ("task_reached", "task reached (share)", 2),
     ("task_end_error", "task end error [m]", 3),
     ("blocked_steps", "blocked steps", 0),
+    ("reversal_share", "reversing steps (share) ↓", 2),
+    ("camera_extent_x", "camera extent x [m]", 2),
+    ("camera_extent_y", "camera extent y [m]", 2),
+    ("camera_extent_z", "camera extent z [m]", 2),
+    ("known_free_m3", "known free at the end [m³]", 3),
     ("info_gain_per_frame", "EIG per motion frame ↑", 0),
     ("path_gain_per_frame", "EIG along the path per frame ↑", 0),
     ("delta_p_share", "share δ_p > 0", 2),
@@ -240,6 +245,8 @@ PAIRED_METRICS = [
     ("path_gain_per_frame", "EIG along the path per frame", 0, +1),
     ("min_h_env_map", "min h_env [m]", 4, +1),
     ("views_reached", "views reached", 2, +1),
+    ("known_free_m3", "known free [m³]", 4, +1),
+    ("reversal_share", "reversing steps (share)", 3, -1),
 ]
 
 # The paper's Kinova table (Table "armkinova": Isaac Sim shelf, its published values):

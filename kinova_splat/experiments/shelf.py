@@ -61,6 +61,7 @@ from kinova_splat.experiments.evaluation import (
 )
 from kinova_splat.experiments.region import candidate_region
 from kinova_splat.experiments.start_views import start_views
+from kinova_splat.metrics import path_extent, reversal_share
 from kinova_splat.nbv import (
     SelectionContext,
     ViewCandidate,
@@ -126,8 +127,19 @@ class ShelfConfig:
     # the Gaussian map) every grid_every control steps of a motion, so the known-free space
     # grows as the camera moves (0: only at the captures)
     grid_every: int = 5
+    # with the unknown-space row: the voxels the robot's spheres occupy become known free
+    # at every control step without a contact (the self-filter, mark_body_free)
+    self_filter: bool = True
     # a motion ends early after this many consecutive blocked steps (0: never)
     stall_steps: int = 40
+    # with the unknown-space row: a motion that ends short, held by unknown space, is
+    # retried after a look-at view of the space that held it (look_at_views), at most
+    # look_attempts times per motion, for both controllers alike; look_radius [m]: the
+    # unknown voxels scored around each blocking point.  Off by default: on the default
+    # shelf no look-at view was reachable (docs/protocol.md, "Look-at views")
+    look_attempts: int = 0
+    look_radius: float = 0.15
+    look_joints: int = 3  # the joints a look-at view moves (the last ones: the wrist)
     # candidates from a filtered approach: each sampled view is approached in a kinematic
     # rollout of the hard filter over the current map (q += u*dt, no frames); the candidate
     # is where the rollout ends (so every candidate has a feasible filtered approach)
@@ -198,6 +210,23 @@ def mark_start_volume(env: ShelfEnv, grid, start_clearance: float, boxes: bool =
     if boxes:
         for c, half, R in known_free_boxes(env.model):
             grid.mark_free_box(c, half, R)
+
+
+def mark_body_free(robot, grid, q, in_contact: bool) -> int:
+    """The self-filter: mark known free in ``grid`` the voxels the robot's collision
+    spheres occupy at ``q`` (whole voxel cubes inside a sphere, ``cover="inside"``; no
+    inflation), as a robot's depth self-filter removes its own body from the map.
+
+    Why it cannot free an obstacle: the spheres cover the body, and the body overlaps no
+    geometry unless it touches it; a step with a contact (``in_contact``) marks nothing
+    and returns −1.  Called at every control step, it keeps the swept volume free whatever
+    later frames say about it (a frame that sees the arm's own links, ray ends on the
+    body); at the start configuration :func:`mark_start_volume` does the same with an
+    inflation the scene guarantees.  Returns the number of voxels the spheres cover."""
+    if in_contact:
+        return -1
+    robot.update(q)
+    return grid.mark_free_spheres(robot.sphere_centers(), robot.spheres.radius)
 
 
 def workspace_box(env: ShelfEnv, n: int = 256, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -344,6 +373,92 @@ def generate_candidates(
     need = max(cfg.views_per_iteration - len(out), 0)
     out += [c for _, c in unseen[:need]]
     robot.update(env.q_ref)
+    return out
+
+
+def blocking_space(controller: SplatCBFController, robot, q, n_spheres: int = 3):
+    """Where the known space holds the arm at ``q``: the nearest boundary cell of the
+    unknown region to each of the ``n_spheres`` moving spheres with the smallest
+    unknown-space clearance ([k, 3] points; empty without the row or its grid)."""
+    from kinova_splat.cbf.barriers.unknown_space import UnknownSpaceBarrier, UnknownSpaceInfo
+
+    bar = next((b for b in controller.hard if isinstance(b, UnknownSpaceBarrier)), None)
+    grid = controller.world.occupancy
+    if bar is None or grid is None:
+        return np.zeros((0, 3))
+    info = bar.compute(StepContext.at(robot, q, world=controller.world)).info
+    if (
+        bar.cells is None
+        or not isinstance(info, UnknownSpaceInfo)
+        or not np.isfinite(info.per_sphere_min).any()
+    ):
+        return np.zeros((0, 3))
+    sm = info.per_sphere_min
+    order = np.argsort(sm)[: max(1, n_spheres)]
+    order = order[np.isfinite(sm[order])]
+    P = robot.sphere_centers()[bar._moving][order]
+    _, c = bar.cells.nearest(P)
+    return np.asarray(c, float).reshape(-1, 3)
+
+
+def look_at_views(
+    env: ShelfEnv,
+    controller: SplatCBFController,
+    rng,
+    cfg: ShelfConfig,
+    q_now,
+    points,
+    rollout: tuple | None,
+    n: int = 48,
+):
+    """Views of the unknown space around ``points`` [k, 3] that the arm can reach now
+    through known space, best first (issue 27, "goals that grow known space").
+
+    The space that holds an arm is usually beside or behind its camera (around the upper
+    arm and the elbow), and every view that needs the arm to move is held by the same
+    space.  So the candidates keep the arm where it is and move only its last
+    ``cfg.look_joints`` joints (the wrist: it sweeps the least volume): ``n`` seeded
+    configurations uniform within those joints' limits (±π for continuous ones), each
+    approached in the hard filter's kinematic rollout (so each view is where a filtered
+    approach ends), scored by the occupancy information the view holds about the voxels
+    within ``look_radius`` of the points (:func:`~kinova_splat.splat.info.occupancy_gain.
+    occupancy_gain`, occlusion marched in the grid).  Views that hold less than one
+    voxel's worth (ln 2 nats) are dropped.  Returns ``[(score, q, T_world_cam)]``."""
+    from kinova_splat.camera import intrinsics_from_fovy
+    from kinova_splat.splat.info.occupancy_gain import Visibility, occupancy_gain, swept_voxels
+
+    robot, grid = env.robot, controller.world.occupancy
+    pts = np.asarray(points, float).reshape(-1, 3)
+    if grid is None or len(pts) == 0:
+        return []
+    mask = swept_voxels(grid, pts, np.full(len(pts), cfg.look_radius), 0.0)
+    if len(mask) == 0:
+        return []
+    cam = env.wrist_camera()
+    W, H = 40, 30
+    fovy = 2.0 * np.degrees(np.arctan(cam.height / (2.0 * cam.K[1, 1])))
+    vis = Visibility(intrinsics_from_fovy(fovy, W, H), W, H, edge=0.02)
+    q0 = np.asarray(q_now, float)
+    joints = np.arange(robot.nq - cfg.look_joints, robot.nq)
+    lo = np.where(robot.limited[joints], robot.q_lower[joints], q0[joints] - np.pi)
+    hi = np.where(robot.limited[joints], robot.q_upper[joints], q0[joints] + np.pi)
+    T_now = robot.camera_pose(q0)
+    out = []
+    for _ in range(n):
+        q = q0.copy()
+        q[joints] = rng.uniform(lo, hi)
+        T = robot.camera_pose(q)
+        if rollout is not None:
+            filt, nominal = rollout
+            d = float(np.linalg.norm(T[:3, 3] - T_now[:3, 3]))
+            steps = min(cfg.rollout_steps, motion_budget(cfg, d, "view"))
+            q, _, _ = approach_rollout(filt, nominal, robot, q0, T, steps, cfg.goal_tolerance)
+        T_end = robot.camera_pose(q)
+        score = occupancy_gain(mask, T_end, vis, grid).value
+        if score > np.log(2.0):
+            out.append((score, q, T_end))
+    robot.update(env.q_ref)
+    out.sort(key=lambda t: -t[0])
     return out
 
 
@@ -503,6 +618,10 @@ class ShelfRun:
         self.path_gains: list[tuple[str, float]] = []  # (tag, its part along the motion's path)
         self._segment: tuple[np.ndarray, np.ndarray] | None = None  # of the current motion
         self.contact_steps = 0
+        self.self_filter_skipped = 0  # steps with a contact: the self-filter marked nothing
+        self.looks: list[dict] = []  # the look-at views of move_with_looks
+        self.look_frames = 0
+        self._look_rng = np.random.default_rng([int(seed), 27])
         self.contact_kinds = {"scene": 0, "self": 0}
         self.min_clearance = np.inf
         self.t_sim = 0.0
@@ -612,8 +731,8 @@ class ShelfRun:
         (``perceive=False``).
         """
         cfg, env = self.cfg, self.env
-        view = phase.startswith("view")
-        n_transit = cfg.transit_frames if view else 0
+        view = phase.startswith(("view", "look"))
+        n_transit = cfg.transit_frames if phase.startswith("view") else 0
         cam0 = self.robot.camera_pose(env.q_ref)
         d0 = float(np.linalg.norm(cam0[:3, 3] - T_goal[:3, 3]))
         max_steps = motion_budget(cfg, d0, phase)
@@ -632,6 +751,9 @@ class ShelfRun:
             self.q_log.append(env.q)
             contacts = env.contacts()
             self.contact_steps += bool(contacts)
+            if self._known_space and cfg.self_filter:
+                if mark_body_free(self.robot, self.grid, env.q_ref, bool(contacts)) < 0:
+                    self.self_filter_skipped += 1
             for kind in {c.kind for c in contacts}:
                 self.contact_kinds[kind] += 1
             clearance = true_clearance(env)
@@ -676,6 +798,39 @@ class ShelfRun:
                 taken += 1
             self.capture(phase + "_end")
         self._segment = None
+        return reached
+
+    def move_with_looks(self, T_goal: np.ndarray, phase: str) -> bool:
+        """:meth:`move_to`, and when the motion ends short held by unknown space (the last
+        step's limiting rows name ``unknown_space``), up to ``look_attempts`` times: a
+        look-at view of the space that held it (:func:`look_at_views`, reachable now) and
+        the motion again.  The same rule for every controller; each look is logged in
+        :attr:`looks` and its frame counts among the run's frames."""
+        reached = self.move_to(T_goal, phase)
+        if reached or not self._known_space:
+            return reached
+        for k in range(self.cfg.look_attempts):
+            last = self.steps[-1] if self.steps else {}
+            if "unknown_space" not in self._limiting(last).split(";"):
+                break
+            q = self.env.q_ref.copy()
+            pts = blocking_space(self.ctrl, self.robot, q)
+            views = look_at_views(
+                self.env, self.ctrl, self._look_rng, self.cfg, q, pts, self._rollout()
+            )
+            entry = {"phase": phase, "attempt": k, "blocking": pts.tolist(), "found": len(views)}
+            self.looks.append(entry)
+            if not views:
+                break
+            score, _, T_look = views[0]
+            frames0 = self.frames
+            entry["score"] = float(score)
+            entry["reached"] = bool(self.move_to(T_look, f"look.{phase}.{k}"))
+            self.look_frames += self.frames - frames0
+            reached = self.move_to(T_goal, phase)
+            entry["then_reached"] = bool(reached)
+            if reached:
+                break
         return reached
 
     @staticmethod
@@ -776,12 +931,12 @@ class ShelfRun:
             if self.observers:
                 self._notify("views", **self._views_event(plan.candidates[it - 1], goals))
             for j, T in enumerate(goals):
-                reached_views += self.move_to(T, f"view{it}.{j}")
+                reached_views += self.move_with_looks(T, f"view{it}.{j}")
                 if progress is not None:
                     progress(f"iter {it} view {j}")
             self.evaluate(it)
         t_task = self.t_sim
-        reached_task = self.move_to(task_pose(env, cfg.task_standoff), "task")
+        reached_task = self.move_with_looks(task_pose(env, cfg.task_standoff), "task")
         time_to_task = self.t_sim - t_task if reached_task else float("nan")
         task_steps = [s for s in self.steps if s["phase"] == "task"]
         task_end = task_steps[-1] if task_steps else {}
@@ -797,6 +952,9 @@ class ShelfRun:
         xi = [s["xi"] for s in perceiving]
         # the damped EIG of the frames of the motions (not the start views)
         transit = [g for tag, g in self.frame_gains if tag.startswith("view")]
+        cam_path = np.array([[s["cam_x"], s["cam_y"], s["cam_z"]] for s in self.steps])
+        extent = path_extent(cam_path)
+        phases = [s["phase"] for s in self.steps]
         return {
             "scene": Path(cfg.scene).name,
             "selector": self.selector_name,
@@ -836,6 +994,21 @@ class ShelfRun:
             "task_held": bool(task_end.get("blocked", 0)),
             "task_limited_by": "" if reached_task else self._limiting(task_end),
             "sim_time_s": round(self.t_sim, 3),
+            # how the camera moved: the sides of its path's bounding box [m], and the share
+            # of consecutive moving steps within a motion that reverse direction (chatter)
+            "camera_extent_x": float(extent[0]),
+            "camera_extent_y": float(extent[1]),
+            "camera_extent_z": float(extent[2]),
+            "reversal_share": reversal_share(cam_path, phases) if len(phases) else float("nan"),
+            # the occupancy grid's known-free volume at the end [m³] (NaN: no grid in use)
+            "known_free_m3": float(self.grid.state_counts()["free"] * self.grid.voxel**3)
+            if self._known_space
+            else float("nan"),
+            "self_filter_skipped": int(self.self_filter_skipped),
+            # look-at views of unknown space (move_with_looks): planned, reached, frames
+            "look_views": len([lk for lk in self.looks if "score" in lk]),
+            "look_reached": int(sum(bool(lk.get("reached")) for lk in self.looks)),
+            "look_frames": int(self.look_frames),
             "fallback_steps": int(sum(s["fallback"] for s in self.steps)),
             "blocked_steps": int(sum(s["blocked"] for s in self.steps)),
             "blocked_unknown_steps": int(

@@ -409,6 +409,22 @@ class RobotModel:
             out[t] = pin.updateFramePlacement(self.model, d, fid).translation
         return out
 
+    def sphere_path(self, u: np.ndarray, horizon: int, dt: float) -> np.ndarray:
+        """Centres [H+1, S, 3] of the barrier spheres along ``q_τ = q + τ·dt·u`` (the rollout
+        of :meth:`camera_path`, on the same scratch kinematics: the state is left as it is)."""
+        self._ensure(None)
+        q0 = cast(np.ndarray, self._q)
+        lim, d = self.limited, self._scratch
+        jid, off = self.spheres.joint_id, self.spheres.offset
+        out = np.empty((horizon + 1, len(jid), 3))
+        for t in range(horizon + 1):
+            qt = q0 + t * dt * u
+            qt[lim] = np.clip(qt[lim], self.q_lower[lim], self.q_upper[lim])
+            pin.forwardKinematics(self.model, d, qt)
+            T = np.array([M.homogeneous for M in d.oMi.tolist()])[jid]
+            out[t] = (T[:, :3, :3] @ off[:, :, None])[:, :, 0] + T[:, :3, 3]
+        return out
+
     def _ensure(self, q) -> None:
         if q is not None:
             self.update(q)

@@ -214,7 +214,8 @@ def test_environment_empty_branch(robot):
 # ---------------------------------------------------------------- the list itself
 
 COVERED = {
-    UnknownSpaceBarrier: {"softmin", "pruned", "inside", "inactive"},
+    # per_sphere: tests/cbf/test_unknown_space_per_sphere.py
+    UnknownSpaceBarrier: {"softmin", "pruned", "inside", "inactive", "per_sphere"},
     EnvironmentBarrier: {
         "composite",
         "per_sphere",

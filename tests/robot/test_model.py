@@ -189,3 +189,24 @@ def test_point_step_bound_covers_sampled_motions(robot):
             worst = max(worst, float(np.max(d / bound)))
             robot.update(q)
     assert 0.5 < worst < 1.0, worst  # the bound holds and is not vacuous
+
+
+def test_sphere_path_is_the_spheres_along_the_clipped_rollout(robot):
+    """sphere_path(u, H, dt)[τ] = sphere_centers(q + τ·dt·u) with limited joints clipped,
+    and the state is left as it was; its camera twin is camera_path."""
+    q = robot.configuration("home")
+    robot.update(q)
+    u = np.array([0.5, -3.0, 0.2, 4.0, -0.4, 3.0, 0.9])  # far enough to hit a limit
+    path = robot.sphere_path(u, 6, 0.1)
+    cams = robot.camera_path(u, 6, 0.1)
+    np.testing.assert_array_equal(robot.q, q)
+    clipped = False
+    for t in range(7):
+        qt = q + t * 0.1 * u
+        lim = robot.limited
+        clipped |= bool(np.any((qt[lim] < robot.q_lower[lim]) | (qt[lim] > robot.q_upper[lim])))
+        qt[lim] = np.clip(qt[lim], robot.q_lower[lim], robot.q_upper[lim])
+        np.testing.assert_allclose(path[t], robot.sphere_centers(qt), atol=1e-12)
+        np.testing.assert_allclose(cams[t], robot.camera_pose(qt)[:3, 3], atol=1e-12)
+    assert clipped
+    robot.update(q)

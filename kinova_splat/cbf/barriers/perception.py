@@ -110,6 +110,27 @@ Two documented changes, neither altering the paper's semantics ``h_p = I − I_c
   against ``"run"`` in docs/protocol.md).  ``"absolute"``: ``h_p = EIG − info_threshold``
   in EIG units (the paper's form with a hand-set number).
 
+Occupancy information (``occupancy_weight`` ω > 0; issue 27).  The Gaussian EIG scores
+Gaussians that exist; unknown space holds none.  With ω > 0 and an occupancy grid in the
+map view, ``h_p`` is the weighted share of two parts on the same bounded relative scale,
+``h_p = (1 − ω) h_gauss + ω h_occ`` (each in ``[−κ, 1]``), with
+
+    h_occ = (I_occ − κ I_occ,ref) / max(I_occ,ref, I_occ, occupancy_floor)
+
+``I_occ`` (:mod:`kinova_splat.splat.info.occupancy_gain`) is the occupancy entropy [nats]
+the view would see of the voxels the next motion needs: the robot's moving spheres along
+the trajectory mask's rollout (``robot.sphere_path``) plus ``occupancy_margin``, voxels at
+the grid's clamp left out; a smooth frustum on the viewing angles, soft walls of the
+angle the camera can turn within the horizon (:meth:`PerceptionBarrier.turn_angles`: the
+largest turn about the camera's x and y axes over ``occupancy_speed`` times the input
+box, capped at π/4), occlusion by occupied voxels held during the step.  Its reference
+is attainable by construction: the best of the current view, the four views turned by
+those angles (:meth:`reachable_views`) and the goal view, so ``h_occ ≥ 0`` at the best
+of them; κ and its fade near the goal are the Gaussian part's.  The gradient is exact
+(the twist gradient of ``I_occ`` through the LOCAL camera Jacobian; tested against the
+row's own joint differences).  ω = 0 (the default, and the paper's row) leaves the term
+out; the relative modes only (``absolute`` with ω > 0 is a :class:`ConfigError`).
+
 Frontier cue.  ``d_k`` (the slack weight's frontier distance) is the distance *ahead of
 the motion* to the frontier: the arc length along the predicted camera path, continued
 beyond its end along its last direction (along the optical axis when the camera does not
@@ -223,6 +244,17 @@ class PerceptionConfig:
     threads: int | None = 1  # numba threads of the EIG kernels (None: numba's setting)
     frontier_mode: str = "ahead"  # d_k: free run ahead of the motion | "path" (the paper's)
     frontier_range: float = 1.0  # [m] how far ahead d_k looks (along path + extension)
+    # information about the occupancy the next motion needs (module docstring, "Occupancy
+    # information"): its share ω of h_p (0, the paper's row: left out; 1: alone).  The
+    # swept volume: the robot's spheres along the rollout plus occupancy_margin [m]
+    occupancy_weight: float = 0.0
+    occupancy_margin: float = 0.05  # [m]
+    occupancy_near: float = 0.1  # [m] the depth camera's nearest useful range
+    occupancy_far: float = 2.0  # [m] and its farthest
+    # the share of the joint speed limits the reachable turn is computed at (the filter's
+    # near_velocity_scale: the speed near known space's edge)
+    occupancy_speed: float = 0.3
+    occupancy_floor: float = 0.6931471805599453  # [nats] floor of the divisor: one voxel
 
 
 @dataclass
@@ -369,6 +401,12 @@ class PerceptionInfo(Diagnostics):
     frontier_distance: float  # d_k: predicted camera path to the map frontier [m] (inf: none)
     compute_ms: float
     mask: MaskResult | None = field(default=None, repr=False)
+    occ_info: float = 0.0  # I_occ of the current view [nats]
+    occ_ref: float = 0.0  # its reference: the best of the reachable views [nats]
+    h_occ: float = float("nan")  # the occupancy part of h_p (NaN: the term is off)
+    occ_voxels: int = 0  # voxels of the swept volume
+    occ_visible: int = 0  # of them seen (visibility > 0.5, not occluded)
+    occ_ms: float = 0.0  # time of the occupancy term
 
     def log(self) -> dict[str, float]:
         return {
@@ -378,6 +416,12 @@ class PerceptionInfo(Diagnostics):
             "eig_ref": self.eig_ref,
             "in_view": self.in_view,
             "perception_ms": self.compute_ms,
+            "occ_info": self.occ_info,
+            "occ_ref": self.occ_ref,
+            "h_occ": self.h_occ,
+            "occ_voxels": self.occ_voxels,
+            "occ_visible": self.occ_visible,
+            "occ_ms": self.occ_ms,
         }
 
 
@@ -443,8 +487,34 @@ class PerceptionBarrier(Barrier):
             raise UnknownNameError(
                 f"unknown frontier_mode {c.frontier_mode!r}; use 'ahead' or 'path'"
             )
+        if not (np.isfinite(c.occupancy_weight) and c.occupancy_weight >= 0):
+            raise ConfigError(
+                f"perception: occupancy_weight must be in [0, 1] (got {c.occupancy_weight})"
+            )
+        if c.occupancy_weight > 1:
+            raise ConfigError(
+                f"perception: occupancy_weight is a share of h_p, in [0, 1] (got "
+                f"{c.occupancy_weight})"
+            )
+        if c.occupancy_weight > 0 and c.info_threshold_mode == "absolute":
+            raise ConfigError(
+                "perception: the occupancy term needs a relative threshold mode (goal, run, "
+                "motion), not 'absolute'"
+            )
+        if c.occupancy_margin < 0:
+            raise ConfigError(
+                f"perception: occupancy_margin must be >= 0 (got {c.occupancy_margin})"
+            )
+        if not (0 < c.occupancy_speed <= 1 and c.occupancy_floor > 0):
+            raise ConfigError(
+                "perception: occupancy_speed must be in (0, 1] and occupancy_floor > 0 (got "
+                f"{c.occupancy_speed}, {c.occupancy_floor})"
+            )
         if c.gradient == "fd":
             _check_fd_robot(robot)
+        self._occ_mask = None  # VoxelMask of this step's swept volume (occupancy_weight > 0)
+        self._occ_vis: tuple | None = None
+        self._occ_edge = 0.1  # [rad] this step's soft walls (turn_angles)
         # "relative" is the former name of "motion"
         self._per_motion = c.info_threshold_mode in ("motion", "relative")
         self.mask = TrajectoryMask(self.config)
@@ -525,6 +595,7 @@ class PerceptionBarrier(Barrier):
         then use this selection)."""
         self._refresh(ctx)
         m = self.mask.compute(ctx.robot, ctx.u_ref, ctx.world)
+        self._occ_mask = self.swept_mask(ctx, m)
         idx = m.index
         self._index = idx
         if len(idx):
@@ -533,6 +604,129 @@ class PerceptionBarrier(Barrier):
         else:
             self._w_color = self._w_opacity = np.zeros(0)
         return m
+
+    # ------------------------------------------------------------------ occupancy term
+    def swept_mask(self, ctx: StepContext, m: MaskResult):
+        """The voxels of ``ctx.world.occupancy`` the next motion needs: within
+        ``occupancy_margin`` of the robot's moving spheres along the mask's rollout
+        (``robot.sphere_path``; a robot without it sweeps a ball of ``r_rob`` along the
+        camera path).  None when the term is off or there is no grid."""
+        from kinova_splat.splat.info.occupancy_gain import swept_voxels
+
+        c, grid, robot = self.config, ctx.world.occupancy, ctx.robot
+        if c.occupancy_weight <= 0 or grid is None:
+            return None
+        path = getattr(robot, "sphere_path", None)
+        if path is not None:
+            moving = np.asarray(robot.spheres.moving, bool)
+            P = path(m.stretch * np.asarray(ctx.u_ref, float), c.horizon, c.dt)[:, moving]
+            r = np.broadcast_to(np.asarray(robot.spheres.radius, float)[moving], P.shape[:2])
+            P, r = P.reshape(-1, 3), r.reshape(-1)
+        else:
+            P = np.asarray(m.path, float)
+            r = np.full(len(P), c.r_rob)
+        return swept_voxels(grid, P, r, c.occupancy_margin)
+
+    def turn_angles(self, robot) -> np.ndarray:
+        """The angles [rad] the camera can turn about its own x and y axes within the row's
+        horizon (``horizon · dt``) at ``occupancy_speed`` times the input box: for each axis
+        ``e`` the largest ``eᵀ J_ω u`` over the box, ``Σ_i |(J_ωᵀ e)_i| · u_max,i``; capped
+        at π/4 (a view turned further is another view, not this one's neighbourhood)."""
+        c = self.config
+        J = robot.camera_jacobian(reference="local")[3:5]  # ω about the camera's x and y
+        lo, hi = robot.control_bounds()
+        umax = np.maximum(np.abs(np.asarray(lo, float)), np.asarray(hi, float))
+        rate = np.abs(J) @ umax * c.occupancy_speed
+        return np.minimum(rate * c.horizon * c.dt, np.pi / 4)
+
+    def visibility(self, edge: float):
+        """The occupancy term's camera model (the row's intrinsics; soft walls ``edge``
+        [rad], module docstring)."""
+        from kinova_splat.splat.info.occupancy_gain import Visibility
+
+        c = self.config
+        K = self.base_camera_K()
+        W, H = c.resolution
+        key = (K.tobytes(), W, H, float(edge))
+        if self._occ_vis is None or self._occ_vis[0] != key:
+            vis = Visibility(K, W, H, c.occupancy_near, c.occupancy_far, float(edge))
+            self._occ_vis = (key, vis)
+        return self._occ_vis[1]
+
+    def occupancy_info(self, T_world_cam, grid, with_grad: bool = False, occlusion=None, edge=None):
+        """``I_occ`` [nats] of the view over this step's swept volume (module docstring) and
+        its twist gradient [6]; ``(0, zeros)`` when the term is off.  ``edge``: the soft
+        walls [rad] (default: this step's)."""
+        from kinova_splat.splat.info.occupancy_gain import OccupancyGain, occupancy_gain
+
+        mask = self._occ_mask
+        if mask is None:
+            return OccupancyGain(
+                0.0, np.zeros(6) if with_grad else None, np.zeros(0), 0, np.zeros(0, bool)
+            )
+        vis = self.visibility(self._occ_edge if edge is None else edge)
+        return occupancy_gain(mask, T_world_cam, vis, grid, with_grad, occlusion=occlusion)
+
+    def reachable_views(self, T_world_cam, angles) -> list[np.ndarray]:
+        """The camera turned by ``±angles[0]`` about its x axis and ``±angles[1]`` about
+        its y axis (right perturbations): the views the reference compares with."""
+        import pinocchio as pin
+
+        T = np.asarray(T_world_cam, float)
+        out = []
+        for k, a in enumerate(angles):
+            for sgn in (1.0, -1.0):
+                xi = np.zeros(6)
+                xi[3 + k] = sgn * a
+                out.append(T @ pin.exp6(pin.Motion(xi)).homogeneous)
+        return out
+
+    def _occupancy_part(self, ctx, T, kappa, dkappa, dkappa_drift, camera_drift):
+        """The occupancy share of ``h_p`` (module docstring, "Occupancy information"):
+        ``h_occ = (I_occ − κ I_occ,ref) / max(I_occ,ref, I_occ, floor)`` with ``I_occ,ref``
+        the best of the current view, the reachable turned views and the goal view, its
+        gradient over the inputs and its drift; None when the term is off."""
+        from types import SimpleNamespace
+
+        c, robot = self.config, ctx.robot
+        if self._occ_mask is None:
+            return None
+        grid = ctx.world.occupancy
+        angles = self.turn_angles(robot)
+        self._occ_edge = float(np.clip(angles.mean(), 0.02, np.pi / 4))
+        views = self.reachable_views(T, angles)
+        if ctx.goal is not None:
+            views.append(np.asarray(ctx.goal, float))
+        if c.gradient == "analytic":
+            occ = self.occupancy_info(T, grid, with_grad=True)
+            g = occ.grad @ robot.camera_jacobian(reference="local")
+            d = 0.0 if camera_drift is None else float(occ.grad @ camera_drift(reference="local"))
+        else:  # central differences over the joints, the occlusion held
+            occ = self.occupancy_info(T, grid)
+            q0 = robot.q
+            g = np.zeros(robot.nu)
+            for i in range(robot.nu):
+                dq = np.zeros(robot.nu)
+                dq[i] = c.fd_eps
+                ip = self._occ_held(robot.camera_pose(q0 + dq), occ.occluded)
+                im = self._occ_held(robot.camera_pose(q0 - dq), occ.occluded)
+                g[i] = (ip - im) / (2 * c.fd_eps)
+            robot.update(q0)
+            d = 0.0
+        ref = max([occ.value] + [self.occupancy_info(V, grid).value for V in views])
+        scale = max(ref, occ.value, c.occupancy_floor)
+        return SimpleNamespace(
+            h=(occ.value - kappa * ref) / scale,
+            grad=(g - dkappa * ref) / scale,
+            drift=(d - dkappa_drift * ref) / scale,
+            value=occ.value,
+            reference=ref,
+            n_visible=occ.n_visible,
+        )
+
+    def _occ_held(self, T_world_cam, occluded: np.ndarray) -> float:
+        """``I_occ`` at another pose with this step's occlusion held (the FD gradient)."""
+        return self.occupancy_info(T_world_cam, None, occlusion=occluded).value
 
     # ------------------------------------------------------------------ support and EIG
     def base_camera_K(self) -> np.ndarray:
@@ -751,6 +945,7 @@ class PerceptionBarrier(Barrier):
             robot.update(q0)
         if c.info_threshold_mode == "absolute":
             h = eig - c.info_threshold
+            kappa, dkappa, dkappa_drift = c.info_ratio, np.zeros(robot.nu), 0.0
         else:
             kappa, dkappa, dkappa_drift = c.info_ratio, np.zeros(robot.nu), 0.0
             if c.info_threshold_mode == "goal" and ctx.goal is not None:
@@ -773,6 +968,15 @@ class PerceptionBarrier(Barrier):
             grad = (grad - dkappa * ref) / scale
             if drift is not None:
                 drift = (drift - dkappa_drift * ref) / scale
+        t_occ = time.perf_counter()
+        occ = self._occupancy_part(ctx, T, kappa, dkappa, dkappa_drift, camera_drift)
+        if occ is not None:
+            w = c.occupancy_weight
+            h = (1.0 - w) * h + w * occ.h
+            grad = (1.0 - w) * grad + w * occ.grad
+            if drift is not None:
+                drift = (1.0 - w) * drift + w * occ.drift
+        t_occ = time.perf_counter() - t_occ
         info = PerceptionInfo(
             h=float(h),
             eig=float(eig),
@@ -784,6 +988,12 @@ class PerceptionBarrier(Barrier):
             frontier_distance=d_k,
             compute_ms=(time.perf_counter() - t0) * 1e3,
             mask=m,
+            occ_info=0.0 if occ is None else occ.value,
+            occ_ref=0.0 if occ is None else occ.reference,
+            h_occ=np.nan if occ is None else occ.h,
+            occ_voxels=0 if self._occ_mask is None else len(self._occ_mask),
+            occ_visible=0 if occ is None else occ.n_visible,
+            occ_ms=t_occ * 1e3,
         )
         return BarrierValue(
             np.array([h]),

@@ -58,6 +58,16 @@ nearest boundary centre), and the row takes the smaller of that and the soft-min
 gradient toward that boundary cell: the row is negative there, and the way out is
 through the nearest surface of the known region.
 
+**Per-sphere rows** (``mode="per_sphere"``).  One row per moving sphere, each its own
+soft-min over the cells (the environment barrier's per-sphere mode: the same kernel,
+``Δ`` and ``ε`` for ``N`` terms a row), live within ``activation`` of the cells (padding
+rows beyond).  The single composite row sees one sphere at a time: where two spheres are
+near the edge of known space its gradient jumps between them as they trade places, and
+the filter's command, the projection of the nominal onto that one half-space, turns back
+and forth with it (issue 27: 41–47 % of the camera's steps reversed direction on the
+default shelf).  With a row per sphere the QP holds every nearby sphere's half-space at
+once.  The centre-inside rule is the same per row.
+
 The index is built once per grid state (``world.shared``, keyed on the grid's
 ``revision``, which every integrated frame and every known-free marking bumps; only the
 newest one is kept), so the grid may be updated between map versions (the shelf protocol
@@ -90,7 +100,7 @@ from typing import Any
 
 import numpy as np
 
-from kinova_splat._validate import as_array
+from kinova_splat._validate import as_array, check_scalar
 from kinova_splat.cbf.barrier import Barrier, BarrierValue, ClassK, Diagnostics
 from kinova_splat.cbf.barriers.environment import (
     prune_bound,
@@ -101,7 +111,7 @@ from kinova_splat.cbf.barriers.environment import (
 from kinova_splat.cbf.interface import MapView, StepContext
 from kinova_splat.cbf.registry import register_barrier
 from kinova_splat.cbf.spatial_index import GaussianGridIndex
-from kinova_splat.errors import ShapeError
+from kinova_splat.errors import ShapeError, UnknownNameError
 from kinova_splat.splat.mapping.occupancy import FREE
 
 SQRT3_2 = 0.5 * np.sqrt(3.0)
@@ -189,14 +199,20 @@ class UnknownSpaceInfo(Diagnostics):
     # centre inside the obstacle region set h
     softmin: tuple | None = None
     n_pairs: int = 0  # pairs before pruning (moving spheres × indexed cells)
+    path: str = "composite"  # "composite" | "per_sphere"
+    n_inside: int = 0  # centres inside the obstacle region
 
     def branches(self) -> frozenset[str]:
         """``inactive`` (no grid, no obstacle cell), ``inside`` (a centre inside the
-        obstacle region set h), else ``softmin``; with ``pruned`` when the cut left out
+        obstacle region set h), else ``softmin``; per-sphere rows: ``per_sphere`` (with
+        ``inside`` when a centre is inside); with ``pruned`` when the cut left out
         pairs."""
         if self.n_cells == 0:
             return frozenset({"inactive"})
-        out = {"softmin" if self.softmin is not None else "inside"}
+        if self.path == "per_sphere":
+            out = {"per_sphere"} | ({"inside"} if self.n_inside else set())
+        else:
+            out = {"softmin" if self.softmin is not None else "inside"}
         if self.n_terms < self.n_pairs:
             out.add("pruned")
         return frozenset(out)
@@ -215,17 +231,21 @@ class UnknownSpaceBarrier(Barrier):
     """Soft-min clearance of the robot's moving spheres to the non-free cells of the
     occupancy grid of the step context (see the module docstring).
 
-    Parameters: ``beta`` [1/m], ``margin`` [m] added to every sphere radius, ``buffer`` [m]
-    sampled-data buffer of the row, ``prune_tol`` [m] (pruning error bound), ``planes``
-    (known planes ``[(normal, offset), ...]``, safe side ``n·x > offset``; by configuration
-    the scene's), ``outside`` (a shell of obstacle cells around the grid box), ``cell`` [m]
-    (voxel size of the index; None: twice the grid's voxel).  Inactive without a grid.
+    Parameters: ``mode`` (``"composite"``: one row; ``"per_sphere"``: a row per moving
+    sphere, live within ``activation`` [m]), ``beta`` [1/m], ``margin`` [m] added to every
+    sphere radius, ``buffer`` [m] sampled-data buffer of the row, ``prune_tol`` [m]
+    (pruning error bound), ``planes`` (known planes ``[(normal, offset), ...]``, safe side
+    ``n·x > offset``; by configuration the scene's), ``outside`` (a shell of obstacle cells
+    around the grid box), ``cell`` [m] (voxel size of the index; None: twice the grid's
+    voxel).  Inactive without a grid.
     """
 
     candidate_check = True
-    branches = ("softmin", "inside", "pruned", "inactive")
+    branches = ("softmin", "inside", "pruned", "inactive", "per_sphere")
     spec_params = (
         "beta",
+        "mode",
+        "activation",
         "margin",
         "prune_tol",
         "planes",
@@ -248,8 +268,14 @@ class UnknownSpaceBarrier(Barrier):
         alpha: ClassK | dict | None = None,
         buffer: float = 0.005,
         label: str | None = None,
+        mode: str = "composite",
+        activation: float = 0.3,
     ):
         super().__init__(alpha, buffer=buffer, label=label)
+        if mode not in ("composite", "per_sphere"):
+            raise UnknownNameError(f"unknown mode {mode!r}; use 'composite' or 'per_sphere'")
+        self.mode = mode
+        self.activation = check_scalar("activation", activation, lo=0.0, lo_open=True)
         self.beta = float(beta)
         self.margin = float(margin)
         self.prune_tol = float(prune_tol)
@@ -306,7 +332,7 @@ class UnknownSpaceBarrier(Barrier):
         if key != self._version or self.index is None:
             self.cells = self.index_of(world, grid)
             self.index = self.cells.index
-            n_terms = self.n_spheres * len(self.index)
+            n_terms = len(self.index) * (1 if self.mode == "per_sphere" else self.n_spheres)
             self.delta = prune_delta(self.beta, n_terms, self.prune_tol)
             self.prune_error = prune_bound(self.beta, n_terms, self.delta) if n_terms else 0.0
             self._version = key
@@ -314,16 +340,19 @@ class UnknownSpaceBarrier(Barrier):
 
     # ------------------------------------------------------------------ barrier
     def n_rows(self) -> int:
-        return 1
+        return self.n_spheres if self.mode == "per_sphere" else 1
 
     def row_names(self) -> tuple[str, ...]:
+        if self.mode == "per_sphere":
+            return tuple(f"unknown_space[sphere {s}]" for s in range(self.n_spheres))
         return ("unknown_space",)
 
     def _inactive(self, nu: int, n_cells: int) -> BarrierValue:
         info = UnknownSpaceInfo(
-            np.inf, np.full(self.n_spheres, np.inf), 0, n_cells, 0.0, self.delta
+            np.inf, np.full(self.n_spheres, np.inf), 0, n_cells, 0.0, self.delta, path=self.mode
         )
-        return BarrierValue(np.full(1, np.inf), np.zeros((1, nu)), np.zeros(1, bool), info=info)
+        m = self.n_rows()
+        return BarrierValue(np.full(m, np.inf), np.zeros((m, nu)), np.zeros(m, bool), info=info)
 
     def step_bound(self, ctx: StepContext, value: BarrierValue) -> float | None:
         """The soft-min of 1-Lipschitz clearances is 1-Lipschitz in the sphere positions:
@@ -378,6 +407,9 @@ class UnknownSpaceBarrier(Barrier):
 
     def values(self, ctx: StepContext) -> tuple[np.ndarray, np.ndarray | None]:
         """The row's value without its gradient (the same numbers as :meth:`compute`)."""
+        if self.mode == "per_sphere":
+            v = self.compute(ctx)
+            return v.h, v.valid
         grid = ctx.world.occupancy
         if grid is None or self.n_spheres == 0:
             return np.full(1, np.inf), np.zeros(1, bool)
@@ -405,6 +437,8 @@ class UnknownSpaceBarrier(Barrier):
         if len(index) == 0:
             return self._inactive(robot.nu, 0)
         P = np.ascontiguousarray(robot.sphere_centers()[self._moving])
+        if self.mode == "per_sphere":
+            return self._per_sphere(ctx, index, P)
         U, S, G, cnt, smin = index.composite(P, self.radii, self.delta, self.beta)
         tot = S.sum()
         h = U - np.log(tot) / self.beta - self.prune_error
@@ -440,6 +474,44 @@ class UnknownSpaceBarrier(Barrier):
             self.n_spheres * len(index),
         )
         return BarrierValue(np.array([h]), grad[None, :], np.ones(1, dtype=bool), info=info)
+
+    def _per_sphere(self, ctx: StepContext, index, P: np.ndarray) -> BarrierValue:
+        """One row per moving sphere (module docstring, "Per-sphere rows")."""
+        best = index.nearest(P, self.radii, self.delta, self.activation, True)
+        live = np.isfinite(best)
+        S, G, cnt = index.accumulate(P, self.radii, best, self.delta, self.beta)
+        h = np.full(self.n_spheres, np.inf)
+        g = np.zeros((self.n_spheres, 3))
+        h[live] = best[live] - np.log(S[live]) / self.beta - self.prune_error
+        g[live] = G[live] / S[live, None]
+        smin = best.copy()
+        cells = self.cells
+        assert cells is not None  # set by _refresh
+        inside = cells.inside(P)
+        if inside.any():  # as in the composite row, per sphere
+            k = np.flatnonzero(inside)
+            d, c = cells.nearest(P[k])
+            rho_in = -d - self.radii[k] - SQRT3_2 * cells.voxel
+            take = rho_in < h[k]
+            kk = k[take]
+            h[kk] = rho_in[take]
+            g[kk] = (c[take] - P[kk]) / np.maximum(d[take], 1e-12)[:, None]
+            live[k] = True
+            smin[k] = np.minimum(smin[k], rho_in)
+        grad = ctx.robot.point_rows(self._bodies, P, g)
+        info = UnknownSpaceInfo(
+            float(smin.min()) if smin.size else np.inf,
+            smin,
+            int(cnt.sum()),
+            len(index),
+            self.prune_error,
+            self.delta,
+            None,
+            int(live.sum()) * len(index),
+            path="per_sphere",
+            n_inside=int(inside.sum()),
+        )
+        return BarrierValue(h, np.where(live[:, None], grad, 0.0), live, info=info)
 
 
 class _CellIndex:

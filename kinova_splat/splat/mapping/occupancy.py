@@ -238,10 +238,13 @@ class OccupancyGrid:
         if len(idx) == 0:
             return 0
         sel = tuple(idx.T)
-        self.log_odds[sel] = -self.clamp
-        self.touched[sel] = True
-        self._tree = None
-        self.revision += 1
+        # the revision (which makes the rows rebuild their cell indices) moves only when a
+        # voxel changes: a body re-marking space it already made free costs nothing later
+        if not (self.touched[sel].all() and np.all(self.log_odds[sel] == -self.clamp)):
+            self.log_odds[sel] = -self.clamp
+            self.touched[sel] = True
+            self._tree = None
+            self.revision += 1
         return int(len(idx))
 
     def mark_free_spheres(self, centers, radii, cover: str = "inside") -> int:

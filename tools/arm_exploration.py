@@ -1,0 +1,134 @@
+"""One shelf-protocol run with the exploration options of issue 27, and what held the arm.
+
+    python tools/arm_exploration.py --seed 0                      # today's defaults
+    python tools/arm_exploration.py --seed 0 --unknown-mode per_sphere
+    python tools/arm_exploration.py --occupancy-weight 0.5 --looks 2 \
+        --scene scenes/test/side_wall.xml
+    python tools/arm_exploration.py --seed 0 --out run.json       # the row, the steps, a trace
+
+Prints the run's row (views, task, reversal share, camera extent, known-free volume, ...),
+the medians of the occupancy term, the four moving spheres nearest to unknown space at the
+end (with the angle of their nearest boundary cell from the optical axis), and every
+look-at view the protocol planned.  ``--out`` also writes, per control step, the
+unknown-space row's nearest sphere, the gap to the next one and the row's gradient (the
+trace behind docs/barriers.md, "Per-sphere rows").
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from kinova_splat.cbf.interface import StepContext
+from kinova_splat.experiments.shelf import ShelfConfig, ShelfRun, plan_goals
+
+KEYS = (
+    "psnr",
+    "views_reached",
+    "views_selected",
+    "task_reached",
+    "task_end_error",
+    "task_limited_by",
+    "reversal_share",
+    "camera_extent_x",
+    "camera_extent_y",
+    "camera_extent_z",
+    "known_free_m3",
+    "blocked_steps",
+    "blocked_unknown_steps",
+    "stalled_motions",
+    "fallback_steps",
+    "contacts",
+    "steps",
+    "frames",
+    "look_views",
+    "look_reached",
+    "look_frames",
+)
+
+
+def configure(a) -> ShelfConfig:
+    cfg = ShelfConfig() if a.scene is None else ShelfConfig(scene=a.scene)
+    cfg.look_attempts = a.looks
+    cfg.self_filter = not a.no_self_filter
+    for specs in cfg.barriers.values():
+        for sp in specs:
+            if sp.name == "unknown_space":
+                sp.params = dict(sp.params or {}, mode=a.unknown_mode)
+            if sp.name == "perception":
+                sp.params = dict(sp.params or {}, occupancy_weight=a.occupancy_weight)
+    return cfg
+
+
+def what_held(run: ShelfRun) -> None:
+    robot, env = run.robot, run.env
+    bar = run.ctrl.barrier("unknown_space")
+    v = bar.compute(StepContext.at(robot, env.q_ref, None, run.ctrl.world))
+    sm = v.info.per_sphere_min
+    order = np.argsort(sm)[:4]
+    P = robot.sphere_centers()[bar._moving]
+    bodies = np.asarray(robot.spheres.body)[bar._moving]
+    T = robot.camera_pose()
+    _, c = bar.cells.nearest(P[order])
+    for k, o in enumerate(order):
+        d = c[k] - T[:3, 3]
+        ang = np.degrees(np.arccos(np.clip(d @ T[:3, 2] / np.linalg.norm(d), -1.0, 1.0)))
+        print(
+            f"sphere {o} (body {bodies[o]}): clearance {sm[o]:.4f} m, nearest unknown cell "
+            f"{np.round(c[k], 3)}, {ang:.0f} deg from the optical axis, {np.linalg.norm(d):.2f} m"
+        )
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--selector", default="random")
+    p.add_argument("--controller", default="splat_cbf")
+    p.add_argument("--scene", default=None)
+    p.add_argument("--unknown-mode", default="composite", choices=("composite", "per_sphere"))
+    p.add_argument("--occupancy-weight", type=float, default=0.0)
+    p.add_argument("--looks", type=int, default=0)
+    p.add_argument("--no-self-filter", action="store_true")
+    p.add_argument("--out", default=None)
+    a = p.parse_args(argv)
+    cfg = configure(a)
+    from kinova_splat.cbf.barriers import unknown_space as us
+
+    trace: list = []
+    compute = us.UnknownSpaceBarrier.compute
+
+    def traced(self, ctx):
+        v = compute(self, ctx)
+        sm = np.asarray(v.info.per_sphere_min)
+        o = np.argsort(sm)
+        gap = float(sm[o[1]] - sm[o[0]]) if len(o) > 1 else float("inf")
+        trace.append((int(o[0]), gap, np.asarray(v.grad).sum(axis=0).tolist()))
+        return v
+
+    t0 = time.time()
+    plan = plan_goals(a.selector, a.seed, cfg)
+    us.UnknownSpaceBarrier.compute = traced
+    try:
+        run = ShelfRun(a.selector, a.controller, a.seed, cfg)
+        row = run.run(plan=plan)
+    finally:
+        us.UnknownSpaceBarrier.compute = compute
+    print(json.dumps({k: row[k] for k in KEYS}))
+    occ = [s["occ_info"] for s in run.steps if np.isfinite(s.get("occ_info", np.nan))]
+    print(
+        f"occupancy term: median I_occ {np.median(occ) if occ else float('nan'):.2f} nats; "
+        f"wall {time.time() - t0:.1f} s"
+    )
+    what_held(run)
+    for lk in run.looks:
+        print("look-at", {k: v for k, v in lk.items() if k != "blocking"})
+    if a.out:
+        with open(a.out, "w") as f:
+            json.dump({"row": row, "steps": run.steps, "trace": trace}, f, default=float)
+
+
+if __name__ == "__main__":
+    main()
