@@ -29,8 +29,8 @@ commands toward the shelf; barrier resolution 40x30, float32):
   with a 1e-8 rad step (the rasteriser is piecewise smooth, a large step straddles its
   cut-offs), median over the states;
 * ``splat_cbf_step``: one :meth:`SplatCBFController.step` (mask, EIG + gradient, every
-  hard barrier, frontier distance over an occupancy grid of the three start views, QP),
-  target ≤ 30 ms at 1e5;
+  hard barrier, frontier distance over an occupancy grid of the three start views with
+  the robot's volume at every bench state known free, QP), target ≤ 30 ms at 1e5;
 * ``splat_cbf_step_occupancy``: the same step with the occupancy information term as half
   of ``h_p`` (``occupancy_weight = 0.5``: the swept volume of the rollout, the current,
   four turned and the goal views' ``I_occ``); ``extra`` holds the term's median time and
@@ -154,6 +154,12 @@ def _shelf_cases(suite, n, reps):
         env.reset(home + np.array([dq0, 0, 0, 0, 0, -0.1 * abs(np.sign(dq0)), 0]))
         grid.integrate(env.render_rgbd())
     env.reset(home)
+    # the robot's volume at every bench state is known free (the protocol's start-volume
+    # rule with spheres + 12 cm, four voxels): without it the unknown-space row holds every
+    # state inside unknown space and each step times the filter's recovery, not a solve
+    for q, _ in states:
+        robot.update(q)
+        grid.mark_free_spheres(robot.sphere_centers(), robot.spheres.radius + 0.12)
     params = {"W": 40, "H": 30, "N": len(g), "states": len(states)}
     ctrls = {}
     for mode in ("analytic", "fd"):
