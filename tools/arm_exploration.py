@@ -53,6 +53,8 @@ KEYS = (
 def configure(a) -> ShelfConfig:
     cfg = ShelfConfig() if a.scene is None else ShelfConfig(scene=a.scene)
     cfg.look_attempts = a.looks
+    if a.start_clearance is not None:
+        cfg.start_clearance = a.start_clearance
     cfg.self_filter = not a.no_self_filter
     for specs in cfg.barriers.values():
         for sp in specs:
@@ -92,6 +94,7 @@ def main(argv=None) -> None:
     p.add_argument("--occupancy-weight", type=float, default=0.0)
     p.add_argument("--looks", type=int, default=0)
     p.add_argument("--no-self-filter", action="store_true")
+    p.add_argument("--start-clearance", type=float, default=None, help="[m] (default 0.06)")
     p.add_argument("--out", default=None)
     a = p.parse_args(argv)
     cfg = configure(a)
