@@ -242,6 +242,35 @@ def _softmin_curvature(wts, n, d, w, beta):  # pragma: no cover - numba
     return np.array([s1 - beta * (s2 - gw * gw)])
 
 
+def effective_sigma(sigma, fisher_prior, position_prior: float, position_noise: float = 1.0):
+    """``σ_eff = √(σ² + σ_μ²)`` [N] per Gaussian (issue 27, item 4): the Gaussian's largest
+    scale ``σ`` [N] and the standard deviation of its mean,
+
+        σ_μ² = 1 / (1/σ₀² + Ī_μ / σ_n²),
+
+    ``Ī_μ`` the mean over the three coordinates of the mapper's accumulated Fisher
+    information on the mean (``fisher_prior``'s ``means`` columns: Σ of Jᵀ J over the
+    integrated views), ``σ₀ = position_prior`` [m] the prior of a just-seeded Gaussian's
+    position and ``σ_n = position_noise`` the residual noise of that information's units.
+    ``σ₀ = 0`` gives ``σ`` itself (the paper's barrier); without a prior (None, or one
+    without the means' columns) ``σ_μ = σ₀``.  The margin ``c_ε σ_eff`` falls monotonically
+    toward ``c_ε σ`` as the information grows."""
+    from kinova_splat.errors import ShapeError
+    from kinova_splat.splat.info.fisher import param_columns
+
+    sigma = np.asarray(sigma, float)
+    if position_prior <= 0.0:
+        return sigma
+    info = np.zeros(sigma.size)
+    if fisher_prior is not None and "means" in getattr(fisher_prior, "params", ()):
+        H = np.asarray(fisher_prior.H)
+        if H.shape[0] != sigma.size:
+            raise ShapeError(f"fisher_prior: {H.shape[0]} rows for a map of {sigma.size} Gaussians")
+        info = H[:, param_columns(fisher_prior.params)["means"]].mean(axis=1)
+    var_mu = 1.0 / (1.0 / position_prior**2 + np.maximum(info, 0.0) / position_noise**2)
+    return np.sqrt(sigma**2 + var_mu)
+
+
 def composite_reference(centers, radii, means, sigmas, c_eps: float, beta: float):
     """Unpruned composite ``h`` and ``∂h/∂p_s`` [S, 3] by brute force (the slow reference)."""
     diff = centers[:, None, :] - means[None, :, :]  # [S, N, 3]
@@ -289,7 +318,9 @@ class EnvironmentBarrier(Barrier):
     Parameters: ``epsilon`` (AV@R level), ``beta`` [1/m], ``margin`` [m] added to every sphere
     radius, ``buffer`` [m] sampled-data buffer of the row (see :mod:`..barrier`), ``mode``
     ``"composite"`` (one row) or ``"per_sphere"``, ``prune_tol`` [m] (pruning error bound),
-    ``activation`` [m] (per-sphere mode only), ``cell`` [m] (voxel size of the index).
+    ``activation`` [m] (per-sphere mode only), ``cell`` [m] (voxel size of the index),
+    ``position_prior`` [m] and ``position_noise`` (the position uncertainty of each
+    Gaussian in its AV@R distance, :func:`effective_sigma`; 0: the paper's barrier).
     The spatial index is the map view's, built once per map update (shared by every
     environment barrier with the same ``epsilon`` and ``cell``).
     """
@@ -310,8 +341,12 @@ class EnvironmentBarrier(Barrier):
         alpha: ClassK | dict | None = None,
         buffer: float = 0.01,
         label: str | None = None,
+        position_prior: float = 0.0,
+        position_noise: float = 1.0,
     ):
         super().__init__(alpha, buffer=buffer, label=label)
+        self.position_prior = check_scalar("position_prior", position_prior, lo=0.0)
+        self.position_noise = check_scalar("position_noise", position_noise, lo=0.0, lo_open=True)
         if mode not in ("composite", "per_sphere"):
             raise UnknownNameError(f"unknown mode {mode!r}; use 'composite' or 'per_sphere'")
         self.mode = mode
@@ -339,12 +374,28 @@ class EnvironmentBarrier(Barrier):
         self.prune_error = 0.0
 
     # ------------------------------------------------------------------ map updates
+    def sigmas(self, world: MapView) -> np.ndarray:
+        """The spread [N] of each Gaussian in its AV@R distance: its largest scale, and with
+        ``position_prior`` > 0 its position uncertainty too (:func:`effective_sigma`;
+        shared per map version)."""
+        if self.position_prior <= 0.0:
+            return world.max_sigma()
+        return world.shared(
+            ("effective_sigma", self.position_prior, self.position_noise),
+            lambda: effective_sigma(
+                world.max_sigma(), world.fisher_prior, self.position_prior, self.position_noise
+            ),
+        )
+
+    def _sigma_key(self) -> tuple:
+        return (self.position_prior, self.position_noise) if self.position_prior > 0 else ()
+
     def index_of(self, world: MapView) -> GaussianGridIndex:
         """The map view's grid index for this barrier's ``c_ε`` and cell (shared, cached)."""
         return world.shared(
-            ("gaussian_grid", self.c_eps, self.cell),
+            ("gaussian_grid", self.c_eps, self.cell, *self._sigma_key()),
             lambda: GaussianGridIndex(
-                world.gmap.means, self.c_eps * world.max_sigma(), cell=self.cell
+                world.gmap.means, self.c_eps * self.sigmas(world), cell=self.cell
             ),
         )
 
@@ -471,8 +522,9 @@ class EnvironmentBarrier(Barrier):
 
     def _offsets(self, world: MapView):
         """``c_ε σ_i`` [N] and their maximum (shared per map version)."""
-        cs = world.shared(("avar_offsets", self.c_eps), lambda: self.c_eps * world.max_sigma())
-        cmax = world.shared(("avar_offsets_max", self.c_eps), lambda: float(cs.max()))
+        key = (self.c_eps, *self._sigma_key())
+        cs = world.shared(("avar_offsets", *key), lambda: self.c_eps * self.sigmas(world))
+        cmax = world.shared(("avar_offsets_max", *key), lambda: float(cs.max()))
         return cs, cmax
 
     def _one_sphere(self, ctx: StepContext, P: np.ndarray) -> BarrierValue:
@@ -559,12 +611,13 @@ class EnvironmentBarrier(Barrier):
         wts, n, d = pairs[3], pairs[4], pairs[5]
         return _softmin_curvature(wts, n, d, np.asarray(w, dtype=np.float64), self.beta)
 
-    def reference(self, robot, gaussian_map) -> float:
+    def reference(self, robot, gaussian_map, fisher_prior=None) -> float:
         """Unpruned composite ``h`` by brute force over every pair (slow; for tests)."""
         P = robot.sphere_centers()
-        h, _, _ = composite_reference(
-            P, self.radii, gaussian_map.means, gaussian_map.max_sigma(), self.c_eps, self.beta
+        sig = effective_sigma(
+            gaussian_map.max_sigma(), fisher_prior, self.position_prior, self.position_noise
         )
+        h, _, _ = composite_reference(P, self.radii, gaussian_map.means, sig, self.c_eps, self.beta)
         return h
 
 
@@ -573,6 +626,7 @@ __all__ = [
     "EnvironmentInfo",
     "avar_factor",
     "composite_reference",
+    "effective_sigma",
     "prune_bound",
     "softmin_scale_bound",
     "prune_delta",
