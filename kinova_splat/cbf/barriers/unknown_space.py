@@ -200,7 +200,7 @@ class UnknownSpaceInfo(Diagnostics):
     softmin: tuple | None = None
     n_pairs: int = 0  # pairs before pruning (moving spheres × indexed cells)
     path: str = "composite"  # "composite" | "per_sphere"
-    n_inside: int = 0  # centres inside the obstacle region
+    n_inside: int = 0  # per-sphere rows whose value an inside centre set
 
     def branches(self) -> frozenset[str]:
         """``inactive`` (no grid, no obstacle cell), ``inside`` (a centre inside the
@@ -488,6 +488,7 @@ class UnknownSpaceBarrier(Barrier):
         cells = self.cells
         assert cells is not None  # set by _refresh
         inside = cells.inside(P)
+        n_inside = 0  # rows an inside centre set
         if inside.any():  # as in the composite row, per sphere
             k = np.flatnonzero(inside)
             d, c = cells.nearest(P[k])
@@ -496,6 +497,7 @@ class UnknownSpaceBarrier(Barrier):
             kk = k[take]
             h[kk] = rho_in[take]
             g[kk] = (c[take] - P[kk]) / np.maximum(d[take], 1e-12)[:, None]
+            n_inside = int(take.sum())
             live[k] = True
             smin[k] = np.minimum(smin[k], rho_in)
         grad = ctx.robot.point_rows(self._bodies, P, g)
@@ -509,7 +511,7 @@ class UnknownSpaceBarrier(Barrier):
             None,
             int(live.sum()) * len(index),
             path="per_sphere",
-            n_inside=int(inside.sum()),
+            n_inside=n_inside,
         )
         return BarrierValue(h, np.where(live[:, None], grad, 0.0), live, info=info)
 
