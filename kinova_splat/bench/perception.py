@@ -208,16 +208,18 @@ def _shelf_cases(suite, n, reps):
     suite.results += [r_a, r_f]
     suite.ratios[f"fd_over_analytic_{n}"] = r_f.median_ms / r_a.median_ms
 
-    ctrl = ctrls["analytic"]
-    logs = []
+    def timed_step(ctrl, name):
+        """One controller step per call over the states; (result, the steps' logs)."""
+        logs: list[dict] = []
 
-    def step(i):
-        q, u = states[i % len(states)]
-        ctrl.start_motion()
-        _, log = ctrl.step(q, u)
-        logs.append(log)
+        def step(i):
+            q, u = states[i % len(states)]
+            ctrl.start_motion()
+            logs.append(ctrl.step(q, u)[1])
 
-    r = time_call(step, reps, 3, "splat_cbf_step", dict(params, target_ms=30))
+        return time_call(step, reps, 3, name, dict(params, target_ms=30)), logs
+
+    r, logs = timed_step(ctrls["analytic"], "splat_cbf_step")
     r.extra = {
         k: float(np.median([lg[k] for lg in logs]))
         for k in ("masked", "in_view", "perception_ms", "solve_ms")
@@ -230,15 +232,7 @@ def _shelf_cases(suite, n, reps):
         robot, ControllerConfig(barriers=_specs(occupancy_weight=0.5)), occupancy=grid
     )
     occ.update_map(g, prior)
-    occ_logs = []
-
-    def occ_step(i):
-        q, u = states[i % len(states)]
-        occ.start_motion()
-        _, log = occ.step(q, u)
-        occ_logs.append(log)
-
-    r_o = time_call(occ_step, reps, 3, "splat_cbf_step_occupancy", dict(params, target_ms=30))
+    r_o, occ_logs = timed_step(occ, "splat_cbf_step_occupancy")
     occ_ms = [lg["occ_ms"] for lg in occ_logs]
     r_o.extra = {
         "occ_ms_median": float(np.median(occ_ms)),

@@ -263,16 +263,34 @@ class OccupancyGrid:
         if cover not in ("inside", "center"):
             raise KinovaSplatError(f"cover: 'inside' or 'center', got {cover!r}")
         half = 0.5 * self.voxel if cover == "inside" else 0.0
-        n = 0
-        for p, rs in zip(P, r):
-            if rs <= 0:
-                continue
-
-            def inside(c, p=p, rs=rs):
-                far = np.abs(c - p) + half
-                return np.einsum("ij,ij->i", far, far) <= rs * rs
-
-            n += self._mark_free(p - rs, p + rs, inside)
+        keep = r > 0
+        P, r = P[keep], r[keep]
+        if len(P) == 0:
+            return 0
+        # every sphere's index box at once (offsets over the largest box, masked per
+        # sphere): the self-filter calls this at every control step
+        shape = np.array(self.shape)
+        i0 = np.maximum(np.floor((P - r[:, None] - self.lower) / self.voxel).astype(np.int64), 0)
+        i1 = np.minimum(
+            np.floor((P + r[:, None] - self.lower) / self.voxel).astype(np.int64), shape - 1
+        )
+        k = int(np.max(i1 - i0, initial=-1)) + 1
+        if k <= 0:
+            return 0
+        off = np.stack(np.meshgrid(*[np.arange(k)] * 3, indexing="ij"), -1).reshape(-1, 3)
+        idx = i0[:, None, :] + off[None]  # [S, k³, 3]
+        ok = np.all(idx <= i1[:, None, :], axis=2)
+        far = np.abs(self.centers(idx) - P[:, None, :]) + half
+        ok &= np.einsum("sij,sij->si", far, far) <= (r * r)[:, None]
+        n = int(ok.sum())
+        if n == 0:
+            return 0
+        sel = tuple(idx[ok].T)
+        if not (self.touched[sel].all() and np.all(self.log_odds[sel] == -self.clamp)):
+            self.log_odds[sel] = -self.clamp
+            self.touched[sel] = True
+            self._tree = None
+            self.revision += 1
         return n
 
     def mark_free_box(self, center, half_size, R=None, cover: str = "inside") -> int:

@@ -7,6 +7,7 @@ import pytest
 
 from kinova_splat.camera import intrinsics_from_fovy
 from kinova_splat.errors import KinovaSplatError, ParameterError, ShapeError
+from kinova_splat.nbv import look_at_pose
 from kinova_splat.splat.info.occupancy_gain import (
     Visibility,
     VoxelMask,
@@ -19,19 +20,6 @@ from kinova_splat.splat.mapping.occupancy import OccupancyGrid
 
 K = intrinsics_from_fovy(42.0, 160, 120)
 VIS = Visibility(K, 160, 120, near=0.1, far=2.0, edge=0.05)
-
-
-def _look_at(eye, target, up=(0.0, 0.0, 1.0)):
-    """World-from-camera (z forward, x right, y down) at ``eye`` looking at ``target``."""
-    z = np.asarray(target, float) - eye
-    z /= np.linalg.norm(z)
-    x = np.cross(z, up)
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    T = np.eye(4)
-    T[:3, :3] = np.stack([x, y, z], axis=1)
-    T[:3, 3] = eye
-    return T
 
 
 def _grid():
@@ -104,7 +92,7 @@ def test_twist_gradient_matches_finite_differences(seed):
     rng = np.random.default_rng(seed)
     mask = _random_mask(rng)
     eye = rng.uniform((-1.2, -1.2, 0.2), (-0.8, 1.2, 0.8))
-    T = _look_at(eye, rng.uniform((-0.3, -0.3, 0.3), (0.3, 0.3, 0.7)))
+    T = look_at_pose(eye, rng.uniform((-0.3, -0.3, 0.3), (0.3, 0.3, 0.7)))
     g = occupancy_gain(mask, T, VIS, with_grad=True)
     assert 0.0 < g.value < mask.total
     fd = np.zeros(6)
@@ -124,7 +112,7 @@ def test_turning_toward_unknown_space_raises_the_gain():
     rng = np.random.default_rng(7)
     C = rng.uniform((0.3, -0.1, 0.4), (0.5, 0.1, 0.6), (200, 3))
     mask = VoxelMask(np.arange(200), C, np.full(200, np.log(2)))
-    T = _look_at(np.zeros(3) + [0.0, 0.0, 0.5], [0.4, 0.45, 0.5])  # the mask at the edge
+    T = look_at_pose(np.zeros(3) + [0.0, 0.0, 0.5], [0.4, 0.45, 0.5])  # the mask at the edge
     g = occupancy_gain(mask, T, VIS, with_grad=True)
     step = np.r_[0.0, 0.0, 0.0, g.grad[3:] / np.linalg.norm(g.grad[3:]) * 0.05]
     g2 = occupancy_gain(mask, T @ pin.exp6(pin.Motion(step)).homogeneous, VIS)
@@ -142,7 +130,7 @@ def test_occupied_voxels_occlude_and_unknown_ones_do_not():
     grid.touched[tuple(i[0])] = True
     assert occluded(grid, eye, target)[0]
     assert not occluded(grid, eye, wall[None])[0]  # a voxel does not hide itself
-    T = _look_at(eye, target[0])
+    T = look_at_pose(eye, target[0])
     mask = VoxelMask(np.array([0]), target, np.array([np.log(2)]))
     g = occupancy_gain(mask, T, VIS, grid=grid, with_grad=True)
     assert g.value == 0.0 and not g.grad.any() and g.n_visible == 0
