@@ -37,6 +37,30 @@ def test_message_text_only_is_recognised_and_nothing_else():
     assert t.explain("a.py", "f", raise_, ["raise ParameterError(None)"], []) == t.AUTO_REASON
 
 
+def test_a_message_string_on_its_own_line_is_recognised_by_its_call():
+    t = _tool()
+    diff = "\n".join(
+        [
+            "--- a.py",
+            "+++ a.py",
+            "@@ -1,5 +1,5 @@",
+            "     n += 1",
+            "     log.info(",
+            '-        "check: %r short by %.3g; "',
+            '+        "XXcheck: %r short by %.3gXX; "',
+            "         row,",
+        ]
+    )
+    minus, plus = t.changed_lines(diff)
+    assert t.opening_call(diff) == "log.info("
+    assert t.explain("a.py", "f", minus, plus, [], t.opening_call(diff)) == t.AUTO_REASON
+    # a string argument of a call that is not a message is not recognised
+    other = diff.replace("log.info(", "key = (")
+    assert t.explain("a.py", "f", minus, plus, [], t.opening_call(other)) is None
+    # nor a changed line with code beside its string
+    assert not t.message_only(['"a",'], ["x,"], "log.info(")
+
+
 def test_every_listed_reason_is_well_formed():
     t = _tool()
     entries = t.load_equivalents()

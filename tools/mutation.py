@@ -95,14 +95,32 @@ def _without_strings(line: str) -> str:
     return re.sub(r",\s*\)", ")", re.sub(r"\(\s*,", "(", out)).replace(" ", "")
 
 
-def message_only(minus: list[str], plus: list[str]) -> bool:
+def opening_call(diff: str) -> str:
+    """The last unchanged line before the first change that opens a call left open (a
+    message's ``log.info(`` when the changed line is one of its string arguments), or ""."""
+    last = ""
+    for line in diff.splitlines():
+        if line.startswith(("---", "+++", "@@")):
+            continue
+        if line.startswith(("-", "+")):
+            return last
+        text = line[1:].strip()
+        if text.count("(") > text.count(")"):
+            last = text
+    return ""
+
+
+def message_only(minus: list[str], plus: list[str], opener: str = "") -> bool:
     """The mutant changes only the text of an error or log message (a string literal in
     a ``raise``, an exception's constructor or a ``log``/``warnings`` call, or that
-    argument replaced by None): what is raised or logged, and when, is unchanged."""
+    argument replaced by None; ``opener``: the call a changed line of string literals
+    alone continues): what is raised or logged, and when, is unchanged."""
     if not minus or len(minus) != len(plus):
         return False
     if not any(_MESSAGE.search(m) for m in minus):
-        return False
+        strings_only = all(_without_strings(x) in ("", ",") for x in minus + plus)
+        if not (strings_only and _MESSAGE.search(opener)):
+            return False
     return all(_without_strings(a) == _without_strings(b) for a, b in zip(minus, plus))
 
 
@@ -113,7 +131,12 @@ AUTO_REASON = (
 
 
 def explain(
-    file: str, function: str, minus: list[str], plus: list[str], entries: list[dict]
+    file: str,
+    function: str,
+    minus: list[str],
+    plus: list[str],
+    entries: list[dict],
+    opener: str = "",
 ) -> str | None:
     """The listed reason of a survivor, or None."""
     text = "\n".join(plus)
@@ -122,7 +145,7 @@ def explain(
             continue
         if (text == e["match"]) if e.get("exact") else (e["match"] in text):
             return e["reason"]
-    if message_only(minus, plus):
+    if message_only(minus, plus, opener):
         return AUTO_REASON
     return None
 
@@ -188,7 +211,8 @@ def report(out: Path, wall: float | None = None) -> int:
     used = set()
     for s in survivors:
         minus, plus = changed_lines(s["diff"])
-        reason = explain(s["file"], s["function"], minus, plus, entries)
+        opener = opening_call(s["diff"])
+        reason = explain(s["file"], s["function"], minus, plus, entries, opener)
         s["reason"] = reason
         if reason is not None:
             used.add(reason)

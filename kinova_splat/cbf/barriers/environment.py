@@ -262,7 +262,7 @@ def effective_sigma(sigma, fisher_prior, position_prior: float, position_noise: 
     if position_prior <= 0.0:
         return sigma
     info = np.zeros(sigma.size)
-    if fisher_prior is not None and "means" in getattr(fisher_prior, "params", ()):
+    if fisher_prior is not None and "means" in fisher_prior.params:
         H = np.asarray(fisher_prior.H)
         if H.shape[0] != sigma.size:
             raise ShapeError(f"fisher_prior: {H.shape[0]} rows for a map of {sigma.size} Gaussians")
