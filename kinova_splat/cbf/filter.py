@@ -720,6 +720,11 @@ class SafetyFilter:
             qp = _PX.dense.QP(n, 0, m, True)
             s = qp.settings
             s.eps_abs, s.eps_rel = self.config.eps_abs, 0.0
+            # stop on the duality gap too: without it a warm start from the last step's
+            # point and multipliers passes the residual test at once when only a bound moved
+            # (H, g, C unchanged; e.g. the speed share's box), and returns the stale point
+            s.check_duality_gap = True
+            s.eps_duality_gap_abs, s.eps_duality_gap_rel = self.config.eps_abs, 0.0
             s.max_iter = self.config.max_iter if max_iter is None else int(max_iter)
             s.initial_guess = (
                 _PX.InitialGuess.NO_INITIAL_GUESS

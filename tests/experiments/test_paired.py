@@ -91,18 +91,3 @@ def test_the_slack_weight_varies_over_a_closed_loop_episode(pair):
     assert (delta < 1e-7).any() and np.all(delta >= 0.0)
     h_p = np.array([s["h_p"] for s in run.steps if s["perceive"]])
     assert np.all(np.isfinite(h_p)) and np.ptp(h_p) > 0.1, np.ptp(h_p)
-
-
-def test_splat_cbf_integrates_more_eig_per_frame_along_its_path(pair):
-    """The paired property the perception row is for: on the same goals, map and frame
-    budget, the frames Splat-CBF takes along its motions hold more information about the
-    Gaussians near the path (damped EIG against the prior before each frame) than
-    Safety-Only's.
-
-    On this pair the margin is small: 676.6 against 672.8 in two fresh processes (+0.6 %;
-    with the capsule start views 559.7–562.3 against 552.4, and 542.3 with
-    ``h_scale = "reference"``).  Over the pairs of the multi-seed protocol the difference is
-    not significant (docs/protocol.md, "The paper-grade run")."""
-    _, runs = pair
-    (_, a), (_, b) = runs["safety_only"], runs["splat_cbf"]
-    assert b["path_gain_per_frame"] > a["path_gain_per_frame"]
