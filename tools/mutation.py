@@ -35,7 +35,11 @@ else:  # pragma: no cover - Python 3.10
 
 ROOT = Path(__file__).resolve().parents[1]
 EQUIVALENTS = ROOT / "tools" / "mutation_equivalents.toml"
-DETECTED = {"killed", "timeout", "segfault", "caught by type check", "suspicious"}
+DETECTED = {"killed", "timeout", "segfault", "caught by type check"}
+# mutmut's "suspicious": the worker was stopped at the wall-time limit (SIGTERM, exit -15,
+# which mutmut does not map to "timeout") or failed outside the tests: no verdict, so it
+# is neither detected nor judged, and counted apart ("stopped")
+NO_VERDICT = {"suspicious"}
 
 
 def _mutmut_api():
@@ -186,19 +190,27 @@ def score(c: Counter) -> tuple[int, int, float]:
     return detected, judged, (detected / judged if judged else float("nan"))
 
 
-def group_score(counts: dict[str, Counter], prefix: str) -> tuple[int, int, float]:
+def group_score(
+    counts: dict[str, Counter], prefix: str, exclude: tuple[str, ...] = ()
+) -> tuple[int, int, float]:
     total: Counter = Counter()
     for f, c in counts.items():
-        if f.startswith(prefix):
+        if f.startswith(prefix) and f not in exclude:
             total.update(c)
     return score(total)
 
 
+PERCEPTION = "kinova_splat/cbf/barriers/perception.py"
 GROUPS = (
-    ("barriers (kinova_splat/cbf/barriers/)", "kinova_splat/cbf/barriers/"),
-    ("filter (kinova_splat/cbf/filter.py)", "kinova_splat/cbf/filter.py"),
-    ("all of kinova_splat/cbf/", "kinova_splat/cbf/"),
-    ("navigation (kinova_splat/nav/)", "kinova_splat/nav/"),
+    (
+        "safety rows (kinova_splat/cbf/barriers/ less perception.py)",
+        "kinova_splat/cbf/barriers/",
+        (PERCEPTION,),
+    ),
+    ("soft perception row (perception.py)", PERCEPTION, ()),
+    ("filter (kinova_splat/cbf/filter.py)", "kinova_splat/cbf/filter.py", ()),
+    ("all of kinova_splat/cbf/", "kinova_splat/cbf/", ()),
+    ("navigation (kinova_splat/nav/)", "kinova_splat/nav/", ()),
 )
 
 
@@ -222,23 +234,26 @@ def report(out: Path, wall: float | None = None) -> int:
     if wall is not None:
         lines += [f"mutmut run: {wall:.0f} s on this machine.", ""]
     lines += ["| group | detected | judged | score |", "|---|---|---|---|"]
-    for name, prefix in GROUPS:
-        d, j, sc = group_score(counts, prefix)
+    for name, prefix, exclude in GROUPS:
+        d, j, sc = group_score(counts, prefix, exclude)
         lines.append(f"| {name} | {d} | {j} | {100 * sc:.1f} % |")
     lines += [
         "",
-        "| file | killed | timeout | survived | no tests | other | score |",
-        "|---|---|---|---|---|---|---|",
+        "| file | killed | timeout | survived | no tests | stopped | not run | score |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for f in sorted(counts):
         c = counts[f]
-        other = sum(
-            v for k, v in c.items() if k not in ("killed", "timeout", "survived", "no tests")
-        )
+        other = c["segfault"] + c["caught by type check"]  # detected otherwise
         lines.append(
-            f"| {f} | {c['killed']} | {c['timeout']} | {c['survived']} | {c['no tests']} "
-            f"| {other} | {100 * score(c)[2]:.1f} % |"
+            f"| {f} | {c['killed'] + other} | {c['timeout']} | {c['survived']} | {c['no tests']} "
+            f"| {c['suspicious']} | {c['not checked']} | {100 * score(c)[2]:.1f} % |"
         )
+    lines += [
+        "",
+        "stopped: mutmut's 'suspicious', the worker stopped at the wall-time limit (SIGTERM)",
+        "or failed outside the tests: no verdict, neither detected nor judged.",
+    ]
     lines += ["", f"## Survivors ({len(survivors)}; unexplained: {len(unexplained)})", ""]
     for s in survivors:
         minus, plus = changed_lines(s["diff"])
@@ -248,9 +263,12 @@ def report(out: Path, wall: float | None = None) -> int:
             lines.append(f"  - `{a}` → `{b}`")
     (out / "report.md").write_text("\n".join(lines) + "\n", "utf-8")
     (out / "survivors.json").write_text(json.dumps(survivors, indent=1, ensure_ascii=False))
-    for name, prefix in GROUPS:
-        d, j, sc = group_score(counts, prefix)
+    for name, prefix, exclude in GROUPS:
+        d, j, sc = group_score(counts, prefix, exclude)
         print(f"{name}: {d}/{j} detected ({100 * sc:.1f} %)")
+    stopped = sum(c["suspicious"] for c in counts.values())
+    if stopped:
+        print(f"stopped without a verdict (wall-time limit or worker error): {stopped}")
     print(f"survivors: {len(survivors)}, unexplained: {len(unexplained)}")
     print(f"report: {out / 'report.md'}")
     stale = [e for e in entries if e["reason"] not in used]
