@@ -6,10 +6,10 @@
 The scope and the fast test subset are ``[tool.mutmut]`` in ``pyproject.toml``.  The report
 (``runs/mutation/report.md`` and ``survivors.json``) gives, per file, the mutants mutmut
 made and how many the tests detected, and lists every surviving mutant with its diff and
-the reason it is left (``tools/mutation_equivalents.toml``: a mutant that changes nothing
-a caller can observe, or only a diagnostic).  A survivor without a listed reason is
-"unexplained": the script exits with 1 when any is left, so a run shows at a glance
-whether the tests still catch what they must.
+the reason it is left (``tools/mutation_equivalents/*.toml``, one file per area: a mutant
+that changes nothing a caller can observe, or only a diagnostic).  A survivor without a
+listed reason is "unexplained": the script exits with 1 when any is left, so a run shows
+at a glance whether the tests still catch what they must.
 
 A listed reason matches a survivor by file, function and a fragment of the mutated
 line (``+`` side of the diff), so the list survives renumbering of the mutants.  mutmut
@@ -34,7 +34,7 @@ else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 ROOT = Path(__file__).resolve().parents[1]
-EQUIVALENTS = ROOT / "tools" / "mutation_equivalents.toml"
+EQUIVALENTS = ROOT / "tools" / "mutation_equivalents"
 DETECTED = {"killed", "timeout", "segfault", "caught by type check"}
 # mutmut's "suspicious": the worker was stopped at the wall-time limit (SIGTERM, exit -15,
 # which mutmut does not map to "timeout") or failed outside the tests: no verdict, so it
@@ -76,16 +76,21 @@ def changed_lines(diff: str) -> tuple[list[str], list[str]]:
 
 
 def load_equivalents(path: Path = EQUIVALENTS) -> list[dict]:
-    """Entries ``{file, function, match, reason}`` (``match``: a fragment of the mutated
-    lines, or with ``exact = true`` all of them, stripped; ``function``: ``*`` for any)."""
+    """Entries ``{file, function, match, reason}`` of every ``*.toml`` under ``path`` (a
+    directory, one file per area, or one file) in name order (``match``: a fragment of the
+    mutated lines, or with ``exact = true`` all of them, stripped; ``function``: ``*`` for
+    any)."""
     if not path.exists():
         return []
-    data = tomllib.loads(path.read_text("utf-8"))
-    out = data.get("survivor", [])
-    for k, e in enumerate(out):
-        for field in ("file", "function", "match", "reason"):
-            if not isinstance(e.get(field), str) or not e[field]:
-                raise SystemExit(f"{path}: survivor[{k}] needs a non-empty {field!r}")
+    files = sorted(path.glob("*.toml")) if path.is_dir() else [path]
+    out: list[dict] = []
+    for f in files:
+        entries = tomllib.loads(f.read_text("utf-8")).get("survivor", [])
+        for k, e in enumerate(entries):
+            for field in ("file", "function", "match", "reason"):
+                if not isinstance(e.get(field), str) or not e[field]:
+                    raise SystemExit(f"{f}: survivor[{k}] needs a non-empty {field!r}")
+        out += entries
     return out
 
 
