@@ -22,6 +22,7 @@ import time
 
 import numpy as np
 
+from kinova_splat.cbf.barriers.unknown_space import MODES
 from kinova_splat.cbf.interface import StepContext
 from kinova_splat.experiments.shelf import ShelfConfig, ShelfRun, plan_goals
 
@@ -47,6 +48,7 @@ KEYS = (
     "look_views",
     "look_reached",
     "look_frames",
+    "self_filter_skipped",
 )
 
 
@@ -56,6 +58,8 @@ def configure(a) -> ShelfConfig:
     if a.start_clearance is not None:
         cfg.start_clearance = a.start_clearance
     cfg.self_filter = not a.no_self_filter
+    if a.start_views is not None:
+        cfg.n_start_views = a.start_views
     for specs in cfg.barriers.values():
         for sp in specs:
             if sp.name == "unknown_space":
@@ -90,10 +94,11 @@ def main(argv=None) -> None:
     p.add_argument("--selector", default="random")
     p.add_argument("--controller", default="splat_cbf")
     p.add_argument("--scene", default=None)
-    p.add_argument("--unknown-mode", default="composite", choices=("composite", "per_sphere"))
+    p.add_argument("--unknown-mode", default="composite", choices=MODES)
     p.add_argument("--occupancy-weight", type=float, default=0.0)
     p.add_argument("--looks", type=int, default=0)
     p.add_argument("--no-self-filter", action="store_true")
+    p.add_argument("--start-views", type=int, default=None, help="n_start_views (default 6)")
     p.add_argument("--start-clearance", type=float, default=None, help="[m] (default 0.06)")
     p.add_argument("--out", default=None)
     a = p.parse_args(argv)

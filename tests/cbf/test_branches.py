@@ -214,8 +214,9 @@ def test_environment_empty_branch(robot):
 # ---------------------------------------------------------------- the list itself
 
 COVERED = {
-    # per_sphere: tests/cbf/test_unknown_space_per_sphere.py
-    UnknownSpaceBarrier: {"softmin", "pruned", "inside", "inactive", "per_sphere"},
+    # per_sphere: tests/cbf/test_unknown_space_per_sphere.py; nearest:
+    # tests/cbf/test_unknown_space_nearest.py
+    UnknownSpaceBarrier: {"softmin", "pruned", "inside", "inactive", "per_sphere", "nearest"},
     EnvironmentBarrier: {
         "composite",
         "per_sphere",

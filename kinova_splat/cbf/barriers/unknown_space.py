@@ -68,6 +68,30 @@ and forth with it (issue 27: 41–47 % of the camera's steps reversed direction 
 default shelf).  With a row per sphere the QP holds every nearby sphere's half-space at
 once.  The centre-inside rule is the same per row.
 
+**Nearest-boundary rows** (``mode="nearest"``).  One row per moving sphere with its exact
+clearance to the obstacle region, the union of the obstacle cubes, not to their
+circumscribed balls and not a soft-min over cells::
+
+    ρ_s = min_c dist(p_s, cube_c) − r_s − margin,     ∂ρ_s/∂p_s = (p_s − x_s) / ‖p_s − x_s‖
+
+(``x_s``: the nearest point of the nearest cube).  The minimum over the *boundary* cells
+is the distance to the whole region: a point of the region's surface nearest to ``p_s``
+touches a cell that is not an obstacle, and among the eight cells around it a path of
+face neighbours leads from that cell to any obstacle cell holding the point, so some
+obstacle cell holding it has a non-obstacle face neighbour.  The nearest cube is found
+exactly from the nearest cell centre ``d₀`` (a cube holds the ball of radius ``v/2``
+around its centre and lies in the ball of radius ``½√3·v``, so only centres within
+``d₀ + (½√3 − ½)·v`` can be nearer; ``_CellIndex.box_nearest``).  The value is a
+distance to a set: 1-Lipschitz in the centres (the same one-period bound as the other
+modes), and never below the circumscribed-ball clearance (``dist(p, cube) ≥ ‖p − c‖ −
+½√3·v``), so the row is up to ``(½√3 − ½)·v`` less conservative.  Its gradient is the
+wall's normal all along a flat wall of voxels, where the ball clearance has a bump per
+voxel and the soft-min a weight per cell: the direction the filter projects on does not
+turn from one step to the next there.  Live within ``activation``; the centre-inside rule
+is the same (minus the depth to the nearest boundary centre, less ``½√3·v``).  There is
+no pruning (``prune_tol`` is unused) and no next-value shortcut (the filter evaluates
+``h(q + u·dt)``).
+
 The index is built once per grid state (``world.shared``, keyed on the grid's
 ``revision``, which every integrated frame and every known-free marking bumps; only the
 newest one is kept), so the grid may be updated between map versions (the shelf protocol
@@ -115,6 +139,7 @@ from kinova_splat.errors import ShapeError, UnknownNameError
 from kinova_splat.splat.mapping.occupancy import FREE
 
 SQRT3_2 = 0.5 * np.sqrt(3.0)
+MODES = ("composite", "per_sphere", "nearest")
 
 
 def _planes(planes) -> tuple[np.ndarray, np.ndarray]:
@@ -199,7 +224,7 @@ class UnknownSpaceInfo(Diagnostics):
     # centre inside the obstacle region set h
     softmin: tuple | None = None
     n_pairs: int = 0  # pairs before pruning (moving spheres × indexed cells)
-    path: str = "composite"  # "composite" | "per_sphere"
+    path: str = "composite"  # "composite" | "per_sphere" | "nearest"
     n_inside: int = 0  # per-sphere rows whose value an inside centre set
 
     def branches(self) -> frozenset[str]:
@@ -209,8 +234,8 @@ class UnknownSpaceInfo(Diagnostics):
         pairs."""
         if self.n_cells == 0:
             return frozenset({"inactive"})
-        if self.path == "per_sphere":
-            out = {"per_sphere"} | ({"inside"} if self.n_inside else set())
+        if self.path in ("per_sphere", "nearest"):
+            out = {self.path} | ({"inside"} if self.n_inside else set())
         else:
             out = {"softmin" if self.softmin is not None else "inside"}
         if self.n_terms < self.n_pairs:
@@ -232,7 +257,8 @@ class UnknownSpaceBarrier(Barrier):
     occupancy grid of the step context (see the module docstring).
 
     Parameters: ``mode`` (``"composite"``: one row; ``"per_sphere"``: a row per moving
-    sphere, live within ``activation`` [m]), ``beta`` [1/m], ``margin`` [m] added to every
+    sphere, live within ``activation`` [m]; ``"nearest"``: a row per moving sphere with its
+    exact clearance to the obstacle cubes), ``beta`` [1/m], ``margin`` [m] added to every
     sphere radius, ``buffer`` [m] sampled-data buffer of the row, ``prune_tol`` [m]
     (pruning error bound), ``planes`` (known planes ``[(normal, offset), ...]``, safe side
     ``n·x > offset``; by configuration the scene's), ``outside`` (a shell of obstacle cells
@@ -241,7 +267,7 @@ class UnknownSpaceBarrier(Barrier):
     """
 
     candidate_check = True
-    branches = ("softmin", "inside", "pruned", "inactive", "per_sphere")
+    branches = ("softmin", "inside", "pruned", "inactive", "per_sphere", "nearest")
     spec_params = (
         "beta",
         "mode",
@@ -272,8 +298,8 @@ class UnknownSpaceBarrier(Barrier):
         activation: float = 0.3,
     ):
         super().__init__(alpha, buffer=buffer, label=label)
-        if mode not in ("composite", "per_sphere"):
-            raise UnknownNameError(f"unknown mode {mode!r}; use 'composite' or 'per_sphere'")
+        if mode not in MODES:
+            raise UnknownNameError(f"unknown mode {mode!r}; use one of {list(MODES)}")
         self.mode = mode
         self.activation = check_scalar("activation", activation, lo=0.0, lo_open=True)
         self.beta = float(beta)
@@ -333,17 +359,20 @@ class UnknownSpaceBarrier(Barrier):
             self.cells = self.index_of(world, grid)
             self.index = self.cells.index
             n_terms = len(self.index) * (1 if self.mode == "per_sphere" else self.n_spheres)
-            self.delta = prune_delta(self.beta, n_terms, self.prune_tol)
-            self.prune_error = prune_bound(self.beta, n_terms, self.delta) if n_terms else 0.0
+            if self.mode == "nearest":  # exact minimum: no soft-min, nothing pruned
+                self.delta, self.prune_error = 0.0, 0.0
+            else:
+                self.delta = prune_delta(self.beta, n_terms, self.prune_tol)
+                self.prune_error = prune_bound(self.beta, n_terms, self.delta) if n_terms else 0.0
             self._version = key
         return self.index
 
     # ------------------------------------------------------------------ barrier
     def n_rows(self) -> int:
-        return self.n_spheres if self.mode == "per_sphere" else 1
+        return 1 if self.mode == "composite" else self.n_spheres
 
     def row_names(self) -> tuple[str, ...]:
-        if self.mode == "per_sphere":
+        if self.mode != "composite":
             return tuple(f"unknown_space[sphere {s}]" for s in range(self.n_spheres))
         return ("unknown_space",)
 
@@ -375,7 +404,7 @@ class UnknownSpaceBarrier(Barrier):
         centre), so it is not inside at ``q + u·dt`` and the value there is the soft-min the
         bound bounds."""
         info = value.info
-        if not isinstance(info, UnknownSpaceInfo):
+        if not isinstance(info, UnknownSpaceInfo) or info.path == "nearest":
             return None
         out = softmin_next_value(
             ctx.robot, ctx.dt, u, info.softmin, self.prune_error, self.beta, self._moving
@@ -407,7 +436,7 @@ class UnknownSpaceBarrier(Barrier):
 
     def values(self, ctx: StepContext) -> tuple[np.ndarray, np.ndarray | None]:
         """The row's value without its gradient (the same numbers as :meth:`compute`)."""
-        if self.mode == "per_sphere":
+        if self.mode != "composite":
             v = self.compute(ctx)
             return v.h, v.valid
         grid = ctx.world.occupancy
@@ -439,6 +468,8 @@ class UnknownSpaceBarrier(Barrier):
         P = np.ascontiguousarray(robot.sphere_centers()[self._moving])
         if self.mode == "per_sphere":
             return self._per_sphere(ctx, index, P)
+        if self.mode == "nearest":
+            return self._nearest(ctx, P)
         U, S, G, cnt, smin = index.composite(P, self.radii, self.delta, self.beta)
         tot = S.sum()
         h = U - np.log(tot) / self.beta - self.prune_error
@@ -515,6 +546,48 @@ class UnknownSpaceBarrier(Barrier):
         )
         return BarrierValue(h, np.where(live[:, None], grad, 0.0), live, info=info)
 
+    def _nearest(self, ctx: StepContext, P: np.ndarray) -> BarrierValue:
+        """One row per moving sphere, its exact clearance to the obstacle cubes (module
+        docstring, "Nearest-boundary rows")."""
+        cells = self.cells
+        assert cells is not None  # set by _refresh
+        inside = cells.inside(P)
+        h = np.full(self.n_spheres, np.inf)
+        g = np.zeros((self.n_spheres, 3))
+        smin = np.full(self.n_spheres, np.inf)
+        out = np.flatnonzero(~inside)
+        if out.size:
+            d, x, _ = cells.box_nearest(P[out])
+            rho = d - self.radii[out]
+            smin[out] = rho
+            near = rho < self.activation
+            k = out[near]
+            h[k] = rho[near]
+            g[k] = (P[k] - x[near]) / np.maximum(d[near], 1e-12)[:, None]
+        n_inside = 0
+        if inside.any():  # the composite row's inside rule, per sphere
+            k = np.flatnonzero(inside)
+            d, c = cells.nearest(P[k])
+            rho_in = -d - self.radii[k] - SQRT3_2 * cells.voxel
+            h[k] = smin[k] = rho_in
+            g[k] = (c - P[k]) / np.maximum(d, 1e-12)[:, None]
+            n_inside = int(k.size)
+        live = np.isfinite(h)
+        grad = ctx.robot.point_rows(self._bodies, P, g)
+        info = UnknownSpaceInfo(
+            float(smin.min()) if smin.size else np.inf,
+            smin,
+            int(out.size),  # one exact minimum per sphere outside the region
+            len(cells.centres),
+            0.0,
+            0.0,
+            None,
+            int(out.size),
+            path="nearest",
+            n_inside=n_inside,
+        )
+        return BarrierValue(h, np.where(live[:, None], grad, 0.0), live, info=info)
+
 
 class _CellIndex:
     """The boundary-cell index of one grid state, with the obstacle mask it came from
@@ -534,14 +607,37 @@ class _CellIndex:
         out[ok] = self.mask[tuple(idx[ok].T)]
         return out
 
-    def nearest(self, points: np.ndarray):
-        """(distance [N], centre [N, 3]) of the nearest boundary cell centre."""
+    def _kdtree(self):
         from scipy.spatial import cKDTree
 
         if self._tree is None:
             self._tree = cKDTree(self.centres)
-        d, i = self._tree.query(points)
+        return self._tree
+
+    def nearest(self, points: np.ndarray):
+        """(distance [N], centre [N, 3]) of the nearest boundary cell centre."""
+        d, i = self._kdtree().query(points)
         return d, self.centres[i]
+
+    def box_nearest(self, points: np.ndarray):
+        """(distance [N], nearest point [N, 3], cubes compared) of each point to the
+        union of the boundary cells' cubes (exact; module docstring, "Nearest-boundary
+        rows").  For points outside the obstacle region."""
+        tree = self._kdtree()
+        half = 0.5 * self.voxel
+        d0, _ = tree.query(points)
+        lists = tree.query_ball_point(points, d0 + (SQRT3_2 - 0.5) * self.voxel + 1e-12)
+        counts = np.fromiter((len(ix) for ix in lists), np.int64, len(points))
+        idx = np.fromiter((i for ix in lists for i in ix), np.int64, int(counts.sum()))
+        owner = np.repeat(np.arange(len(points)), counts)
+        C = self.centres[idx]
+        X = np.clip(points[owner], C - half, C + half)  # nearest point of each cube
+        dist = np.linalg.norm(points[owner] - X, axis=1)
+        best = np.full(len(points), np.inf)
+        np.minimum.at(best, owner, dist)
+        first = np.flatnonzero(dist == best[owner])
+        first = first[np.unique(owner[first], return_index=True)[1]]
+        return best, X[first], int(idx.size)
 
 
 __all__ = ["UnknownSpaceBarrier", "UnknownSpaceInfo", "obstacle_cells", "obstacle_mask"]
