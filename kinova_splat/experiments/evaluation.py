@@ -7,7 +7,8 @@ of the scene with the robot hidden; the map is rendered with the project's rende
 (:func:`kinova_splat.splat.render.render`, background black = the map's "nothing").
 
 ``true_clearance`` is the smallest signed distance between any robot geom and any
-scene geom (planes included, except under the fixed base), from MuJoCo's exact geom–geom
+scene geom (planes included; the fixed base's distance to static scene geometry, such as
+the floor or a pedestal it stands on, is left out), from MuJoCo's exact geom–geom
 distance (``mj_geomDistance``), capped at ``distmax``.
 """
 
@@ -125,7 +126,10 @@ def true_clearance(env: ShelfEnv, distmax: float = 0.5) -> float:
     moving = [g for g in env.robot_geoms if m.body_weldid[m.geom_bodyid[g]] != 0]
     for g1 in env.robot_geoms:
         for g2 in env.scene_geoms:
-            if m.geom_type[g2] == mujoco.mjtGeom.mjGEOM_PLANE and g1 not in moving:
-                continue  # the fixed base stands on the floor
+            if g1 not in moving and m.body_weldid[m.geom_bodyid[g2]] == 0:
+                # the fixed base and static scene geometry (the floor it stands on, a
+                # pedestal or bracket it is mounted on): MuJoCo never collides two geoms
+                # welded to the world, and their distance never changes
+                continue
             best = min(best, mujoco.mj_geomDistance(m, d, int(g1), int(g2), distmax, None))
     return float(best)
