@@ -5,6 +5,7 @@
     python tools/arm_exploration.py --occupancy-weight 0.5 --looks 2 \
         --scene scenes/test/side_wall.xml
     python tools/arm_exploration.py --seed 0 --out run.json       # the row, the steps, a trace
+    python tools/arm_exploration.py --seed 0 --probe-task 150     # can the task pose be held?
 
 Prints the run's row (views, task, reversal share, camera extent, known-free volume, ...),
 the medians of the occupancy term, the four moving spheres nearest to unknown space at the
@@ -88,6 +89,40 @@ def what_held(run: ShelfRun) -> None:
         )
 
 
+def probe_task(run: ShelfRun, cfg: ShelfConfig, n: int) -> None:
+    """Is the task pose reachable inside the known-free space at the end of the run?  IK of
+    the task camera pose from the run's last configuration, ``home`` and ``n`` seeded
+    random configurations; for each solution the unknown-space row's smallest value there
+    (> 0: every sphere in known-free space) and the true clearance."""
+    from kinova_splat.experiments.evaluation import true_clearance
+    from kinova_splat.experiments.shelf import task_pose
+    from kinova_splat.nbv.candidates import solve_camera_ik
+
+    robot, env = run.robot, run.env
+    bar = run.ctrl.barrier("unknown_space")
+    q_end = env.q_ref.copy()
+    T = task_pose(env, cfg.task_standoff)
+    rng = np.random.default_rng(0)
+    seeds = [q_end, robot.configuration("home")]
+    seeds += [robot.random_configuration(rng) for _ in range(n)]
+    found = []
+    for s in seeds:
+        q = solve_camera_ik(robot, T, [s])
+        if q is None:
+            continue
+        v = bar.compute(StepContext.at(robot, q, None, run.ctrl.world))
+        h = float(np.min(v.h[v.valid])) if v.valid.any() else float("inf")
+        env.reset(q)
+        found.append((h, true_clearance(env), bool(env.contacts())))
+    env.reset(q_end)
+    inside = sum(h > 0 and not c for h, _, c in found)
+    best = max((h for h, _, c in found if not c), default=float("nan"))
+    print(
+        f"task-pose IK: {len(found)} solutions of {len(seeds)} seeds, {inside} with every "
+        f"sphere in known-free space and no contact; best unknown-space h {best:+.4f} m"
+    )
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seed", type=int, default=0)
@@ -100,6 +135,9 @@ def main(argv=None) -> None:
     p.add_argument("--no-self-filter", action="store_true")
     p.add_argument("--start-views", type=int, default=None, help="n_start_views (default 6)")
     p.add_argument("--start-clearance", type=float, default=None, help="[m] (default 0.06)")
+    p.add_argument(
+        "--probe-task", type=int, default=0, help="IK probe of the task pose from N random seeds"
+    )
     p.add_argument("--out", default=None)
     a = p.parse_args(argv)
     cfg = configure(a)
@@ -131,6 +169,8 @@ def main(argv=None) -> None:
         f"wall {time.time() - t0:.1f} s"
     )
     what_held(run)
+    if a.probe_task:
+        probe_task(run, cfg, a.probe_task)
     for lk in run.looks:
         print("look-at", {k: v for k, v in lk.items() if k != "blocking"})
     if a.out:

@@ -524,6 +524,18 @@ def format_table(summary: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
+def specs_of(names: str, unknown_mode: str | None = None) -> list[BarrierSpec]:
+    """Barrier specs of a comma-separated name list; ``unknown_mode``: the ``mode`` of the
+    ``unknown_space`` row (None: its default)."""
+    specs = [BarrierSpec(n) for n in names.split(",") if n]
+    if unknown_mode is None:
+        return specs
+    return [
+        BarrierSpec(s.name, {"mode": unknown_mode}) if s.name == "unknown_space" else s
+        for s in specs
+    ]
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(
         prog="python -m kinova_splat.experiments.episodes",
@@ -537,9 +549,14 @@ def main(argv=None) -> None:
     p.add_argument("--capture-every", type=int, default=25)
     p.add_argument("--views", type=int, default=N_START_VIEWS, help="start views per scene")
     p.add_argument("--barriers", default=",".join(HARD_SPECS), help="comma-separated names")
+    p.add_argument(
+        "--unknown-mode",
+        default=None,
+        help="mode of the unknown_space row (composite, per_sphere, nearest; default: its own)",
+    )
     p.add_argument("--out", type=Path, help="JSON lines file (one row per episode)")
     a = p.parse_args(argv)
-    specs = [BarrierSpec(n) for n in a.barriers.split(",") if n]
+    specs = specs_of(a.barriers, a.unknown_mode)
     fh = a.out.open("w") if a.out else None
 
     def progress(row: dict) -> None:

@@ -95,3 +95,16 @@ def test_reversal_share_and_extent():
     still = np.zeros((20, 3)) + rng.normal(size=(20, 3)) * 1e-6
     assert np.isnan(reversal_share(still))
     np.testing.assert_allclose(path_extent(zig), [0.049, 0.01, 0.0], atol=1e-12)
+
+
+def test_episode_specs_carry_the_unknown_space_mode(robot):
+    """The episodes harness builds the rows it is given, the unknown-space row in the
+    requested mode (the suites of docs/barriers.md are rerun per mode)."""
+    from kinova_splat.cbf.registry import SceneInfo, build_barriers
+    from kinova_splat.experiments.episodes import specs_of
+
+    specs = specs_of("joint_limits,unknown_space", "nearest")
+    assert [s.name for s in specs] == ["joint_limits", "unknown_space"]
+    bars = build_barriers(specs, robot, SceneInfo())
+    assert bars[1].mode == "nearest" and bars[1].n_rows() > 1
+    assert build_barriers(specs_of("unknown_space"), robot, SceneInfo())[0].mode == "composite"
