@@ -95,7 +95,13 @@ def load_equivalents(path: Path = EQUIVALENTS) -> list[dict]:
 
 
 _STRING = re.compile(r"""[rbfu]*("[^"\\]*(?:\\.[^"\\]*)*"|'[^'\\]*(?:\\.[^'\\]*)*')""")
-_MESSAGE = re.compile(r"\braise\b|Error\(|\blog\.(debug|info|warning|error)\(|warnings\.warn\(")
+# calls whose string arguments are message text: raise sites, exception constructors, log
+# and warning calls, and the validators' parameter names (``as_array("x", ...)``,
+# ``check_scalar("radius", ...)``: the name only labels the error they raise)
+_MESSAGE = re.compile(
+    r"\braise\b|Error\(|\blog\.(debug|info|warning|error)\(|warnings\.warn\("
+    r"|\bas_array\(|\bcheck_scalar\("
+)
 
 
 def _without_strings(line: str) -> str:
