@@ -101,7 +101,11 @@ gradient could then ask for more than the box allows.  That ask is capped at hal
 the box allows the row alone (never below the buffer-free ``−α(h)``).  If a solve still
 fails, it is repeated once with every buffer dropped (``A u ≥ −α(h)``: with every ``h ≥ 0``
 the brake satisfies all rows of a velocity-controlled robot, so this problem is feasible),
-counted in :attr:`SafetyFilter.relaxations`.
+counted in :attr:`SafetyFilter.relaxations`.  The same holds for each re-solve of the
+next-state check: the caps are per row, so several rows inside their buffers can be met
+together in the full box and not in a halved one (per-sphere rows at the edge of known
+space); such a re-solve is relaxed and retried, and if even that fails the check ends with
+the least short command found so far (below), else the fallback.
 
 proxsuite reports an infeasible problem as ``MAX_ITER_REACHED`` rather than as infeasible;
 the first solve therefore gets ``max_iter`` (200) iterations and a ``MAX_ITER_REACHED`` is
@@ -643,8 +647,14 @@ class SafetyFilter:
             shrunk = replace(prob, l=lo, l_box=l_box, u_box=u_box)
             try:
                 sol = self._solve(shrunk)
-            except InfeasibleQPError as exc:  # as in solve(): a cold retry before giving up
-                sol = self._retry(shrunk, exc)
+            except InfeasibleQPError as exc:  # as in solve(): buffers dropped, a cold retry
+                shrunk, _ = self._relaxed(shrunk, capped, exc)
+                try:
+                    sol = self._retry(shrunk, exc)
+                except InfeasibleQPError:
+                    # no command in this box meets the rows (several rows' recovery asks
+                    # at once): the least short command so far, or the fallback
+                    break
             t_total += sol[5]
         row = hard.names[int(np.argmax(short))]
         if best is not None:

@@ -69,3 +69,11 @@ def test_empty_stack_is_a_zero_row_constraint_of_the_asked_kind():
         assert c.soft is soft
         assert c.A.shape == (0, 4) and c.b.shape == (0,) and c.h.shape == (0,)
         assert c.valid.shape == (0,) and c.valid.dtype == bool and c.m == 0
+
+
+def test_rows_built_without_a_valid_flag_are_all_live():
+    """``valid`` omitted: one True per row (a 0-d True would broadcast in masks, but the
+    filter's counts and row selections need one flag per row)."""
+    c = Constraint(np.ones((3, 2)), np.zeros(3), np.zeros(3), ("a", "b", "c"))
+    assert c.valid.shape == (3,) and c.valid.dtype == bool and c.valid.all()
+    assert int(np.count_nonzero(c.valid)) == c.m == 3
