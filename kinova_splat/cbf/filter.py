@@ -104,8 +104,9 @@ the brake satisfies all rows of a velocity-controlled robot, so this problem is 
 counted in :attr:`SafetyFilter.relaxations`.  The same holds for each re-solve of the
 next-state check: the caps are per row, so several rows inside their buffers can be met
 together in the full box and not in a halved one (per-sphere rows at the edge of known
-space); such a re-solve is relaxed and retried, and if even that fails the check ends with
-the least short command found so far (below), else the fallback.
+space); such a re-solve, when its cold retry fails too, is relaxed and retried once more,
+and if even that fails the check ends with the least short command found so far (below),
+else the fallback.
 
 proxsuite reports an infeasible problem as ``MAX_ITER_REACHED`` rather than as infeasible;
 the first solve therefore gets ``max_iter`` (200) iterations and a ``MAX_ITER_REACHED`` is
@@ -647,14 +648,17 @@ class SafetyFilter:
             shrunk = replace(prob, l=lo, l_box=l_box, u_box=u_box)
             try:
                 sol = self._solve(shrunk)
-            except InfeasibleQPError as exc:  # as in solve(): buffers dropped, a cold retry
-                shrunk, _ = self._relaxed(shrunk, capped, exc)
+            except InfeasibleQPError as exc:  # a cold retry; then buffers dropped, once more
                 try:
                     sol = self._retry(shrunk, exc)
-                except InfeasibleQPError:
-                    # no command in this box meets the rows (several rows' recovery asks
-                    # at once): the least short command so far, or the fallback
-                    break
+                except InfeasibleQPError as again:
+                    shrunk, _ = self._relaxed(shrunk, capped, again)
+                    try:
+                        sol = self._retry(shrunk, again)
+                    except InfeasibleQPError:
+                        # no command in this box meets the rows: the least short command
+                        # so far, or the fallback
+                        break
             t_total += sol[5]
         row = hard.names[int(np.argmax(short))]
         if best is not None:
