@@ -77,3 +77,20 @@ def test_rows_built_without_a_valid_flag_are_all_live():
     c = Constraint(np.ones((3, 2)), np.zeros(3), np.zeros(3), ("a", "b", "c"))
     assert c.valid.shape == (3,) and c.valid.dtype == bool and c.valid.all()
     assert int(np.count_nonzero(c.valid)) == c.m == 3
+
+
+def test_evaluate_passes_the_reference_command_and_the_state(robot):
+    """``evaluate(robot, q, world, u_ref)`` computes at ``q`` with ``u_ref`` in the context
+    (rows that depend on the nominal, the perception row's mask, read it there)."""
+    seen = []
+
+    class _Seen(_Row):
+        def compute(self, ctx):
+            seen.append((ctx.robot.q.copy(), np.array(ctx.u_ref)))
+            return BarrierValue(np.zeros(1), np.zeros((1, robot.nu)))
+
+    q = robot.configuration("home") + 0.01
+    u = np.arange(robot.nu, dtype=float)
+    _Seen().evaluate(robot, q, None, u)
+    np.testing.assert_array_equal(seen[0][0], q)
+    np.testing.assert_array_equal(seen[0][1], u)
