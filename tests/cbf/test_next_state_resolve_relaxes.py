@@ -45,3 +45,23 @@ def test_a_re_solve_infeasible_with_its_buffers_is_relaxed_not_braked(robot):
     assert relaxed[0].u_box[0] == pytest.approx(0.5 * H, rel=1e-12)
     # the command taken meets the raw asks (the least short one is the full box's)
     assert res.u[0] >= 0.3 * H - 1e-7 and res.u[1] - res.u[0] >= 0.6 * H - 1e-7
+
+
+def test_a_re_solve_that_stays_infeasible_ends_the_check(robot):
+    """A row outside its safe set (h = −0.01, no buffer) asks ``0.1·u₀ ≥ γ·0.01 = 0.1``: the
+    full box (|u₀| ≤ 1.396) meets it, the half box does not, and dropping buffers changes
+    nothing.  Its next value falls short and stays below zero, so no command is kept: the
+    check ends (it does not keep shrinking the box) with the documented fallback, the
+    recovery command of a state outside the safe set, and says why."""
+    q = _at_home(robot)
+    g = np.zeros((1, robot.nu))
+    g[0, 0] = 0.1
+    probe = _Probe(g, [-0.01], [-0.009], label="outside")  # target −0.008: short, below 0
+    f = SafetyFilter(robot, [probe], config=_cfg(speed="fixed"))
+    probs = _spy(f)
+    res = f.solve(q, np.zeros(robot.nu))
+    assert res.fallback
+    assert f.events and f.events[-1].status == "NEXT_STATE_CHECK"
+    assert "next-state check" in f.events[-1].message
+    # the full box, then the half box (first try, cold retry, relaxed retry): no quarter box
+    assert min(float(p.u_box[0]) for p in probs) == 0.5 * robot.control_bounds()[1][0]
