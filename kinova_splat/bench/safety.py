@@ -18,6 +18,8 @@ along filtered episodes toward targets inside / behind / through the shelf):
   the robot's start volume known free, at states of episodes filtered by those rows from
   ``home`` (so the arm stays in the known-free space, as in a run); ``unknown_space_compute``:
   that row's own :meth:`~kinova_splat.cbf.barrier.Barrier.compute` at the same states;
+  ``safety_step_all_nearest`` and ``unknown_space_nearest_compute``: the same with the
+  unknown-space row in ``mode="nearest"`` (a row per sphere, exact clearance to the cubes);
   ``safety_step_all_full_check``: the same filter whose next-state check computes every
   checked row in full at ``q + u·dt`` (``FilterConfig.next_state_bounds = False``: no
   next-value bounds, gradients included), the baseline of the ratio
@@ -29,6 +31,8 @@ along filtered episodes toward targets inside / behind / through the shelf):
   episodes.
 
 Ratios: ``unknown_space_share`` (``unknown_space_compute`` over ``safety_step_all``),
+``nearest_over_composite_compute`` and ``safety_step_all_nearest_over_composite`` (the
+nearest-boundary rows against the composite row, the row alone and whole steps),
 ``per_gaussian_over_composite`` (at 1e5, whole steps), ``safety_step_5e5_over_1e4``
 (growth) and ``per_gaussian_env_over_composite_env`` (at 1e5: the scene barrier's own
 share of a step, ``(step − no_env_step)``, per-Gaussian over composite).
@@ -297,6 +301,26 @@ def _all_rows(suite: Suite, env, gmap, states_in, n: int) -> None:
     )
     suite.results.append(unk)
     suite.ratios["unknown_space_share"] = unk.median_ms / res.median_ms
+    # the nearest-boundary rows (mode="nearest"): the row alone and the whole step with it
+    specs = [BarrierSpec(x) for x in ALL_ROWS[:-1]]
+    specs.append(BarrierSpec("unknown_space", {"mode": "nearest"}))
+    bars_n = build_barriers(specs, r, scene)
+    filt_n = SafetyFilter(r, bars_n, world=world)
+    step_n = _time_filter(
+        filt_n, states, n, "safety_step_all_nearest", {"gaussians": len(gmap), "robot": r.name}
+    )
+    suite.results.append(step_n)
+    bar_n = next(b for b in bars_n if b.label == "unknown_space")
+
+    def compute_n(i):
+        q, u = states[i % len(states)]
+        r.update(q)
+        bar_n.compute(StepContext(r, u, world, filt.config.dt))
+
+    unk_n = time_call(compute_n, n, warmup=5, name="unknown_space_nearest_compute")
+    suite.results.append(unk_n)
+    suite.ratios["nearest_over_composite_compute"] = unk_n.median_ms / unk.median_ms
+    suite.ratios["safety_step_all_nearest_over_composite"] = step_n.median_ms / res.median_ms
 
 
 def _free_space_speed(suite: Suite, env, gmap, quick: bool) -> None:

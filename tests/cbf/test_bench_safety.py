@@ -21,6 +21,8 @@ def test_bench_safety_quick_json(tmp_path):
         "safety_step_all",
         "safety_step_all_full_check",
         "unknown_space_compute",
+        "safety_step_all_nearest",
+        "unknown_space_nearest_compute",
         "free_space_speed",
     } <= names
     assert all(r["n"] >= 200 and r["median_ms"] > 0 for r in data["results"])
@@ -28,6 +30,8 @@ def test_bench_safety_quick_json(tmp_path):
         "per_gaussian_over_composite",
         "per_gaussian_env_over_composite_env",
         "safety_step_all_over_full_check",
+        "nearest_over_composite_compute",
+        "safety_step_all_nearest_over_composite",
     } <= set(data["ratios"])
     assert len([r for r in suite.results if r.name == "safety_step"]) == 3
     # the unknown-space row is a part of the whole step; the free-space figure is a share
