@@ -78,3 +78,25 @@ def fd_check_branch(bar, robot, q, world, branch, eps=1e-6, atol=1e-6, rtol=1e-4
         assert np.abs(v.grad[rows]).max() > live, "a vanishing gradient checks nothing"
     np.testing.assert_allclose(v.grad[rows], G[rows], atol=atol, rtol=rtol)
     return v
+
+
+def filtered_approach(robot, bar, world, q0, steps=80, seed=0):
+    """Drive the arm from ``q0`` with a nominal at 80 % of the joint limits (random signs)
+    through a filter of ``bar`` alone for ``steps`` model steps ``q + u·dt``; every live row
+    of ``bar`` must stay ≥ 0 at every next state (forward invariance).  Returns the joint
+    path length [rad] (a caller checks the arm did not stand still)."""
+    from kinova_splat.cbf import SafetyFilter
+
+    filt = SafetyFilter(robot, [bar], world=world)
+    q = np.array(q0, float)
+    hi = robot.control_bounds()[1]
+    u_ref = 0.8 * hi * np.sign(np.random.default_rng(seed).normal(size=robot.nu))
+    moved = 0.0
+    for _ in range(steps):
+        res = filt.solve(q, u_ref)
+        q_next = q + res.u * filt.config.dt
+        moved += float(np.linalg.norm(q_next - q))
+        q = q_next
+        v = bar.evaluate(robot, q, world)
+        assert v.h[v.valid].min() >= -1e-6
+    return moved

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from scipy.special import logsumexp
 
-from kinova_splat.cbf import MapView, SafetyFilter
+from kinova_splat.cbf import MapView
 from kinova_splat.cbf.barriers.unknown_space import SQRT3_2, UnknownSpaceBarrier
 from kinova_splat.cbf.interface import StepContext
 from kinova_splat.errors import ParameterError, UnknownNameError
-from tests.cbf.helpers import fd_check_branch
+from tests.cbf.helpers import fd_check_branch, filtered_approach
 from tests.cbf.test_branches import (
     FLOOR,
     _edge_of_known_space,
@@ -86,19 +86,7 @@ def test_filtered_approach_into_unknown_space_keeps_every_row_nonnegative(robot)
     for 80 steps, filtered with the per-sphere rows, keeps every live row ≥ 0 (the model
     step q + u·dt, at the filter's checked next state)."""
     q0 = _q(robot, 0)
-    grid = _edge_of_known_space(robot, q0, clearance=0.12)
-    world = MapView(occupancy=grid)
+    world = MapView(occupancy=_edge_of_known_space(robot, q0, clearance=0.12))
     bar = UnknownSpaceBarrier(robot, planes=FLOOR, mode="per_sphere")
-    filt = SafetyFilter(robot, [bar], world=world)
-    q = q0.copy()
-    lo, hi = robot.control_bounds()
-    u_ref = 0.8 * hi * np.sign(np.random.default_rng(0).normal(size=robot.nu))
-    moved = 0.0
-    for _ in range(80):
-        res = filt.solve(q, u_ref)
-        q_next = q + res.u * filt.config.dt
-        moved += float(np.linalg.norm(q_next - q))
-        q = q_next
-        v = bar.evaluate(robot, q, world)
-        assert v.h[v.valid].min() >= -1e-6
+    moved = filtered_approach(robot, bar, world, q0)
     assert moved > 0.05  # it did not stand still
