@@ -646,19 +646,10 @@ class SafetyFilter:
             l_box, u_box = prob.l_box.copy(), prob.u_box.copy()
             l_box[:nv], u_box[:nv] = box_lo, box_hi
             shrunk = replace(prob, l=lo, l_box=l_box, u_box=u_box)
-            try:
-                sol = self._solve(shrunk)
-            except InfeasibleQPError as exc:  # a cold retry; then buffers dropped, once more
-                try:
-                    sol = self._retry(shrunk, exc)
-                except InfeasibleQPError as again:
-                    shrunk, _ = self._relaxed(shrunk, capped, again)
-                    try:
-                        sol = self._retry(shrunk, again)
-                    except InfeasibleQPError:
-                        # no command in this box meets the rows: the least short command
-                        # so far, or the fallback
-                        break
+            resolved = self._resolve(shrunk, capped)
+            if resolved is None:  # no command in this box: the least short one, or the fallback
+                break
+            sol = resolved
             t_total += sol[5]
         row = hard.names[int(np.argmax(short))]
         if best is not None:
@@ -681,6 +672,22 @@ class SafetyFilter:
             prob,
             "NEXT_STATE_CHECK",
         )
+
+    def _resolve(self, shrunk: QPProblem, capped: Constraint):
+        """A re-solve of the next-state check: the solve, a cold retry, then the same with
+        every buffer dropped (module docstring, "Buffers and feasibility"); None when all
+        three fail."""
+        try:
+            return self._solve(shrunk)
+        except InfeasibleQPError as exc:
+            try:
+                return self._retry(shrunk, exc)
+            except InfeasibleQPError as again:
+                relaxed, _ = self._relaxed(shrunk, capped, again)
+                try:
+                    return self._retry(relaxed, again)
+                except InfeasibleQPError:
+                    return None
 
     def _step_bound(self, b: Barrier, ctx: StepContext, v: BarrierValue) -> float | None:
         """``b.step_bound`` at this step, evaluated once (speed scaling and the next-state
