@@ -69,3 +69,22 @@ def test_every_listed_reason_is_well_formed():
     for e in entries:
         assert e["reason"].startswith(kinds), e
         assert e["file"] == "*" or (ROOT / e["file"]).exists(), e
+
+
+def test_clear_stopped_forgets_only_the_results_without_a_verdict(tmp_path):
+    """A rerun must retest the workers an interrupted run stopped (exit -15) and, on
+    request, the mutants an old test map marked 'no tests' (33), and keep every verdict."""
+    import json
+
+    t = _tool()
+    meta = tmp_path / "pkg" / "m.py.meta"
+    meta.parent.mkdir()
+    codes = {"a": -15, "b": 33, "c": 1, "d": 0, "e": None, "f": -15, "g": -24}
+    meta.write_text(json.dumps({"exit_code_by_key": codes, "durations_by_key": {}}))
+    assert t.clear_stopped(tmp_path) == 2
+    got = json.loads(meta.read_text())["exit_code_by_key"]
+    assert got == {**codes, "a": None, "f": None}
+    assert t.clear_stopped(tmp_path, codes_to_clear=(33,)) == 1
+    got = json.loads(meta.read_text())["exit_code_by_key"]
+    assert got == {**codes, "a": None, "f": None, "b": None}
+    assert t.clear_stopped(tmp_path) == 0

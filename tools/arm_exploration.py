@@ -65,6 +65,8 @@ def configure(a) -> ShelfConfig:
         for sp in specs:
             if sp.name == "unknown_space":
                 sp.params = dict(sp.params or {}, mode=a.unknown_mode)
+                if a.unknown_k is not None:
+                    sp.params["nearest_k"] = a.unknown_k
             if sp.name == "perception":
                 sp.params = dict(sp.params or {}, occupancy_weight=a.occupancy_weight)
     return cfg
@@ -130,6 +132,7 @@ def main(argv=None) -> None:
     p.add_argument("--controller", default="splat_cbf")
     p.add_argument("--scene", default=None)
     p.add_argument("--unknown-mode", default="composite", choices=MODES)
+    p.add_argument("--unknown-k", type=int, default=None, help="nearest_k (mode nearest)")
     p.add_argument("--occupancy-weight", type=float, default=0.0)
     p.add_argument("--looks", type=int, default=0)
     p.add_argument("--no-self-filter", action="store_true")

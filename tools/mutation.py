@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import subprocess
 import sys
@@ -36,9 +37,9 @@ else:  # pragma: no cover - Python 3.10
 ROOT = Path(__file__).resolve().parents[1]
 EQUIVALENTS = ROOT / "tools" / "mutation_equivalents"
 DETECTED = {"killed", "timeout", "segfault", "caught by type check"}
-# mutmut's "suspicious": the worker was stopped at the wall-time limit (SIGTERM, exit -15,
-# which mutmut does not map to "timeout") or failed outside the tests: no verdict, so it
-# is neither detected nor judged, and counted apart ("stopped")
+# mutmut's "suspicious": the worker was stopped (SIGTERM, exit -15: an interrupted run, or
+# numba's OpenMP layer terminating a forked child, see main) or failed outside the tests:
+# no verdict, so it is neither detected nor judged, and counted apart ("stopped")
 NO_VERDICT = {"suspicious"}
 
 
@@ -262,7 +263,7 @@ def report(out: Path, wall: float | None = None) -> int:
         )
     lines += [
         "",
-        "stopped: mutmut's 'suspicious', the worker stopped at the wall-time limit (SIGTERM)",
+        "stopped: mutmut's 'suspicious', the worker stopped by SIGTERM (an interrupted run)",
         "or failed outside the tests: no verdict, neither detected nor judged.",
     ]
     lines += ["", f"## Survivors ({len(survivors)}; unexplained: {len(unexplained)})", ""]
@@ -279,7 +280,7 @@ def report(out: Path, wall: float | None = None) -> int:
         print(f"{name}: {d}/{j} detected ({100 * sc:.1f} %)")
     stopped = sum(c["suspicious"] for c in counts.values())
     if stopped:
-        print(f"stopped without a verdict (wall-time limit or worker error): {stopped}")
+        print(f"stopped without a verdict (SIGTERM or worker error): {stopped}")
     print(f"survivors: {len(survivors)}, unexplained: {len(unexplained)}")
     print(f"report: {out / 'report.md'}")
     stale = [e for e in entries if e["reason"] not in used]
@@ -288,16 +289,65 @@ def report(out: Path, wall: float | None = None) -> int:
     return 1 if unexplained else 0
 
 
+def clear_stopped(mutants: Path = ROOT / "mutants", codes_to_clear=(-15,)) -> int:
+    """Forget the results of workers stopped without a verdict (exit -15: SIGTERM, sent
+    when a run is interrupted; with ``codes_to_clear`` also others, e.g. 33, "no tests")
+    so that the next ``mutmut run`` runs them again; mutmut resumes only mutants without a
+    result.  Returns how many were cleared."""
+    n = 0
+    for meta in sorted(mutants.rglob("*.meta")):
+        data = json.loads(meta.read_text("utf-8"))
+        codes = data.get("exit_code_by_key", {})
+        stopped = [k for k, v in codes.items() if v in codes_to_clear]
+        if stopped:
+            for k in stopped:
+                codes[k] = None
+            meta.write_text(json.dumps(data, indent=4), "utf-8")
+            n += len(stopped)
+    return n
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("what", nargs="?", choices=("run", "report"), default="run")
     p.add_argument("--out", type=Path, default=ROOT / "runs" / "mutation")
+    p.add_argument(
+        "--keep-stopped",
+        action="store_true",
+        help="do not rerun mutants whose worker an interrupted run stopped (exit -15)",
+    )
+    p.add_argument(
+        "--fresh-stats",
+        action="store_true",
+        help="collect the tests covering each function again (mutants/mutmut-stats.json) and "
+        "rerun the mutants found without tests: after adding tests for new code, whose "
+        "mutants the old map marks 'no tests'",
+    )
+    p.add_argument(
+        "--rerun-crashes",
+        action="store_true",
+        help="rerun the mutants whose worker crashed (exit -11, -6; counted as detected): "
+        "a crash of the forked worker itself, not of the tests, would be a false kill",
+    )
     a = p.parse_args(argv)
     wall = None
     if a.what == "run":
+        if a.fresh_stats:
+            (ROOT / "mutants" / "mutmut-stats.json").unlink(missing_ok=True)
+            if n := clear_stopped(codes_to_clear=(33,)):
+                print(f"rerunning {n} mutants marked 'no tests' by the old test map")
+        if a.rerun_crashes and (n := clear_stopped(codes_to_clear=(-11, -6))):
+            print(f"rerunning {n} mutants whose worker crashed (SIGSEGV, SIGABRT)")
+        if not a.keep_stopped and (n := clear_stopped()):
+            print(f"rerunning {n} mutants an interrupted run stopped without a verdict")
         t0 = time.perf_counter()
         mutmut = Path(sys.executable).with_name("mutmut")
-        rc = subprocess.call([str(mutmut), "run"], cwd=ROOT)
+        # numba's OpenMP layer terminates (SIGTERM) a child forked after the parent ran a
+        # parallel kernel ("fork() called from a process already using GNU OpenMP"), and
+        # mutmut forks every worker from the process that ran the tests once: every mutant
+        # whose tests render got exit -15 and no verdict.  The workqueue layer is fork-safe.
+        env = dict(os.environ, NUMBA_THREADING_LAYER="workqueue")
+        rc = subprocess.call([str(mutmut), "run"], cwd=ROOT, env=env)
         wall = time.perf_counter() - t0
         if rc != 0:
             print(f"mutmut run exited with {rc}", file=sys.stderr)

@@ -20,6 +20,7 @@ along filtered episodes toward targets inside / behind / through the shelf):
   that row's own :meth:`~kinova_splat.cbf.barrier.Barrier.compute` at the same states;
   ``safety_step_all_nearest`` and ``unknown_space_nearest_compute``: the same with the
   unknown-space row in ``mode="nearest"`` (a row per sphere, exact clearance to the cubes);
+  ``safety_step_all_nearest3``: the same with ``nearest_k=3`` (three rows a sphere);
   ``safety_step_all_full_check``: the same filter whose next-state check computes every
   checked row in full at ``q + u·dt`` (``FilterConfig.next_state_bounds = False``: no
   next-value bounds, gradients included), the baseline of the ratio
@@ -33,6 +34,7 @@ along filtered episodes toward targets inside / behind / through the shelf):
 Ratios: ``unknown_space_share`` (``unknown_space_compute`` over ``safety_step_all``),
 ``nearest_over_composite_compute`` and ``safety_step_all_nearest_over_composite`` (the
 nearest-boundary rows against the composite row, the row alone and whole steps),
+``safety_step_all_nearest3_over_composite`` (the three-cube rows, whole steps),
 ``per_gaussian_over_composite`` (at 1e5, whole steps), ``safety_step_5e5_over_1e4``
 (growth) and ``per_gaussian_env_over_composite_env`` (at 1e5: the scene barrier's own
 share of a step, ``(step − no_env_step)``, per-Gaussian over composite).
@@ -321,6 +323,14 @@ def _all_rows(suite: Suite, env, gmap, states_in, n: int) -> None:
     suite.results.append(unk_n)
     suite.ratios["nearest_over_composite_compute"] = unk_n.median_ms / unk.median_ms
     suite.ratios["safety_step_all_nearest_over_composite"] = step_n.median_ms / res.median_ms
+    # the three nearest cubes per sphere (nearest_k=3): three rows a sphere
+    specs[-1] = BarrierSpec("unknown_space", {"mode": "nearest", "nearest_k": 3})
+    filt_k = SafetyFilter(r, build_barriers(specs, r, scene), world=world)
+    step_k = _time_filter(
+        filt_k, states, n, "safety_step_all_nearest3", {"gaussians": len(gmap), "robot": r.name}
+    )
+    suite.results.append(step_k)
+    suite.ratios["safety_step_all_nearest3_over_composite"] = step_k.median_ms / res.median_ms
 
 
 def _free_space_speed(suite: Suite, env, gmap, quick: bool) -> None:

@@ -66,6 +66,7 @@ from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
 from kinova_splat.experiments.evaluation import true_clearance
 from kinova_splat.experiments.shelf import mark_body_free, mark_start_volume, scene_planes
 from kinova_splat.experiments.start_views import make_grid, shoulder_point, start_views
+from kinova_splat.metrics import reversal_share
 from kinova_splat.sim.shelf_env import ShelfEnv
 from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
 
@@ -244,7 +245,9 @@ def run_episode(
     that no map Gaussian lies within ``unmapped_radius`` of: geometry the map never held),
     ``first_contact_step`` (−1: none), ``contact_geoms`` (scene geoms touched, ``;``-joined),
     ``min_clearance`` [m] (true, from MuJoCo), ``min_h_<label>`` of every hard barrier,
-    ``fallback_steps``, ``blocked_steps``, ``final_goal_error`` [m], ``wall_s``, ``cpu_s``
+    ``fallback_steps``, ``blocked_steps``, ``final_goal_error`` [m], ``reversal_share``
+    (the camera's reversing steps, :func:`~kinova_splat.metrics.reversal_share`),
+    ``camera_path_m`` (the camera's path length [m]), ``wall_s``, ``cpu_s``
     (process CPU time), ``map_s`` (wall time of the mapping), ``start_views``.
     ``filter_overrides``: other :class:`FilterConfig` fields (default: today's defaults).
     With ``unknown_space`` among ``specs`` the robot's volume at every start view and at the
@@ -320,6 +323,7 @@ def run_episode(
     reached = False
     err = np.inf
     rows = []
+    cams = [robot.camera_pose(env.q_ref)[:3, 3].copy()]
     k = 0
     stall = 0  # consecutive braking fallbacks that left the plant's reference unchanged
     skipped = 0
@@ -352,7 +356,9 @@ def run_episode(
                 geoms.add(c.geom2 if c.body1 in rob else c.geom1)
         clearance = true_clearance(env)
         min_clear = min(min_clear, clearance)
-        err = float(np.linalg.norm(robot.camera_pose(env.q_ref)[:3, 3] - target))
+        cam = robot.camera_pose(env.q_ref)[:3, 3]
+        cams.append(cam.copy())
+        err = float(np.linalg.norm(cam - target))
         reached = err < goal_tolerance
         nu, nr = float(np.linalg.norm(res.u)), float(np.linalg.norm(u_ref))
         if not reached and nr > blocked_uref and nu < blocked_ratio * nr:
@@ -401,6 +407,10 @@ def run_episode(
         "min_clearance": float(min_clear),
         **{f"min_h_{lab}": float(v) for lab, v in h_min.items()},
         "final_goal_error": err,
+        # the camera's path: chatter along the edge of known space shows as reversing steps
+        # (metrics.reversal_share; NaN when the camera never moved two steps in a row)
+        "reversal_share": reversal_share(cams),
+        "camera_path_m": float(np.sum(np.linalg.norm(np.diff(cams, axis=0), axis=1))),
         "skipped_steps": skipped,
         "wall_s": round(time.perf_counter() - t0, 3),
         "cpu_s": round(time.process_time() - c0, 3),
@@ -490,10 +500,22 @@ def summarize(rows: list[dict]) -> dict[str, dict]:
             "fallback_steps": sum(r["fallback_steps"] for r in rs),
             "blocked_steps": sum(r["blocked_steps"] for r in rs),
             "steps": sum(r["steps"] for r in rs),
+            "median_reversal_share": _nanmedian([r.get("reversal_share", np.nan) for r in rs]),
+            "max_reversal_share": _nanmax([r.get("reversal_share", np.nan) for r in rs]),
             "wall_s_mean": float(np.mean([r["wall_s"] for r in rs])),
             "touched": _count_geoms(rs),
         }
     return out
+
+
+def _nanmedian(x) -> float:
+    x = np.asarray(x, float)
+    return float(np.median(x[np.isfinite(x)])) if np.isfinite(x).any() else float("nan")
+
+
+def _nanmax(x) -> float:
+    x = np.asarray(x, float)
+    return float(np.max(x[np.isfinite(x)])) if np.isfinite(x).any() else float("nan")
 
 
 def _count_geoms(rows: list[dict]) -> dict[str, int]:
@@ -510,30 +532,35 @@ def format_table(summary: dict[str, dict]) -> str:
     head = (
         "| scene | episodes | with contact | contact steps (scene/self) | unmapped | "
         "min clearance [m] | median min clearance [m] | reached | blocked | fallback | "
-        "s/episode |"
+        "reversing (median / max) | s/episode |"
     )
-    lines = [head, "|" + "---|" * 11]
+    lines = [head, "|" + "---|" * 12]
     for scene, s in summary.items():
         lines.append(
             f"| {scene} | {s['episodes']} | {s['episodes_with_contact']} | "
             f"{s['contact_steps']} ({s['contact_steps_scene']}/{s['contact_steps_self']}) | "
             f"{s['contact_steps_unmapped']} | {s['min_clearance']:.3f} | "
             f"{s['median_min_clearance']:.3f} | {s['reached']} | {s['blocked_steps']} | "
-            f"{s['fallback_steps']} | {s['wall_s_mean']:.1f} |"
+            f"{s['fallback_steps']} | {s['median_reversal_share']:.1%} / "
+            f"{s['max_reversal_share']:.1%} | {s['wall_s_mean']:.1f} |"
         )
     return "\n".join(lines)
 
 
-def specs_of(names: str, unknown_mode: str | None = None) -> list[BarrierSpec]:
+def specs_of(
+    names: str, unknown_mode: str | None = None, nearest_k: int | None = None
+) -> list[BarrierSpec]:
     """Barrier specs of a comma-separated name list; ``unknown_mode``: the ``mode`` of the
-    ``unknown_space`` row (None: its default)."""
+    ``unknown_space`` row and ``nearest_k`` its cubes per sphere (None: its defaults)."""
     specs = [BarrierSpec(n) for n in names.split(",") if n]
-    if unknown_mode is None:
+    params: dict = {}
+    if unknown_mode is not None:
+        params["mode"] = unknown_mode
+    if nearest_k is not None:
+        params["nearest_k"] = int(nearest_k)
+    if not params:
         return specs
-    return [
-        BarrierSpec(s.name, {"mode": unknown_mode}) if s.name == "unknown_space" else s
-        for s in specs
-    ]
+    return [BarrierSpec(s.name, dict(params)) if s.name == "unknown_space" else s for s in specs]
 
 
 def main(argv=None) -> None:
@@ -554,9 +581,15 @@ def main(argv=None) -> None:
         default=None,
         help="mode of the unknown_space row (composite, per_sphere, nearest; default: its own)",
     )
+    p.add_argument(
+        "--unknown-k",
+        type=int,
+        default=None,
+        help="nearest_k of the unknown_space row (cubes per sphere, mode nearest; default 1)",
+    )
     p.add_argument("--out", type=Path, help="JSON lines file (one row per episode)")
     a = p.parse_args(argv)
-    specs = specs_of(a.barriers, a.unknown_mode)
+    specs = specs_of(a.barriers, a.unknown_mode, a.unknown_k)
     fh = a.out.open("w") if a.out else None
 
     def progress(row: dict) -> None:

@@ -92,6 +92,23 @@ is the same (minus the depth to the nearest boundary centre, less ``½√3·v``)
 no pruning (``prune_tol`` is unused) and no next-value shortcut (the filter evaluates
 ``h(q + u·dt)``).
 
+**The k nearest cubes** (``mode="nearest", nearest_k=k``).  ``k`` rows per moving sphere:
+its ``k`` smallest clearances to single obstacle cubes, in order (row ``(s, 0)`` is the
+``nearest`` row).  With one cube a sphere's row takes the gradient of whichever cube is
+nearest, and where two faces of known space meet in a concave corner that cube changes as
+the sphere crosses the corner's medial axis: the half-space the QP sees flips from one
+step to the next and, with a nominal that pushes into the corner, so does the command
+(the camera reversed on 47–73 % of its steps in the test of
+``tests/cbf/test_unknown_space_nearest_k.py``).  With the ``k`` nearest cubes every face
+near the sphere is a row at every step, so the QP holds them together (0–5 % there).  The
+``j``-th smallest of 1-Lipschitz distances is 1-Lipschitz (the same step bound), row
+``(s, 0)`` is the exact clearance, and each row is one cube's distance, smooth outside the
+cube (ties apart), so the next-state check's ``h(q + u·dt)`` of a row is that order
+statistic at the next state.  Found exactly from the ``k`` nearest centres: they give
+``k`` cubes within ``c_k − v/2`` (``c_k`` the ``k``-th centre distance), and a cube that
+near has its centre within ``c_k + (½√3 − ½)·v`` (``_CellIndex.box_nearest_k``).  Rows
+past the last cube or beyond ``activation`` are padding.
+
 The index is built once per grid state (``world.shared``, keyed on the grid's
 ``revision``, which every integrated frame and every known-free marking bumps; only the
 newest one is kept), so the grid may be updated between map versions (the shelf protocol
@@ -258,7 +275,8 @@ class UnknownSpaceBarrier(Barrier):
 
     Parameters: ``mode`` (``"composite"``: one row; ``"per_sphere"``: a row per moving
     sphere, live within ``activation`` [m]; ``"nearest"``: a row per moving sphere with its
-    exact clearance to the obstacle cubes), ``beta`` [1/m], ``margin`` [m] added to every
+    exact clearance to the obstacle cubes; with ``nearest_k`` = k > 1 the clearances to its
+    k nearest cubes, k rows a sphere), ``beta`` [1/m], ``margin`` [m] added to every
     sphere radius, ``buffer`` [m] sampled-data buffer of the row, ``prune_tol`` [m]
     (pruning error bound), ``planes`` (known planes ``[(normal, offset), ...]``, safe side
     ``n·x > offset``; by configuration the scene's), ``outside`` (a shell of obstacle cells
@@ -272,6 +290,7 @@ class UnknownSpaceBarrier(Barrier):
         "beta",
         "mode",
         "activation",
+        "nearest_k",
         "margin",
         "prune_tol",
         "planes",
@@ -296,12 +315,21 @@ class UnknownSpaceBarrier(Barrier):
         label: str | None = None,
         mode: str = "composite",
         activation: float = 0.3,
+        nearest_k: int = 1,
     ):
         super().__init__(alpha, buffer=buffer, label=label)
         if mode not in MODES:
             raise UnknownNameError(f"unknown mode {mode!r}; use one of {list(MODES)}")
         self.mode = mode
         self.activation = check_scalar("activation", activation, lo=0.0, lo_open=True)
+        if isinstance(nearest_k, bool) or not isinstance(nearest_k, (int, np.integer)):
+            raise ShapeError(f"nearest_k must be an integer ≥ 1, got {nearest_k!r}")
+        if nearest_k < 1 or (nearest_k > 1 and mode != "nearest"):
+            raise ShapeError(
+                f"nearest_k must be ≥ 1, and above 1 only with mode='nearest' "
+                f"(got {nearest_k} with mode={mode!r})"
+            )
+        self.nearest_k = int(nearest_k)
         self.beta = float(beta)
         self.margin = float(margin)
         self.prune_tol = float(prune_tol)
@@ -369,12 +397,18 @@ class UnknownSpaceBarrier(Barrier):
 
     # ------------------------------------------------------------------ barrier
     def n_rows(self) -> int:
-        return 1 if self.mode == "composite" else self.n_spheres
+        return 1 if self.mode == "composite" else self.n_spheres * self.nearest_k
 
     def row_names(self) -> tuple[str, ...]:
-        if self.mode != "composite":
-            return tuple(f"unknown_space[sphere {s}]" for s in range(self.n_spheres))
-        return ("unknown_space",)
+        if self.mode == "composite":
+            return ("unknown_space",)
+        if self.nearest_k > 1:
+            return tuple(
+                f"unknown_space[sphere {s}, cube {j}]"
+                for s in range(self.n_spheres)
+                for j in range(self.nearest_k)
+            )
+        return tuple(f"unknown_space[sphere {s}]" for s in range(self.n_spheres))
 
     def _inactive(self, nu: int, n_cells: int) -> BarrierValue:
         info = UnknownSpaceInfo(
@@ -469,7 +503,7 @@ class UnknownSpaceBarrier(Barrier):
         if self.mode == "per_sphere":
             return self._per_sphere(ctx, index, P)
         if self.mode == "nearest":
-            return self._nearest(ctx, P)
+            return self._nearest(ctx, P) if self.nearest_k == 1 else self._nearest_k(ctx, P)
         U, S, G, cnt, smin = index.composite(P, self.radii, self.delta, self.beta)
         tot = S.sum()
         h = U - np.log(tot) / self.beta - self.prune_error
@@ -588,6 +622,51 @@ class UnknownSpaceBarrier(Barrier):
         )
         return BarrierValue(h, np.where(live[:, None], grad, 0.0), live, info=info)
 
+    def _nearest_k(self, ctx: StepContext, P: np.ndarray) -> BarrierValue:
+        """``nearest_k`` rows per moving sphere: its ``k`` smallest clearances to single
+        obstacle cubes, in order (module docstring, "The k nearest cubes"); row ``(s, 0)`` is
+        the ``nearest`` row of sphere ``s``."""
+        cells = self.cells
+        assert cells is not None  # set by _refresh
+        K = self.nearest_k
+        inside = cells.inside(P)
+        h = np.full((self.n_spheres, K), np.inf)
+        g = np.zeros((self.n_spheres, K, 3))
+        smin = np.full(self.n_spheres, np.inf)
+        out = np.flatnonzero(~inside)
+        if out.size:
+            d, x, _ = cells.box_nearest_k(P[out], K)
+            rho = d - self.radii[out][:, None]
+            smin[out] = rho[:, 0]
+            live = rho < self.activation  # inf (fewer than K cubes) is never live
+            h[out] = np.where(live, rho, np.inf)
+            diff = P[out][:, None, :] - x
+            g[out] = np.where(live[..., None], diff / np.maximum(d, 1e-12)[..., None], 0.0)
+        n_inside = 0
+        if inside.any():  # the composite row's inside rule, in the sphere's first row
+            k = np.flatnonzero(inside)
+            d, c = cells.nearest(P[k])
+            rho_in = -d - self.radii[k] - SQRT3_2 * cells.voxel
+            h[k, 0] = smin[k] = rho_in
+            g[k, 0] = (c - P[k]) / np.maximum(d, 1e-12)[:, None]
+            n_inside = int(k.size)
+        rows, dirs = h.reshape(-1), g.reshape(-1, 3)
+        live = np.isfinite(rows)
+        grad = ctx.robot.point_rows(np.repeat(self._bodies, K), np.repeat(P, K, axis=0), dirs)
+        info = UnknownSpaceInfo(
+            float(smin.min()) if smin.size else np.inf,
+            smin,
+            int(out.size),
+            len(cells.centres),
+            0.0,
+            0.0,
+            None,
+            int(out.size),
+            path="nearest",
+            n_inside=n_inside,
+        )
+        return BarrierValue(rows, np.where(live[:, None], grad, 0.0), live, info=info)
+
 
 class _CellIndex:
     """The boundary-cell index of one grid state, with the obstacle mask it came from
@@ -638,6 +717,34 @@ class _CellIndex:
         first = np.flatnonzero(dist == best[owner])
         first = first[np.unique(owner[first], return_index=True)[1]]
         return best, X[first], int(idx.size)
+
+    def box_nearest_k(self, points: np.ndarray, k: int):
+        """(distance [N, k], nearest point [N, k, 3], cubes compared) of each point to its
+        ``k`` nearest boundary cubes, nearest first (inf and zeros past the last cube).
+        Exact: the ``k`` nearest centres give ``k`` cubes within ``c_k − v/2`` (a cube holds
+        the ball of radius ``v/2`` around its centre), and a cube that near has its centre
+        within ``c_k + (½√3 − ½)·v``.  For points outside the obstacle region."""
+        tree = self._kdtree()
+        n, kk = len(points), min(int(k), len(self.centres))
+        half = 0.5 * self.voxel
+        ck, _ = tree.query(points, k=kk)
+        ck = np.asarray(ck, float).reshape(n, kk)[:, -1]
+        lists = tree.query_ball_point(points, ck + (SQRT3_2 - 0.5) * self.voxel + 1e-12)
+        counts = np.fromiter((len(ix) for ix in lists), np.int64, n)
+        idx = np.fromiter((i for ix in lists for i in ix), np.int64, int(counts.sum()))
+        owner = np.repeat(np.arange(n), counts)
+        C = self.centres[idx]
+        X = np.clip(points[owner], C - half, C + half)
+        dist = np.linalg.norm(points[owner] - X, axis=1)
+        order = np.lexsort((dist, owner))
+        owner, dist, X = owner[order], dist[order], X[order]
+        rank = np.arange(owner.size) - np.searchsorted(owner, np.arange(n))[owner]
+        keep = rank < k
+        D = np.full((n, k), np.inf)
+        XX = np.zeros((n, k, 3))
+        D[owner[keep], rank[keep]] = dist[keep]
+        XX[owner[keep], rank[keep]] = X[keep]
+        return D, XX, int(idx.size)
 
 
 __all__ = ["UnknownSpaceBarrier", "UnknownSpaceInfo", "obstacle_cells", "obstacle_mask"]
