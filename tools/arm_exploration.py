@@ -64,9 +64,10 @@ def configure(a) -> ShelfConfig:
     for specs in cfg.barriers.values():
         for sp in specs:
             if sp.name == "unknown_space":
-                sp.params = dict(sp.params or {}, mode=a.unknown_mode)
+                if a.unknown_mode is not None:  # a mode replaces the default row's parameters
+                    sp.params = {"mode": a.unknown_mode}
                 if a.unknown_k is not None:
-                    sp.params["nearest_k"] = a.unknown_k
+                    sp.params = dict(sp.params or {}, nearest_k=a.unknown_k)
             if sp.name == "perception":
                 sp.params = dict(sp.params or {}, occupancy_weight=a.occupancy_weight)
     return cfg
@@ -131,7 +132,9 @@ def main(argv=None) -> None:
     p.add_argument("--selector", default="random")
     p.add_argument("--controller", default="splat_cbf")
     p.add_argument("--scene", default=None)
-    p.add_argument("--unknown-mode", default="composite", choices=MODES)
+    p.add_argument(
+        "--unknown-mode", default=None, choices=MODES, help="default: the controllers' default row"
+    )
     p.add_argument("--unknown-k", type=int, default=None, help="nearest_k (mode nearest)")
     p.add_argument("--occupancy-weight", type=float, default=0.0)
     p.add_argument("--looks", type=int, default=0)

@@ -61,7 +61,7 @@ import numpy as np
 
 from kinova_splat.cbf.filter import FilterConfig
 from kinova_splat.cbf.nominal import NominalController
-from kinova_splat.cbf.registry import BarrierSpec, SceneInfo
+from kinova_splat.cbf.registry import SAFETY_ONLY, BarrierSpec, SceneInfo
 from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
 from kinova_splat.experiments.evaluation import true_clearance
 from kinova_splat.experiments.shelf import mark_body_free, mark_start_volume, scene_planes
@@ -550,16 +550,17 @@ def format_table(summary: dict[str, dict]) -> str:
 def specs_of(
     names: str, unknown_mode: str | None = None, nearest_k: int | None = None
 ) -> list[BarrierSpec]:
-    """Barrier specs of a comma-separated name list; ``unknown_mode``: the ``mode`` of the
-    ``unknown_space`` row and ``nearest_k`` its cubes per sphere (None: its defaults)."""
-    specs = [BarrierSpec(n) for n in names.split(",") if n]
-    params: dict = {}
-    if unknown_mode is not None:
-        params["mode"] = unknown_mode
+    """Barrier specs of a comma-separated name list, with the controllers' default
+    parameters (:data:`~kinova_splat.cbf.registry.SAFETY_ONLY`); ``unknown_mode``: the
+    ``mode`` of the ``unknown_space`` row and ``nearest_k`` its cubes per sphere (either
+    replaces the default row's parameters; ``nearest_k`` alone means ``mode="nearest"``)."""
+    defaults = {sp.name: dict(sp.params) for sp in SAFETY_ONLY}
+    specs = [BarrierSpec(n, dict(defaults.get(n, {}))) for n in names.split(",") if n]
+    if unknown_mode is None and nearest_k is None:
+        return specs
+    params: dict = {"mode": unknown_mode} if unknown_mode is not None else {"mode": "nearest"}
     if nearest_k is not None:
         params["nearest_k"] = int(nearest_k)
-    if not params:
-        return specs
     return [BarrierSpec(s.name, dict(params)) if s.name == "unknown_space" else s for s in specs]
 
 
@@ -579,13 +580,15 @@ def main(argv=None) -> None:
     p.add_argument(
         "--unknown-mode",
         default=None,
-        help="mode of the unknown_space row (composite, per_sphere, nearest; default: its own)",
+        help="mode of the unknown_space row (composite, per_sphere, nearest; default: the "
+        "controllers' default row)",
     )
     p.add_argument(
         "--unknown-k",
         type=int,
         default=None,
-        help="nearest_k of the unknown_space row (cubes per sphere, mode nearest; default 1)",
+        help="nearest_k of the unknown_space row (cubes per sphere; implies mode nearest; "
+        "with --unknown-mode alone: 1)",
     )
     p.add_argument("--out", type=Path, help="JSON lines file (one row per episode)")
     a = p.parse_args(argv)
