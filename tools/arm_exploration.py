@@ -70,6 +70,8 @@ def configure(a) -> ShelfConfig:
                     sp.params = dict(sp.params or {}, nearest_k=a.unknown_k)
             if sp.name == "perception":
                 sp.params = dict(sp.params or {}, occupancy_weight=a.occupancy_weight)
+                if a.threshold_mode is not None:
+                    sp.params["info_threshold_mode"] = a.threshold_mode
     return cfg
 
 
@@ -136,6 +138,9 @@ def main(argv=None) -> None:
         "--unknown-mode", default=None, choices=MODES, help="default: the controllers' default row"
     )
     p.add_argument("--unknown-k", type=int, default=None, help="nearest_k (mode nearest)")
+    p.add_argument(
+        "--threshold-mode", default=None, help="the perception row's info_threshold_mode"
+    )
     p.add_argument("--occupancy-weight", type=float, default=0.0)
     p.add_argument("--looks", type=int, default=0)
     p.add_argument("--no-self-filter", action="store_true")

@@ -98,7 +98,13 @@ Two documented changes, neither altering the paper's semantics ``h_p = I − I_c
   of the path information the goal view would give, and is satisfied at the goal, so a
   motion can come to rest there (without a goal ``I_ref`` keeps its last value, the first
   view's EIG if none was set, as in ``"run"``; the modes are compared in
-  docs/protocol.md).  ``"run"``: ``I_ref`` is the EIG of the
+  docs/protocol.md).  ``"goal_held"``: the same reference, taken at the first step after a
+  map update or a motion's start and held until the next: the goal view's EIG over a mask
+  that follows the command changes from step to step (in a quick paired run on the shelf
+  it jumped by a median 52 % a step, ``h_p`` changed sign on 70 of 124 steps and the
+  command turned back with it: docs/barriers.md, "The k nearest cubes"); held, the row
+  value moves only with the camera.  ``κ`` fades within ``goal_radius`` as in ``"goal"``,
+  so the row is satisfied at the goal.  ``"run"``: ``I_ref`` is the EIG of the
   first controlled view of the run and is **never reset**: ``I_c = κ I_ref`` is the
   paper's fixed threshold, with its value taken from the run's own first view instead of
   a number written for one scene.  As the map improves, views hold less information,
@@ -197,7 +203,7 @@ from kinova_splat.splat.info.fisher import range_prior, relative_damping
 from kinova_splat.splat.render import NEAR
 
 GEN3_WRIST_FOVY = 41.83792730009236  # [deg] the Gen3 wrist camera (robots/kinova_gen3/gen3.xml)
-THRESHOLD_MODES = ("goal", "run", "motion", "relative", "absolute")
+THRESHOLD_MODES = ("goal", "goal_held", "run", "motion", "relative", "absolute")
 H_SCALES = ("bounded", "reference")  # h_p's divisor: max(I_ref, EIG, ref_floor) | I_ref
 
 
@@ -214,7 +220,7 @@ class PerceptionConfig:
     min_lookahead: float = 0.15  # [m] predicted camera travel the rollout is stretched to
     max_stretch: float = 50.0  # cap on that stretch factor s
     view_lookahead: tuple[float, ...] = (0.15, 0.3)  # [m] mask balls ahead of the camera
-    info_threshold_mode: str = "goal"  # goal | run | motion (alias relative) | absolute
+    info_threshold_mode: str = "goal"  # goal | goal_held | run | motion (relative) | absolute
     info_ratio: float = 0.8  # κ of the "goal", "run" and "motion" modes
     goal_radius: float = 0.1  # [m] "goal" mode: κ fades linearly to 0 within this of the goal
     info_threshold: float = 0.0  # I_c of the absolute mode (EIG units)
@@ -515,8 +521,9 @@ class PerceptionBarrier(Barrier):
         self._occ_mask = None  # VoxelMask of this step's swept volume (occupancy_weight > 0)
         self._occ_vis: tuple | None = None
         self._occ_edge = 0.1  # [rad] this step's soft walls (turn_angles)
-        # "relative" is the former name of "motion"
-        self._per_motion = c.info_threshold_mode in ("motion", "relative")
+        # "relative" is the former name of "motion"; "goal_held" holds the goal view's
+        # I_ref from a map update or a motion's start to the next
+        self._per_motion = c.info_threshold_mode in ("motion", "relative", "goal_held")
         self.mask = TrajectoryMask(self.config)
         self.gmap = GaussianMap.empty()
         self.prior_color = np.zeros((0, 3))
@@ -948,14 +955,18 @@ class PerceptionBarrier(Barrier):
             kappa, dkappa, dkappa_drift = c.info_ratio, np.zeros(robot.nu), 0.0
         else:
             kappa, dkappa, dkappa_drift = c.info_ratio, np.zeros(robot.nu), 0.0
-            if c.info_threshold_mode == "goal" and ctx.goal is not None:
-                # the goal view's EIG over this step's mask (held fixed during the step);
-                # the bounded scale floors only the divisor, so the goal view always
-                # satisfies the row (EIG ≥ κ EIG); the reference scale floors I_ref (its
-                # threshold κ·ref_floor may put the goal outside the row's safe set)
-                goal_eig, _ = self.eig(ctx.goal)
-                floor = 0.0 if c.h_scale == "bounded" else c.ref_floor
-                self.reference = max(float(goal_eig), floor)
+            goal_mode = c.info_threshold_mode in ("goal", "goal_held")
+            if goal_mode and ctx.goal is not None:
+                # the goal view's EIG over this step's mask (held fixed during the step;
+                # "goal_held": over the mask of the first step after a map update or a
+                # motion's start, held until the next); the bounded scale floors only the
+                # divisor, so the goal view always satisfies the row (EIG ≥ κ EIG); the
+                # reference scale floors I_ref (its threshold κ·ref_floor may put the goal
+                # outside the row's safe set)
+                if c.info_threshold_mode == "goal" or self.reference is None:
+                    goal_eig, _ = self.eig(ctx.goal)
+                    floor = 0.0 if c.h_scale == "bounded" else c.ref_floor
+                    self.reference = max(float(goal_eig), floor)
                 kappa, dkappa, dkappa_drift = self._goal_fade(robot, T, ctx.goal)
             elif self.reference is None:  # a first view that sees nothing still asks
                 self.reference = max(float(eig), c.ref_floor)
