@@ -25,7 +25,7 @@ import numpy as np
 
 from kinova_splat.cbf.barriers.unknown_space import MODES
 from kinova_splat.cbf.interface import StepContext
-from kinova_splat.experiments.shelf import ShelfConfig, ShelfRun, plan_goals
+from kinova_splat.experiments.shelf import ShelfConfig, ShelfRun, plan_goals, quick_config
 
 KEYS = (
     "psnr",
@@ -54,7 +54,11 @@ KEYS = (
 
 
 def configure(a) -> ShelfConfig:
-    cfg = ShelfConfig() if a.scene is None else ShelfConfig(scene=a.scene)
+    if a.quick:  # the smoke size of tests/experiments/test_paired.py
+        cfg = quick_config() if a.scene is None else quick_config(a.scene)
+        cfg.heldout_views = 2
+    else:
+        cfg = ShelfConfig() if a.scene is None else ShelfConfig(scene=a.scene)
     cfg.look_attempts = a.looks
     if a.start_clearance is not None:
         cfg.start_clearance = a.start_clearance
@@ -134,6 +138,7 @@ def main(argv=None) -> None:
     p.add_argument("--selector", default="random")
     p.add_argument("--controller", default="splat_cbf")
     p.add_argument("--scene", default=None)
+    p.add_argument("--quick", action="store_true", help="quick_config (1 iteration, 80x60)")
     p.add_argument(
         "--unknown-mode", default=None, choices=MODES, help="default: the controllers' default row"
     )
