@@ -25,6 +25,10 @@ UNICYCLE_U = [np.array([0.4, 0.7]), np.array([0.2, -1.2]), np.array([0.5, 0.0])]
 
 @pytest.fixture(scope="module")
 def world():
+    return small_world()
+
+
+def small_world() -> MapView:
     """60 Gaussians 0.8–1.6 m ahead of the origin along +x, around the camera height, with a
     positive random Fisher prior (anisotropic in the means: the range term varies with the
     viewing ray)."""
