@@ -86,3 +86,25 @@ def test_nothing_unknown_to_see_gives_a_zero_occupancy_part(robot):
     v = row.compute(_ctx(robot, q, MapView(occupancy=g)))
     assert v.info.occ_info == 0.0 and v.info.occ_ref == 0.0
     assert v.info.h_occ == 0.0 and np.all(np.isfinite(v.grad))
+
+
+def test_visibility_model_follows_the_row_and_its_edge(robot):
+    row = _row(robot, occupancy_weight=1.0, occupancy_near=0.12, occupancy_far=1.7)
+    a = row.visibility(0.1)
+    assert (a.near, a.far, a.edge) == (0.12, 1.7, 0.1)
+    assert (a.width, a.height) == tuple(row.config.resolution)
+    np.testing.assert_array_equal(a.K, row.base_camera_K())
+    assert row.visibility(0.1) is a  # the same edge: the cached model
+    b = row.visibility(0.3)
+    assert b.edge == 0.3 and b is not a
+
+
+def test_without_the_term_the_occupancy_info_is_empty(robot):
+    row = _row(robot)  # occupancy_weight 0: no swept volume
+    T = robot.camera_pose(robot.configuration("home"))
+    occ = row.occupancy_info(T, None)
+    assert occ.value == 0.0 and occ.grad is None and occ.n_visible == 0
+    assert occ.visibility.shape == (0,) and occ.occluded.shape == (0,)
+    assert occ.occluded.dtype == bool
+    g = row.occupancy_info(T, None, with_grad=True)
+    assert g.grad.shape == (6,) and not g.grad.any()
