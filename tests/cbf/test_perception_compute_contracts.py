@@ -124,3 +124,58 @@ def test_bicycle_drift_and_rate_match_differences_along_its_dynamics(mode):
         for u in ground.BICYCLE_U:
             fd = ground._h_along(b, robot, x, u, goal)
             assert float(v.grad[0] @ u) + drift == pytest.approx(fd, rel=1e-5, abs=1e-6 * scale)
+
+
+def test_goal_row_gradient_inside_the_fade(robot, world):
+    """Within ``goal_radius`` κ falls with the distance to the goal: the gradient is the
+    EIG's less ``∂κ/∂u · I_ref``, over the scale."""
+    home = robot.configuration("home")
+    q = home + np.array([0.0, 0.05, 0.0, 0.05, 0.0, 0.0, 0.0])
+    robot.update(q)
+    goal = robot.camera_pose().copy()
+    goal[:3, 3] += np.array([0.0, 0.0, 0.06])
+    bar, v = _at(robot, q, world, goal, info_threshold_mode="goal", goal_radius=0.1)
+    robot.update(q)
+    T = robot.camera_pose()
+    kappa, dkappa, _ = bar._goal_fade(robot, T, goal)
+    assert 0 < kappa < bar.config.info_ratio and np.any(dkappa)
+    ref, eig = v.info.eig_ref, v.info.eig
+    scale = max(ref, eig, bar.config.ref_floor)
+    assert v.h[0] == pytest.approx((eig - kappa * ref) / scale, rel=1e-12)
+    _, g_xi = bar._eig_on(bar.support(T), T, with_grad=True)
+    want = (g_xi @ robot.camera_jacobian(reference="local") - dkappa * ref) / scale
+    np.testing.assert_allclose(v.grad[0], want, rtol=1e-10, atol=1e-14)
+
+
+def test_the_row_is_the_weighted_share_of_its_parts_gradient_and_drift_too():
+    """``h_p = (1 − w) h_eig + w h_occ`` for the value, the gradient and the drift (the
+    bicycle: its camera moves at zero input); the parts are the rows with w = 0 and 1."""
+    from kinova_splat.splat.mapping.occupancy import OccupancyGrid as Grid
+
+    robot = Bicycle(**ground.CAM)
+    gw = ground.small_world()
+    grid = Grid(lower=(-0.5, -1.0, 0.0), upper=(2.0, 1.0, 0.8), voxel=0.05)
+    grid.mark_free_box((0.0, 0.0, 0.3), (0.3, 0.3, 0.3))
+    w = MapView(gw.gmap, gw.fisher_prior, occupancy=grid)
+    x = ground._bicycle_states()[0]
+    parts, rows = {}, {}
+    for share in (0.0, 0.5, 1.0):
+        b = ground._barrier(robot, info_threshold_mode="run", occupancy_weight=share)
+        rows[share] = b
+        parts[share] = b.compute(StepContext.at(robot, x, np.array([0.3, 0.2]), w))
+    p0, ph, p1 = parts[0.0], parts[0.5], parts[1.0]
+    assert ph.info.occ_voxels > 0 and np.isfinite(ph.info.h_occ)
+    assert ph.h[0] == pytest.approx(0.5 * p0.h[0] + 0.5 * ph.info.h_occ, rel=1e-9)
+    # the occupancy part's gradient and drift, from the occupancy gain itself (run mode:
+    # no fade), over its bounded scale
+    robot.update(x)
+    T = robot.camera_pose()
+    occ = rows[0.5].occupancy_info(T, grid, with_grad=True)
+    scale = max(ph.info.occ_ref, ph.info.occ_info, rows[0.5].config.occupancy_floor)
+    g_occ = occ.grad @ robot.camera_jacobian(reference="local") / scale
+    d_occ = float(occ.grad @ robot.camera_drift(reference="local")) / scale
+    assert d_occ != 0.0 and np.any(g_occ)
+    np.testing.assert_allclose(ph.grad[0], 0.5 * p0.grad[0] + 0.5 * g_occ, rtol=1e-9, atol=1e-14)
+    assert ph.drift[0] == pytest.approx(0.5 * p0.drift[0] + 0.5 * d_occ, rel=1e-9)
+    assert p1.drift[0] == pytest.approx(d_occ, rel=1e-9)
+    assert ph.info.occ_voxels == p1.info.occ_voxels and ph.info.occ_visible == p1.info.occ_visible
