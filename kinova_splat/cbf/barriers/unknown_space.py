@@ -701,22 +701,10 @@ class _CellIndex:
     def box_nearest(self, points: np.ndarray):
         """(distance [N], nearest point [N, 3], cubes compared) of each point to the
         union of the boundary cells' cubes (exact; module docstring, "Nearest-boundary
-        rows").  For points outside the obstacle region."""
-        tree = self._kdtree()
-        half = 0.5 * self.voxel
-        d0, _ = tree.query(points)
-        lists = tree.query_ball_point(points, d0 + (SQRT3_2 - 0.5) * self.voxel + 1e-12)
-        counts = np.fromiter((len(ix) for ix in lists), np.int64, len(points))
-        idx = np.fromiter((i for ix in lists for i in ix), np.int64, int(counts.sum()))
-        owner = np.repeat(np.arange(len(points)), counts)
-        C = self.centres[idx]
-        X = np.clip(points[owner], C - half, C + half)  # nearest point of each cube
-        dist = np.linalg.norm(points[owner] - X, axis=1)
-        best = np.full(len(points), np.inf)
-        np.minimum.at(best, owner, dist)
-        first = np.flatnonzero(dist == best[owner])
-        first = first[np.unique(owner[first], return_index=True)[1]]
-        return best, X[first], int(idx.size)
+        rows"): the first of :meth:`box_nearest_k`.  For points outside the obstacle
+        region."""
+        d, x, n = self.box_nearest_k(points, 1)
+        return d[:, 0], x[:, 0], n
 
     def box_nearest_k(self, points: np.ndarray, k: int):
         """(distance [N, k], nearest point [N, k, 3], cubes compared) of each point to its
