@@ -23,6 +23,15 @@ the map.  Two additions to the paper's mask, both documented choices for a wrist
   about to approach / is looking at, which a wrist camera must see before the arm
   gets there.  ``view_lookahead = ()`` gives the paper's mask exactly.
 
+**Soft mask** (``mask_band`` > 0, off by default).  Membership in the union of balls is a
+step: a Gaussian that crosses a ball's edge as the command or the state moves enters or
+leaves the EIG, and the goal mode's ``I_ref`` (the goal view's EIG over the same set)
+jumps with it.  With a band ``b`` each Gaussian's weight is ``max_τ S((r_τ + b − ‖μᵢ −
+p̄_τ‖) / b)`` (``S(t) = t²(3 − 2t)`` on [0, 1]): 1 inside a ball as before, falling
+smoothly to 0 at ``b`` beyond its edge, so that the EIG, ``I_ref`` and ``h_p`` are
+continuous in the path.  It multiplies the masked Gaussian's EIG weights (appearance,
+range and, for ``geometry_eig="full"``, every column).
+
 ``MaskResult.path`` is the predicted camera path (used for the frontier distance ``d_k``),
 ``centers``/``radii`` the balls (path, then view points).
 
@@ -220,6 +229,10 @@ class PerceptionConfig:
     min_lookahead: float = 0.15  # [m] predicted camera travel the rollout is stretched to
     max_stretch: float = 50.0  # cap on that stretch factor s
     view_lookahead: tuple[float, ...] = (0.15, 0.3)  # [m] mask balls ahead of the camera
+    # [m] soft edge of the mask balls (module docstring, "Soft mask"): a Gaussian's weight
+    # falls smoothly from 1 at a ball's radius to 0 at radius + mask_band; 0: the paper's
+    # binary mask
+    mask_band: float = 0.0
     info_threshold_mode: str = "goal"  # goal | goal_held | run | motion (relative) | absolute
     info_ratio: float = 0.8  # κ of the "goal", "run" and "motion" modes
     goal_radius: float = 0.1  # [m] "goal" mode: κ fades linearly to 0 within this of the goal
@@ -271,10 +284,13 @@ class MaskResult:
     min_rho: np.ndarray  # [B]
     path: np.ndarray | None = None  # [H+1, 3] predicted camera positions
     stretch: float = 1.0  # factor s applied to u_ref in the rollout
+    weight: np.ndarray | None = None  # [M] membership in (0, 1] (None: 1 each, binary mask)
 
     def __post_init__(self) -> None:
         if self.path is None:
             self.path = self.centers
+        if self.weight is None:
+            self.weight = np.ones(len(self.index))
 
 
 class TrajectoryMask:
@@ -318,12 +334,18 @@ class TrajectoryMask:
         rho = d - self.c_eps * sigma[idx] - c.r_rob
         min_rho = rho.min(axis=1)
         radii = c.r_min + c.beta1 * np.exp(-c.beta2 * np.maximum(min_rho, 0.0))
-        hits = tree.query_ball_point(P, radii)
+        band = c.mask_band
+        hits = tree.query_ball_point(P, radii + band)
         index = np.unique(np.concatenate([np.asarray(h, dtype=np.int64) for h in hits]))
         if len(index) > c.max_masked:  # keep those nearest to the path
             dist = np.min(np.linalg.norm(means[index, None] - P[None], axis=2), axis=1)
             index = np.sort(index[np.argsort(dist)[: c.max_masked]])
-        return MaskResult(index, P, radii, min_rho, path, s)
+        weight = None
+        if band > 0 and len(index):
+            D = np.linalg.norm(means[index, None] - P[None], axis=2)  # [M, B]
+            t = np.clip((radii[None] + band - D) / band, 0.0, 1.0)
+            weight = np.max(t * t * (3.0 - 2.0 * t), axis=1)  # smoothstep: C¹ in the path
+        return MaskResult(index, P, radii, min_rho, path, s, weight)
 
 
 @dataclass
@@ -516,6 +538,8 @@ class PerceptionBarrier(Barrier):
                 "perception: occupancy_speed must be in (0, 1] and occupancy_floor > 0 (got "
                 f"{c.occupancy_speed}, {c.occupancy_floor})"
             )
+        if not c.mask_band >= 0:
+            raise ConfigError(f"perception: mask_band must be >= 0 (got {c.mask_band})")
         if c.gradient == "fd":
             _check_fd_robot(robot)
         self._occ_mask = None  # VoxelMask of this step's swept volume (occupancy_weight > 0)
@@ -539,6 +563,7 @@ class PerceptionBarrier(Barrier):
         self._motion: int | None = None
         self._index = np.zeros(0, dtype=np.int64)
         self._w_color = np.zeros(0)  # [M] weights of the masked set
+        self._w_mask = np.zeros(0)  # [M] their membership (the soft mask)
         self._w_opacity = np.zeros(0)
         self._sigma = np.zeros(0)
 
@@ -605,9 +630,11 @@ class PerceptionBarrier(Barrier):
         self._occ_mask = self.swept_mask(ctx, m)
         idx = m.index
         self._index = idx
+        w = np.ones(len(idx)) if m.weight is None else m.weight  # (set by __post_init__)
+        self._w_mask = w
         if len(idx):
-            self._w_color = np.sum(1.0 / (self.prior_color[idx] + self.lam_color), axis=1)
-            self._w_opacity = 1.0 / (self.prior_opacity[idx] + self.lam_opacity)
+            self._w_color = w * np.sum(1.0 / (self.prior_color[idx] + self.lam_color), axis=1)
+            self._w_opacity = w / (self.prior_opacity[idx] + self.lam_opacity)
         else:
             self._w_color = self._w_opacity = np.zeros(0)
         return m
@@ -792,7 +819,7 @@ class PerceptionBarrier(Barrier):
         if c.geometry_eig != "range" or len(idx) == 0:
             return np.zeros(len(idx))
         prior_range = range_prior(self.gmap.means[idx], self.prior_means[idx], position)
-        return (c.weight_depth / c.weight_rgb) / (prior_range + self.lam_means)
+        return self._w_mask * (c.weight_depth / c.weight_rgb) / (prior_range + self.lam_means)
 
     def _eig_full(self, sup: ViewSupport, T_world_cam) -> float:
         """FisherRF's EIG over every prior column of the masked Gaussians in the support
@@ -811,7 +838,9 @@ class PerceptionBarrier(Barrier):
                 precision=c.precision,
             )
         rows = sup.masked_rows
-        return float(np.sum(H[rows] / (self.prior_full[sup.ids[rows]] + self.lam_full)))
+        ids = sup.ids[rows]
+        w = self._w_mask[np.searchsorted(self._index, ids)]  # the mask is sorted
+        return float(np.sum(w[:, None] * H[rows] / (self.prior_full[ids] + self.lam_full)))
 
     def _eig_on(self, sup: ViewSupport, T_world_cam, with_grad: bool):
         from kinova_splat.camera import Camera
@@ -950,11 +979,10 @@ class PerceptionBarrier(Barrier):
                 em, _ = self._eig_on(sup, robot.camera_pose(q0 - dq), False)
                 grad[i] = (ep - em) / (2 * c.fd_eps)
             robot.update(q0)
+        kappa, dkappa, dkappa_drift = c.info_ratio, np.zeros(robot.nu), 0.0  # no fade
         if c.info_threshold_mode == "absolute":
             h = eig - c.info_threshold
-            kappa, dkappa, dkappa_drift = c.info_ratio, np.zeros(robot.nu), 0.0
         else:
-            kappa, dkappa, dkappa_drift = c.info_ratio, np.zeros(robot.nu), 0.0
             goal_mode = c.info_threshold_mode in ("goal", "goal_held")
             if goal_mode and ctx.goal is not None:
                 # the goal view's EIG over this step's mask (held fixed during the step;
