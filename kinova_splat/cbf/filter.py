@@ -135,6 +135,21 @@ documented fallback, flagged ``fallback=True``:
 The filter never returns a command it has not checked: a solved command satisfies every
 row and bound to ``feasibility_tol``; a fallback command satisfies the velocity box.
 
+Soft rows' trust (``soft_trust``, off by default: the paper's filter)
+----------------------------------------------------------------------
+A soft row is a linearisation: near a ridge of its ``h`` (the perception row near the
+view of most information, with ``h < 0`` and ξ at its cap) the QP follows its gradient to
+the edge of the input box, lands beyond the ridge, and the next gradient sends it back:
+a two-cycle of the closed loop (docs/protocol.md, "The soft row's two-cycle").  With
+``soft_trust`` each soft row's demanded rate ``b`` is capped by a trust rate, as a
+trust-region method caps a step whose model failed: the cap is inf at the first step of a
+motion and after a map update (the row's value is not comparable across them); where the
+last command promised the row a rise (``A u + L_f h > 0``) and the step delivered less
+than a quarter of it (``ρ = Δh / ((A u + L_f h)·dt) < ¼``; in the two-cycle ``ρ ≤ 0``),
+the cap becomes half the promised rate; where it delivered at least ¾, the cap doubles
+(back to inf in a few steps).  It changes soft rows only: the hard rows, their checks
+and every safety property stay as they are.
+
 >>> from kinova_splat.robot.model import RobotModel
 >>> from kinova_splat.cbf.barriers.joint_limits import JointLimitBarrier
 >>> robot = RobotModel.gen3()
@@ -207,6 +222,9 @@ class FilterConfig:
     # check are the same, later values differ in the last digits through the soft-mins'
     # warm start, below their pruning bound)
     next_state_bounds: bool = True
+    # trust region of the soft rows (module docstring, "Soft rows' trust"): False is the
+    # paper's filter
+    soft_trust: bool = False
 
 
 @dataclass(frozen=True)
@@ -309,6 +327,8 @@ class SafetyFilter:
         self._lo, self._hi = robot.control_bounds()
         self.u_lo, self.u_hi = c.velocity_scale * self._lo, c.velocity_scale * self._hi
         self._soft_barriers = [b for b in self.barriers if b.soft]
+        # the soft rows' last step (key, names, h, valid, promised rate, cap): soft_trust
+        self._trust: tuple | None = None
         self.events: list[FilterEvent] = []
         self.retries = 0  # solves that needed the cold retry
         self.relaxations = 0  # solves whose buffers were dropped after a failure
@@ -443,6 +463,11 @@ class SafetyFilter:
             frontier_distance = float(min(cues, default=np.inf))
         xi = self.slack.weight(frontier_distance) if soft.m else 0.0
         hard = self._cap_buffer_rows(hard)
+        trust = self._trust_cap(ctx, soft) if self.config.soft_trust and soft.m else None
+        if trust is not None:
+            soft = replace(soft, b=np.where(soft.valid, np.minimum(soft.b, trust), soft.b))
+        else:
+            self._trust = None
         prob = self._build(u_ref, hard, soft, xi)
         self.last_problem = prob
         try:
@@ -472,6 +497,15 @@ class SafetyFilter:
         u, delta = x[:nv].copy(), np.maximum(x[nv:], 0.0)
         if soft.m:
             self.slack.observe(delta)
+        if trust is not None:
+            self._trust = (
+                self._trust_key(ctx),
+                soft.names,
+                soft.h.copy(),
+                soft.valid.copy(),
+                soft.A @ u + self._soft_drift(values, soft.m),
+                trust,
+            )
         lam = np.maximum(-z, 0.0)  # proxsuite: z < 0 on an active lower bound
         rows = np.concatenate([hard.A @ u, soft.A @ u + delta]) - prob.l
         valid = np.concatenate([hard.valid, soft.valid])
@@ -499,6 +533,40 @@ class SafetyFilter:
             limiter,
             checks,
         )
+
+    def _soft_drift(self, values: dict[str, BarrierValue], m: int) -> np.ndarray:
+        """The soft rows' drift terms ``L_f h`` [m] (zero for rows without one, and for
+        extra soft rows given to :meth:`solve`), in the rows' order."""
+        parts = []
+        for b in self._soft_barriers:
+            v = values.get(b.label)
+            if v is not None:
+                parts.append(np.zeros(v.h.size) if v.drift is None else np.asarray(v.drift, float))
+        d = np.concatenate(parts) if parts else np.zeros(0)
+        return np.concatenate([d, np.zeros(m - d.size)])
+
+    @staticmethod
+    def _trust_key(ctx: StepContext) -> tuple:
+        return (ctx.world.token, ctx.world.version, ctx.motion)
+
+    def _trust_cap(self, ctx: StepContext, soft: Constraint) -> np.ndarray:
+        """Each soft row's cap on its demanded rate this step (module docstring, "Soft
+        rows' trust"): inf at the first step of a motion or after a map update; half the
+        rate the last command promised where the step delivered less than a quarter of
+        it; the last cap doubled where it delivered at least 3/4."""
+        cap = np.full(soft.m, np.inf)
+        last = self._trust
+        if last is None or last[0] != self._trust_key(ctx) or last[1] != soft.names:
+            return cap
+        _, _, h0, valid0, promised, cap0 = last
+        cap = cap0.copy()
+        got = (soft.h - h0) / self.config.dt
+        asked = soft.valid & valid0 & (promised > 1e-9)
+        short = asked & (got < 0.25 * promised)
+        cap[short] = 0.5 * promised[short]
+        kept = asked & (got >= 0.75 * promised)
+        cap[kept] *= 2.0
+        return cap
 
     def _relaxed(self, prob: QPProblem, hard: Constraint, exc: InfeasibleQPError):
         """After a failed solve: the problem with every hard row's buffer dropped (rows
@@ -824,6 +892,7 @@ class SafetyFilter:
         the arm there for ever, so the filter returns the command of :meth:`_recovery`,
         which pushes the violated rows back toward feasibility within the velocity box.
         """
+        self._trust = None  # no command of the filter's own: nothing promised
         hv = hard.h[hard.valid]
         h_min = float(hv.min()) if hv.size else np.inf
         n_s = getattr(self, "_n_safety", hard.m)
