@@ -276,6 +276,18 @@ def _pair_rho(means, cs, j, p, r):
     return np.sqrt(ex * ex + ey * ey + ez * ez) - cs[j] - r
 
 
+MAX_VOXELS = 8e6  # the largest dense grid an index builds
+
+
+def grid_cell(lo: np.ndarray, hi: np.ndarray, cell: float) -> float:
+    """The finest ``cell · 1.5^k`` (k = 0, 1, …) whose grid over the box ``[lo, hi]`` has at
+    most :data:`MAX_VOXELS` voxels: a spread-out map coarsens its grid instead of allocating
+    gigabytes."""
+    while np.prod(np.floor((hi - lo) / cell) + 1) > MAX_VOXELS:
+        cell *= 1.5
+    return cell
+
+
 class _Grid:
     """One dense voxel grid (CSR over voxels) of a fixed set of Gaussians."""
 
@@ -295,9 +307,7 @@ class _Grid:
             return
         lo = means.min(axis=0) - 1e-6
         hi = means.max(axis=0) + 1e-6
-        # keep the dense grid at most ~8e6 voxels
-        while np.prod(np.floor((hi - lo) / cell) + 1) > 8e6:
-            cell *= 1.5
+        cell = grid_cell(lo, hi, cell)
         dims = (np.floor((hi - lo) / cell) + 1).astype(np.int64)
         ijk = np.floor((means - lo) / cell).astype(np.int64)
         np.clip(ijk, 0, dims - 1, out=ijk)
