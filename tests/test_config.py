@@ -81,7 +81,7 @@ def test_shelf_config_round_trips_through_json():
     assert back.mapper.fisher_resolution == (40, 30) and back.region_lower == cfg.region_lower
     perception = back.barriers["splat_cbf"][-1]
     assert isinstance(perception, BarrierSpec) and perception.name == "perception"
-    assert perception.params == {"threads": None}
+    assert perception.params == {"mask_band": 0.05, "threads": None}
     assert [s.name for s in back.barriers["safety_only"]] == [
         s.name for s in cfg.barriers["safety_only"]
     ]
@@ -182,7 +182,7 @@ def test_set_nested_fields_tuples_and_json_values():
         ],
     )
     assert new.filter.velocity_scale == 0.5 and cfg.filter.velocity_scale != 0.5  # a copy
-    assert cfg.barriers["splat_cbf"][-1].params == {}
+    assert "threads" not in cfg.barriers["splat_cbf"][-1].params
     assert new.region_lower == (0.6, -0.3, 0.1) and new.mapper.fisher_resolution == (20, 30)
     assert new.barriers["splat_cbf"][-1].params["threads"] is None
     assert new.filter.next_state_check is False and new.slack_mode == "hard"

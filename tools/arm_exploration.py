@@ -53,6 +53,14 @@ KEYS = (
 )
 
 
+def _value(text: str):
+    """A ``--perception`` value: JSON (numbers, true, lists) or else the string itself."""
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
 def configure(a) -> ShelfConfig:
     if a.quick:  # the smoke size of tests/experiments/test_paired.py
         cfg = quick_config() if a.scene is None else quick_config(a.scene)
@@ -63,6 +71,9 @@ def configure(a) -> ShelfConfig:
     if a.start_clearance is not None:
         cfg.start_clearance = a.start_clearance
     cfg.self_filter = not a.no_self_filter
+    for kv in a.filter:
+        key, _, val = kv.partition("=")
+        setattr(cfg.filter, key, _value(val))
     if a.start_views is not None:
         cfg.n_start_views = a.start_views
     for specs in cfg.barriers.values():
@@ -76,7 +87,28 @@ def configure(a) -> ShelfConfig:
                 sp.params = dict(sp.params or {}, occupancy_weight=a.occupancy_weight)
                 if a.threshold_mode is not None:
                     sp.params["info_threshold_mode"] = a.threshold_mode
+                for kv in a.perception:
+                    key, _, val = kv.partition("=")
+                    sp.params[key] = _value(val)
     return cfg
+
+
+def churn(steps: list[dict]) -> None:
+    """How much the perception row's reference moves from one step to the next (the goal
+    mode's I_ref is the goal view's EIG over the mask that follows the command) and how
+    often h_p changes sign: the perception row's share of a chatter."""
+    ref = np.array([s.get("eig_ref", np.nan) for s in steps], float)
+    hp = np.array([s.get("h_p", np.nan) for s in steps], float)
+    ok = np.isfinite(ref[1:]) & np.isfinite(ref[:-1]) & (ref[:-1] > 0)
+    jump = np.abs(np.diff(ref))[ok] / ref[:-1][ok]
+    both = np.isfinite(hp[1:]) & np.isfinite(hp[:-1])
+    flips = int(np.sum(np.sign(hp[1:][both]) != np.sign(hp[:-1][both])))
+    if jump.size:
+        print(
+            f"perception row: I_ref step change median {100 * np.median(jump):.1f} %, "
+            f"p90 {100 * np.quantile(jump, 0.9):.1f} %; h_p sign flips {flips} of "
+            f"{int(both.sum())} steps"
+        )
 
 
 def what_held(run: ShelfRun) -> None:
@@ -147,10 +179,24 @@ def main(argv=None) -> None:
         "--threshold-mode", default=None, help="the perception row's info_threshold_mode"
     )
     p.add_argument("--occupancy-weight", type=float, default=0.0)
+    p.add_argument(
+        "--perception",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a PerceptionConfig field of the Splat-CBF row (repeatable), e.g. mask_band=0.05",
+    )
     p.add_argument("--looks", type=int, default=0)
     p.add_argument("--no-self-filter", action="store_true")
     p.add_argument("--start-views", type=int, default=None, help="n_start_views (default 6)")
     p.add_argument("--start-clearance", type=float, default=None, help="[m] (default 0.06)")
+    p.add_argument(
+        "--filter",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a FilterConfig field (repeatable), e.g. soft_trust=true",
+    )
     p.add_argument(
         "--probe-task", type=int, default=0, help="IK probe of the task pose from N random seeds"
     )
@@ -184,6 +230,7 @@ def main(argv=None) -> None:
         f"occupancy term: median I_occ {np.median(occ) if occ else float('nan'):.2f} nats; "
         f"wall {time.time() - t0:.1f} s"
     )
+    churn(run.steps)
     what_held(run)
     if a.probe_task:
         probe_task(run, cfg, a.probe_task)

@@ -154,10 +154,14 @@ SAFETY_ONLY: tuple[BarrierSpec, ...] = (
     BarrierSpec("singularity"),
     BarrierSpec("environment"),
     BarrierSpec("halfspace"),  # the scene's known planes (the floor)
-    # space no frame has seen free is an obstacle (not in the paper; drop it to reproduce it)
-    BarrierSpec("unknown_space"),
+    # space no frame has seen free is an obstacle (not in the paper; drop it to reproduce it):
+    # each moving sphere's three nearest obstacle cubes (docs/barriers.md, "The k nearest
+    # cubes"; the composite soft-min row chattered at the edge of known space)
+    BarrierSpec("unknown_space", {"mode": "nearest", "nearest_k": 3}),
 )
-SPLAT_CBF: tuple[BarrierSpec, ...] = (*SAFETY_ONLY, BarrierSpec("perception"))
+# the perception row with the soft mask (its band half the mask's smallest ball radius,
+# r_min = 0.1 m; docs/protocol.md, "Soft mask"; mask_band = 0 is the paper's mask)
+SPLAT_CBF: tuple[BarrierSpec, ...] = (*SAFETY_ONLY, BarrierSpec("perception", {"mask_band": 0.05}))
 
 DEFAULT_BARRIERS: dict[str, tuple[BarrierSpec, ...]] = {
     "safety_only": SAFETY_ONLY,

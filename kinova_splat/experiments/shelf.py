@@ -150,7 +150,9 @@ class ShelfConfig:
     slack_mode: str = "adaptive"
     xi_fixed: float = 10.0
     mapper: MapperConfig = field(default_factory=MapperConfig)
-    filter: FilterConfig = field(default_factory=FilterConfig)
+    # the soft rows' trust region is on (docs/protocol.md, "The soft row's two-cycle"); the
+    # paper preset turns it off
+    filter: FilterConfig = field(default_factory=lambda: FilterConfig(soft_trust=True))
     # the barriers of each controller (name -> list of barrier specs; the QP's row order)
     barriers: dict[str, list[BarrierSpec]] = field(
         default_factory=lambda: {name: default_specs(name) for name in DEFAULT_BARRIERS}

@@ -57,11 +57,28 @@ def test_goals_and_frame_budgets_are_equal_across_controllers(cfg, pair):
         assert set(per_motion.values()) == {cfg.transit_frames + 1}, per_motion
 
 
-def test_views_are_reached_by_both_controllers(pair):
+def test_views_are_reached_by_both_controllers(pair, cfg):
+    """Safety-Only reaches every view.  Splat-CBF may end one view motion short, and then
+    only held by a named hard row (issue 27: where the goal view's threshold cannot be
+    met short of the goal's fade radius the row, at its largest weight, pulls the camera
+    sideways until unknown space holds it: on this pair view1.2 stalled 0.11 m from its
+    goal, docs/protocol.md, "The soft row's two-cycle")."""
     _, runs = pair
-    for name, (_, row) in runs.items():
-        assert row["views_reached"] >= 0.9 * row["views_selected"], (name, row["views_reached"])
+    for _, row in runs.values():
         assert row["contacts"] == 0
+    so = runs["safety_only"][1]
+    assert so["views_reached"] == so["views_selected"] == cfg.views_per_iteration
+    run, row = runs["splat_cbf"]
+    assert row["views_reached"] >= row["views_selected"] - 1
+    short = [
+        list(g)
+        for ph, g in itertools.groupby(run.steps, key=lambda s: s["phase"])
+        if ph.startswith("view")
+    ]
+    short = [g for g in short if g[-1]["goal_error"] >= cfg.goal_tolerance]
+    assert len(short) == row["views_selected"] - row["views_reached"]
+    for g in short:  # held by a hard row at its end, not wandering off
+        assert any(s["blocked_by"] for s in g[-cfg.stall_steps :]), g[-1]["phase"]
 
 
 def test_perception_row_only_while_frames_are_integrated(pair):

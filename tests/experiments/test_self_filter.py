@@ -107,4 +107,8 @@ def test_episode_specs_carry_the_unknown_space_mode(robot):
     assert [s.name for s in specs] == ["joint_limits", "unknown_space"]
     bars = build_barriers(specs, robot, SceneInfo())
     assert bars[1].mode == "nearest" and bars[1].n_rows() > 1
-    assert build_barriers(specs_of("unknown_space"), robot, SceneInfo())[0].mode == "composite"
+    # the controllers' default row: each sphere's three nearest cubes
+    (default,) = build_barriers(specs_of("unknown_space"), robot, SceneInfo())
+    assert default.mode == "nearest" and default.nearest_k == 3
+    (composite,) = build_barriers(specs_of("unknown_space", "composite"), robot, SceneInfo())
+    assert composite.mode == "composite"

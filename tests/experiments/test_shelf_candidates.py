@@ -1,10 +1,13 @@
 """Candidate views with a feasible filtered approach (shelf protocol, unknown-space row on):
 every candidate is in known-free space, and the simulated, filtered motion reaches it."""
 
+import copy
+
 import numpy as np
 import pytest
 
 from kinova_splat.cbf.interface import StepContext
+from kinova_splat.cbf.registry import BarrierSpec
 from kinova_splat.experiments.shelf import (
     ShelfRun,
     derived_start_views,
@@ -95,15 +98,31 @@ def test_task_pose_looks_at_the_target_from_the_robot_side(scene):
 
 def test_start_views_around_the_robot_open_a_cramped_scene():
     """On test/side_wall the capsule start views (``start_view_shell = 0``) see nothing
-    beside the links, so from ``home`` no filtered approach leaves the start pose: the plan
-    keeps no candidate, the run selects no view and its row says so (``candidates_kept``).
-    Without the unknown-space row the same sampling keeps candidates: it is that row, not
-    the sampling, that holds the arm.  With the protocol's start views around the robot
-    (the default ``start_view_shell``) the plan keeps candidates in known-free space and the
-    run reaches its views without contact."""
+    beside the links, so under the composite unknown-space row no filtered approach leaves
+    the start pose from ``home``: the plan keeps no candidate, the run selects no view and
+    its row says so (``candidates_kept``).  Without the unknown-space row the same sampling
+    keeps candidates: it is that row, not the sampling, that holds the arm.  The default
+    row (each sphere's three nearest cubes, not the soft-min over every cube near it) lets
+    the arm move in the thin known-free space the capsule views and its own body opened,
+    and it reaches its views without contact.  With the protocol's start views around the
+    robot (the default ``start_view_shell``) the plan keeps candidates in known-free space
+    and the run reaches its views without contact."""
     capsule = quick_config("scenes/test/side_wall.xml")
     capsule.heldout_views = 1
     capsule.start_view_shell, capsule.start_view_candidates = 0.0, 0
+    nearest = plan_goals("random", 0, capsule)
+    assert nearest.n_goals == capsule.views_per_iteration
+    row = ShelfRun("random", "safety_only", 0, capsule).run(plan=nearest)
+    assert row["views_reached"] == row["views_selected"] == capsule.views_per_iteration
+    assert row["contacts"] == 0
+    capsule = copy.deepcopy(capsule)
+    capsule.barriers = {
+        k: [
+            BarrierSpec(b.name, {"mode": "composite"}) if b.name == "unknown_space" else b
+            for b in v
+        ]
+        for k, v in capsule.barriers.items()
+    }
     plan = plan_goals("random", 0, capsule)
     assert plan.n_goals == 0 and [len(c) for c in plan.candidates] == [0]
     row = ShelfRun("random", "safety_only", 0, capsule).run(plan=plan)
