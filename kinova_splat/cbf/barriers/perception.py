@@ -122,8 +122,17 @@ Two documented changes, neither altering the paper's semantics ``h_p = I − I_c
   ``"relative"``, kept as an alias): ``I_ref`` is reset at every map update and at the start
   of every motion, so every segment starts satisfied (``κ < 1``) and the row only slows the
   loss of the current view's information; it never asks for new information (measured
-  against ``"run"`` in docs/protocol.md).  ``"absolute"``: ``h_p = EIG − info_threshold``
-  in EIG units (the paper's form with a hand-set number).
+  against ``"run"`` in docs/protocol.md).  ``"reachable"``: ``I_ref`` is the best EIG,
+  over this step's mask, of the current view and the four views the camera reaches within
+  the horizon by turning about its x and y axes (:meth:`PerceptionBarrier.turn_angles`,
+  the occupancy term's reachable set below), held fixed during the step, and ``κ`` fades
+  within ``goal_radius`` of the goal as in ``"goal"``.  The threshold is attainable by
+  construction: the best of those views meets it (``EIG ≥ κ I_ref``), so the row asks for
+  a turn toward more information within reach, never for the goal view's information far
+  from the goal; ``h_p`` lies in ``[−κ, 1 − κ]`` and is ``1 − κ`` at a view that is best
+  among its neighbours.  Four more EIG evaluations (no gradient) a step.
+  ``"absolute"``: ``h_p = EIG − info_threshold`` in EIG units (the paper's form with a
+  hand-set number).
 
 Occupancy information (``occupancy_weight`` ω > 0; issue 27).  The Gaussian EIG scores
 Gaussians that exist; unknown space holds none.  With ω > 0 and an occupancy grid in the
@@ -212,7 +221,7 @@ from kinova_splat.splat.info.fisher import range_prior, relative_damping
 from kinova_splat.splat.render import NEAR
 
 GEN3_WRIST_FOVY = 41.83792730009236  # [deg] the Gen3 wrist camera (robots/kinova_gen3/gen3.xml)
-THRESHOLD_MODES = ("goal", "goal_held", "run", "motion", "relative", "absolute")
+THRESHOLD_MODES = ("goal", "goal_held", "reachable", "run", "motion", "relative", "absolute")
 H_SCALES = ("bounded", "reference")  # h_p's divisor: max(I_ref, EIG, ref_floor) | I_ref
 
 
@@ -233,7 +242,8 @@ class PerceptionConfig:
     # falls smoothly from 1 at a ball's radius to 0 at radius + mask_band; 0: the paper's
     # binary mask
     mask_band: float = 0.0
-    info_threshold_mode: str = "goal"  # goal | goal_held | run | motion (relative) | absolute
+    # goal | goal_held | reachable | run | motion (relative) | absolute
+    info_threshold_mode: str = "goal"
     info_ratio: float = 0.8  # κ of the "goal", "run" and "motion" modes
     goal_radius: float = 0.1  # [m] "goal" mode: κ fades linearly to 0 within this of the goal
     info_threshold: float = 0.0  # I_c of the absolute mode (EIG units)
@@ -715,6 +725,15 @@ class PerceptionBarrier(Barrier):
                 out.append(T @ pin.exp6(pin.Motion(xi)).homogeneous)
         return out
 
+    def reachable_reference(self, robot, T_world_cam, eig_here: float) -> float:
+        """``I_ref`` of the ``"reachable"`` mode: the largest EIG, over this step's mask, of
+        the current view (``eig_here``) and the four views turned by :meth:`turn_angles`
+        (:meth:`reachable_views`), the views the camera can reach within the horizon."""
+        best = float(eig_here)
+        for V in self.reachable_views(T_world_cam, self.turn_angles(robot)):
+            best = max(best, float(self.eig(V)[0]))
+        return best
+
     def _occupancy_part(self, ctx, T, kappa, dkappa, dkappa_drift, camera_drift):
         """The occupancy share of ``h_p`` (module docstring, "Occupancy information"):
         ``h_occ = (I_occ − κ I_occ,ref) / max(I_occ,ref, I_occ, floor)`` with ``I_occ,ref``
@@ -984,7 +1003,13 @@ class PerceptionBarrier(Barrier):
             h = eig - c.info_threshold
         else:
             goal_mode = c.info_threshold_mode in ("goal", "goal_held")
-            if goal_mode and ctx.goal is not None:
+            if c.info_threshold_mode == "reachable":
+                # the best view within reach over this step's mask (held fixed during the
+                # step): attainable by construction, κ fades at the goal as in "goal"
+                self.reference = self.reachable_reference(robot, T, float(eig))
+                if ctx.goal is not None:
+                    kappa, dkappa, dkappa_drift = self._goal_fade(robot, T, ctx.goal)
+            elif goal_mode and ctx.goal is not None:
                 # the goal view's EIG over this step's mask (held fixed during the step;
                 # "goal_held": over the mask of the first step after a map update or a
                 # motion's start, held until the next); the bounded scale floors only the
