@@ -25,6 +25,7 @@ import numpy as np
 
 from kinova_splat.cbf.barriers.unknown_space import MODES
 from kinova_splat.cbf.interface import StepContext
+from kinova_splat.config import apply_overrides
 from kinova_splat.experiments.shelf import ShelfConfig, ShelfRun, plan_goals, quick_config
 
 KEYS = (
@@ -53,14 +54,6 @@ KEYS = (
 )
 
 
-def _value(text: str):
-    """A ``--perception`` value: JSON (numbers, true, lists) or else the string itself."""
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
-
-
 def configure(a) -> ShelfConfig:
     if a.quick:  # the smoke size of tests/experiments/test_paired.py
         cfg = quick_config() if a.scene is None else quick_config(a.scene)
@@ -71,9 +64,6 @@ def configure(a) -> ShelfConfig:
     if a.start_clearance is not None:
         cfg.start_clearance = a.start_clearance
     cfg.self_filter = not a.no_self_filter
-    for kv in a.filter:
-        key, _, val = kv.partition("=")
-        setattr(cfg.filter, key, _value(val))
     if a.start_views is not None:
         cfg.n_start_views = a.start_views
     for specs in cfg.barriers.values():
@@ -87,10 +77,10 @@ def configure(a) -> ShelfConfig:
                 sp.params = dict(sp.params or {}, occupancy_weight=a.occupancy_weight)
                 if a.threshold_mode is not None:
                     sp.params["info_threshold_mode"] = a.threshold_mode
-                for kv in a.perception:
-                    key, _, val = kv.partition("=")
-                    sp.params[key] = _value(val)
-    return cfg
+    # the run configuration's own overrides (typed, checked: docs/configuration.md)
+    overrides = [f"filter.{kv}" for kv in a.filter]
+    overrides += [f"barriers.splat_cbf.perception.{kv}" for kv in a.perception]
+    return apply_overrides(cfg, [*overrides, *a.set])
 
 
 def churn(steps: list[dict]) -> None:
@@ -196,6 +186,13 @@ def main(argv=None) -> None:
         default=[],
         metavar="KEY=VALUE",
         help="a FilterConfig field (repeatable), e.g. soft_trust=true",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="any run-configuration field, as kinova-splat compare --set (applied last)",
     )
     p.add_argument(
         "--probe-task", type=int, default=0, help="IK probe of the task pose from N random seeds"

@@ -294,7 +294,8 @@ class MaskResult:
     min_rho: np.ndarray  # [B]
     path: np.ndarray | None = None  # [H+1, 3] predicted camera positions
     stretch: float = 1.0  # factor s applied to u_ref in the rollout
-    weight: np.ndarray | None = None  # [M] membership in (0, 1] (None: 1 each, binary mask)
+    # [M] membership in (0, 1] (None: 1 each, the binary mask)
+    weight: np.ndarray = None  # type: ignore[assignment]
 
     def __post_init__(self) -> None:
         if self.path is None:
@@ -350,11 +351,11 @@ class TrajectoryMask:
         if len(index) > c.max_masked:  # keep those nearest to the path
             dist = np.min(np.linalg.norm(means[index, None] - P[None], axis=2), axis=1)
             index = np.sort(index[np.argsort(dist)[: c.max_masked]])
-        weight = None
-        if band > 0 and len(index):
-            D = np.linalg.norm(means[index, None] - P[None], axis=2)  # [M, B]
-            t = np.clip((radii[None] + band - D) / band, 0.0, 1.0)
-            weight = np.max(t * t * (3.0 - 2.0 * t), axis=1)  # smoothstep: C¹ in the path
+        if band == 0 or len(index) == 0:  # the binary mask: weight 1 each
+            return MaskResult(index, P, radii, min_rho, path, s)
+        D = np.linalg.norm(means[index, None] - P[None], axis=2)  # [M, B]
+        t = np.clip((radii[None] + band - D) / band, 0.0, 1.0)
+        weight = np.max(t * t * (3.0 - 2.0 * t), axis=1)  # smoothstep: C¹ in the path
         return MaskResult(index, P, radii, min_rho, path, s, weight)
 
 
@@ -640,8 +641,7 @@ class PerceptionBarrier(Barrier):
         self._occ_mask = self.swept_mask(ctx, m)
         idx = m.index
         self._index = idx
-        w = np.ones(len(idx)) if m.weight is None else m.weight  # (set by __post_init__)
-        self._w_mask = w
+        w = self._w_mask = m.weight
         if len(idx):
             self._w_color = w * np.sum(1.0 / (self.prior_color[idx] + self.lam_color), axis=1)
             self._w_opacity = w / (self.prior_opacity[idx] + self.lam_opacity)
