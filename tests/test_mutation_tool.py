@@ -88,3 +88,21 @@ def test_clear_stopped_forgets_only_the_results_without_a_verdict(tmp_path):
     got = json.loads(meta.read_text())["exit_code_by_key"]
     assert got == {**codes, "a": None, "f": None, "b": None}
     assert t.clear_stopped(tmp_path) == 0
+
+
+def test_a_results_file_cut_short_is_removed_with_its_mutated_copy(tmp_path, capsys):
+    """A run killed while mutmut wrote a file's results leaves truncated JSON: the next run
+    must not stop on it, and must run that file's mutants again (copy and results gone),
+    keeping the other files' verdicts."""
+    import json
+
+    t = _tool()
+    (tmp_path / "pkg").mkdir()
+    cut, ok = tmp_path / "pkg" / "a.py.meta", tmp_path / "pkg" / "b.py.meta"
+    (tmp_path / "pkg" / "a.py").write_text("x = 1\n")
+    cut.write_text('{"exit_code_by_key": {"k": 1, "j"')
+    ok.write_text(json.dumps({"exit_code_by_key": {"m": -15, "n": 1}}))
+    assert t.clear_stopped(tmp_path) == 1
+    assert not cut.exists() and not (tmp_path / "pkg" / "a.py").exists()
+    assert json.loads(ok.read_text())["exit_code_by_key"] == {"m": None, "n": 1}
+    assert "a.py.meta: unreadable" in capsys.readouterr().err

@@ -293,10 +293,20 @@ def clear_stopped(mutants: Path = ROOT / "mutants", codes_to_clear=(-15,)) -> in
     """Forget the results of workers stopped without a verdict (exit -15: SIGTERM, sent
     when a run is interrupted; with ``codes_to_clear`` also others, e.g. 33, "no tests")
     so that the next ``mutmut run`` runs them again; mutmut resumes only mutants without a
-    result.  Returns how many were cleared."""
+    result.  Returns how many were cleared.  A results file cut short (a run killed while
+    writing it) is removed with its mutated copy, so that the next run makes that file's
+    mutants again and runs them all."""
     n = 0
     for meta in sorted(mutants.rglob("*.meta")):
-        data = json.loads(meta.read_text("utf-8"))
+        try:
+            data = json.loads(meta.read_text("utf-8"))
+        except json.JSONDecodeError:
+            print(
+                f"{meta}: unreadable (cut short); removed, its mutants run again", file=sys.stderr
+            )
+            meta.unlink()
+            meta.with_suffix("").unlink(missing_ok=True)  # pkg/m.py.meta -> pkg/m.py
+            continue
         codes = data.get("exit_code_by_key", {})
         stopped = [k for k, v in codes.items() if v in codes_to_clear]
         if stopped:
