@@ -99,6 +99,14 @@ def softmin_scale_bound(
     """
     lam = np.ascontiguousarray(lam, dtype=np.float64)
     sums = np.ascontiguousarray(sums, dtype=np.float64)
+    if lam.shape != sums.shape or not np.isfinite(lam).all():
+        # (a NaN bound fails every comparison of the bisection: it would prove the full box)
+        from kinova_splat.errors import ShapeError
+
+        raise ShapeError(
+            f"softmin_scale_bound: lam must be finite, one per sphere of sums {sums.shape} "
+            f"(got shape {lam.shape})"
+        )
     return float(_softmin_scale_kernel(U, sums, pruned, prune_error, lam, beta, tol, iters))
 
 
