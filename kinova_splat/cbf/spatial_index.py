@@ -282,10 +282,17 @@ MAX_VOXELS = 8e6  # the largest dense grid an index builds
 def grid_cell(lo: np.ndarray, hi: np.ndarray, cell: float) -> float:
     """The finest ``cell · 1.5^k`` (k = 0, 1, …) whose grid over the box ``[lo, hi]`` has at
     most :data:`MAX_VOXELS` voxels: a spread-out map coarsens its grid instead of allocating
-    gigabytes."""
-    while np.prod(np.floor((hi - lo) / cell) + 1) > MAX_VOXELS:
+    gigabytes.  A box or cell that is not finite (or a cell ≤ 0) is a :class:`ShapeError`;
+    for any other the loop ends within 200 coarsenings (1.5²⁰⁰ ≈ 1e35)."""
+    if not (np.isfinite(lo).all() and np.isfinite(hi).all() and np.isfinite(cell) and cell > 0):
+        from kinova_splat.errors import ShapeError
+
+        raise ShapeError(f"grid_cell: need a finite box and cell > 0, got {lo}, {hi}, {cell}")
+    for _ in range(200):
+        if np.prod(np.floor((hi - lo) / cell) + 1) <= MAX_VOXELS:
+            return cell
         cell *= 1.5
-    return cell
+    raise AssertionError("unreachable: a finite box fits 200 coarsenings")  # pragma: no cover
 
 
 class _Grid:
