@@ -285,7 +285,9 @@ def report(out: Path, wall: float | None = None) -> int:
     print(f"report: {out / 'report.md'}")
     stale = [e for e in entries if e["reason"] not in used]
     if stale:
-        print(f"note: {len(stale)} listed reasons matched no survivor (killed since?)")
+        print(f"note: {len(stale)} listed reasons matched no survivor (killed since?):")
+        for e in stale:
+            print(f"  {e['file']} {e['function']}: {e['match']!r}")
     return 1 if unexplained else 0
 
 
