@@ -64,7 +64,12 @@ from kinova_splat.cbf.nominal import NominalController
 from kinova_splat.cbf.registry import SAFETY_ONLY, BarrierSpec, SceneInfo
 from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
 from kinova_splat.experiments.evaluation import true_clearance
-from kinova_splat.experiments.shelf import mark_body_free, mark_start_volume, scene_planes
+from kinova_splat.experiments.shelf import (
+    mark_body_free,
+    mark_installation_volume,
+    mark_start_volume,
+    scene_planes,
+)
 from kinova_splat.experiments.start_views import make_grid, shoulder_point, start_views
 from kinova_splat.metrics import reversal_share
 from kinova_splat.sim.shelf_env import ShelfEnv
@@ -236,6 +241,7 @@ def run_episode(
     start_clearance: float = 0.06,
     trace: bool = False,
     self_filter: bool = True,
+    installation_states: tuple = ("vertical",),
 ) -> dict:
     """One episode (see the module docstring); returns a flat dict of counts.
 
@@ -247,12 +253,14 @@ def run_episode(
     ``min_clearance`` [m] (true, from MuJoCo), ``min_h_<label>`` of every hard barrier,
     ``fallback_steps``, ``blocked_steps``, ``final_goal_error`` [m], ``reversal_share``
     (the camera's reversing steps, :func:`~kinova_splat.metrics.reversal_share`),
-    ``camera_path_m`` (the camera's path length [m]), ``wall_s``, ``cpu_s``
+    ``camera_path_m`` (the camera's path length [m]), ``installation_marked``, ``wall_s``, ``cpu_s``
     (process CPU time), ``map_s`` (wall time of the mapping), ``start_views``.
     ``filter_overrides``: other :class:`FilterConfig` fields (default: today's defaults).
     With ``unknown_space`` among ``specs`` the robot's volume at every start view and at the
     start configuration (spheres inflated by ``start_clearance``) and the scene's
-    ``known_free`` boxes are marked known free (:func:`~.shelf.mark_start_volume`), and
+    ``known_free`` boxes are marked known free (:func:`~.shelf.mark_start_volume`), so is
+    its volume at ``installation_states`` where the scene keeps them clear
+    (:func:`~.shelf.mark_installation_volume`; the row's ``installation_marked``), and
     (``self_filter``) at every step without a contact the voxels the spheres occupy
     (:func:`~.shelf.mark_body_free`).
 
@@ -292,6 +300,9 @@ def run_episode(
         frames += 1
 
     known = any(sp.name == "unknown_space" for sp in specs)
+    installed = (
+        mark_installation_volume(env, grid, installation_states, start_clearance) if known else []
+    )
     for i, q in enumerate(views):
         env.reset(q)
         if known:  # the robot stood here: its volume is known free
@@ -401,6 +412,7 @@ def run_episode(
         "reached": bool(reached),
         "frames": frames,
         "start_views": len(views),
+        "installation_marked": ";".join(installed),
         "gaussians": len(mapper.gmap),
         **out,
         "contact_geoms": ";".join(sorted(geoms)),

@@ -41,6 +41,7 @@ quality are returned as lists of dicts (the comparison writes them to CSV).
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -73,6 +74,8 @@ from kinova_splat.nbv.candidates import solve_camera_ik
 from kinova_splat.sim.shelf_env import DEFAULT_SCENE, ShelfEnv
 from kinova_splat.splat.mapping import MapperConfig, OnlineMapper
 from kinova_splat.splat.mapping.occupancy import OccupancyGrid
+
+log = logging.getLogger(__name__)
 
 CONTROLLERS = tuple(DEFAULT_BARRIERS)  # ("safety_only", "splat_cbf")
 KNOWN_SPACE_VOXEL = 0.02  # [m] occupancy voxel when the unknown-space row is on
@@ -123,6 +126,13 @@ class ShelfConfig:
     # the robot's own volume at each start configuration, inflated by this clearance [m], is
     # known free (the scene contract of docs/scenes.md, "Known space": checked at start)
     start_clearance: float = 0.06
+    # with the unknown-space row: named robot configurations (robots/*/robot.toml,
+    # [configurations]) whose volume, inflated by start_clearance, is known free too, as a
+    # start configuration's is: the posture the robot's installation keeps clear (Kinova's
+    # zero, the arm upright).  A scene where it has less than start_clearance of clearance
+    # does not get it (logged, ``installation_marked`` in results.jsonl): docs/protocol.md,
+    # "The installation volume"
+    installation_states: tuple = ("vertical",)
     # with the unknown-space row: a wrist frame is integrated into the occupancy grid (not
     # the Gaussian map) every grid_every control steps of a motion, so the known-free space
     # grows as the camera moves (0: only at the captures)
@@ -212,6 +222,33 @@ def mark_start_volume(env: ShelfEnv, grid, start_clearance: float, boxes: bool =
     if boxes:
         for c, half, R in known_free_boxes(env.model):
             grid.mark_free_box(c, half, R)
+
+
+def mark_installation_volume(env: ShelfEnv, grid, names, start_clearance: float) -> list[str]:
+    """Mark known free the robot's volume at each named configuration in ``names``
+    (``robot.toml``'s ``[configurations]``), its spheres inflated by ``start_clearance``:
+    the postures the robot's installation keeps clear, under the start volume's rule
+    (:func:`mark_start_volume`, without the scene's boxes).  A posture with less than
+    ``start_clearance`` of true clearance in this scene is skipped with a logged warning
+    (the installation does not keep it clear: an overhang above the mount).  Returns the
+    names marked; leaves the robot at the last configuration tried."""
+    marked = []
+    for name in names:
+        env.reset(env.robot.configuration(name))
+        clearance = true_clearance(env, distmax=start_clearance + 0.05)
+        if clearance < start_clearance:
+            log.warning(
+                "%s: installation state %r has %.3f m of clearance (< start_clearance "
+                "%.3f m): its volume is not marked known free",
+                Path(env.scene_path).name,
+                name,
+                clearance,
+                start_clearance,
+            )
+            continue
+        mark_start_volume(env, grid, start_clearance, boxes=False)
+        marked.append(str(name))
+    return marked
 
 
 def mark_body_free(robot, grid, q, in_contact: bool) -> int:
@@ -600,6 +637,7 @@ class ShelfRun:
             else OccupancyGrid()
         )
         self._boxes_marked = False
+        self.installation_marked: list[str] | None = None  # mark_installation_volume
         self.selector = make_selector(selector, seed=seed)
         ccfg = ControllerConfig(
             barriers=cfg.barriers[controller],
@@ -868,6 +906,10 @@ class ShelfRun:
     def initial_map(self) -> None:
         """Capture the start views (teleported) and return the arm to home."""
         env = self.env
+        if self._known_space and self.installation_marked is None:
+            self.installation_marked = mark_installation_volume(
+                env, self.grid, self.cfg.installation_states, self.cfg.start_clearance
+            )
         for q0 in derived_start_views(env, self.cfg):
             env.reset(q0)
             if self._known_space:
@@ -1007,6 +1049,7 @@ class ShelfRun:
             if self._known_space
             else float("nan"),
             "self_filter_skipped": int(self.self_filter_skipped),
+            "installation_marked": ";".join(self.installation_marked or []),
             # look-at views of unknown space (move_with_looks): planned, reached, frames
             "look_views": len([lk for lk in self.looks if "score" in lk]),
             "look_reached": int(sum(bool(lk.get("reached")) for lk in self.looks)),
