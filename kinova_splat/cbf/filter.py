@@ -150,6 +150,16 @@ the cap becomes half the promised rate; where it delivered at least ¾, the cap 
 (back to inf in a few steps).  It changes soft rows only: the hard rows, their checks
 and every safety property stay as they are.
 
+Command rate.  With ``rate_weight`` ρ > 0 the cost also penalises the change from the
+last returned command, ``½ρ (u − u_last)ᵀ P (u − u_last)``: the QP tracks the blended
+reference ``(u_ref + ρ u_last) / (1 + ρ)`` with the same ``P`` (so the slack weight ξ
+keeps its scale).  ``u_last`` is zero at the first step of a motion (``motion`` changes)
+and after a fallback (its command).  Only the cost changes: every row, check and
+fallback is the same, so every safety property holds as without it.  Against the
+reversals at the edge of known space (docs/protocol.md, "Where Splat-CBF reverses"):
+there the active set changes at the grid frames' period, and each change moves the
+optimum from one side of the last command to the other.
+
 >>> from kinova_splat.robot.model import RobotModel
 >>> from kinova_splat.cbf.barriers.joint_limits import JointLimitBarrier
 >>> robot = RobotModel.gen3()
@@ -225,6 +235,8 @@ class FilterConfig:
     # trust region of the soft rows (module docstring, "Soft rows' trust"): False is the
     # paper's filter
     soft_trust: bool = False
+    # command-rate weight ρ (module docstring, "Command rate"): 0 is the paper's filter
+    rate_weight: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -321,6 +333,7 @@ class SafetyFilter:
             raise UnknownNameError(f"unknown speed mode {c.speed!r}; use 'adaptive' or 'fixed'")
         check_scalar("velocity_scale", c.velocity_scale, lo=0.0, lo_open=True)
         check_scalar("near_velocity_scale", c.near_velocity_scale, lo=0.0, lo_open=True)
+        check_scalar("rate_weight", c.rate_weight, lo=0.0)
         self.task_frame = c.task_frame
         if self.task_frame is not None:
             robot.frame_id(self.task_frame)
@@ -329,6 +342,8 @@ class SafetyFilter:
         self._soft_barriers = [b for b in self.barriers if b.soft]
         # the soft rows' last step (key, names, h, valid, promised rate, cap): soft_trust
         self._trust: tuple | None = None
+        # the last returned command and its motion (rate_weight)
+        self._u_last: tuple[int, np.ndarray] | None = None
         self.events: list[FilterEvent] = []
         self.retries = 0  # solves that needed the cold retry
         self.relaxations = 0  # solves whose buffers were dropped after a failure
@@ -468,7 +483,7 @@ class SafetyFilter:
             soft = replace(soft, b=np.where(soft.valid, np.minimum(soft.b, trust), soft.b))
         else:
             self._trust = None
-        prob = self._build(u_ref, hard, soft, xi)
+        prob = self._build(self._rate_target(u_ref, motion), hard, soft, xi)
         self.last_problem = prob
         try:
             try:
@@ -481,6 +496,7 @@ class SafetyFilter:
             if self.config.raise_on_failure:
                 raise
             res = self._fallback(exc, hard, soft, xi, t0, values, frontier_distance)
+            self._u_last = (motion, res.u.copy())
             return replace(res, speed_scale=scale, speed_limiter=limiter)
         nv = robot.nu
         checks = 0
@@ -493,8 +509,10 @@ class SafetyFilter:
                 if self.config.raise_on_failure:
                     raise
                 res = self._fallback(exc, hard, soft, xi, t0, values, frontier_distance)
+                self._u_last = (motion, res.u.copy())
                 return replace(res, speed_scale=scale, speed_limiter=limiter)
         u, delta = x[:nv].copy(), np.maximum(x[nv:], 0.0)
+        self._u_last = (motion, u.copy())
         if soft.m:
             self.slack.observe(delta)
         if trust is not None:
@@ -533,6 +551,17 @@ class SafetyFilter:
             limiter,
             checks,
         )
+
+    def _rate_target(self, u_ref: np.ndarray, motion: int) -> np.ndarray:
+        """The reference the QP's cost tracks: ``u_ref``, or with ``rate_weight`` ρ the blend
+        ``(u_ref + ρ u_last) / (1 + ρ)`` (module docstring, "Command rate"; ``u_last`` = 0
+        at a new motion)."""
+        rho = float(self.config.rate_weight)
+        if rho <= 0.0:
+            return u_ref
+        last = self._u_last
+        u_last = last[1] if last is not None and last[0] == motion else np.zeros_like(u_ref)
+        return (u_ref + rho * u_last) / (1.0 + rho)
 
     def _soft_drift(self, values: dict[str, BarrierValue], m: int) -> np.ndarray:
         """The soft rows' drift terms ``L_f h`` [m] (zero for rows without one, and for

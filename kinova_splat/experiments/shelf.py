@@ -41,6 +41,7 @@ quality are returned as lists of dicts (the comparison writes them to CSV).
 
 from __future__ import annotations
 
+import itertools
 import logging
 import time
 from dataclasses import asdict, dataclass, field
@@ -160,9 +161,12 @@ class ShelfConfig:
     slack_mode: str = "adaptive"
     xi_fixed: float = 10.0
     mapper: MapperConfig = field(default_factory=MapperConfig)
-    # the soft rows' trust region is on (docs/protocol.md, "The soft row's two-cycle"); the
-    # paper preset turns it off
-    filter: FilterConfig = field(default_factory=lambda: FilterConfig(soft_trust=True))
+    # the soft rows' trust region is on (docs/protocol.md, "The soft row's two-cycle") and
+    # the command-rate weight is 3 ("Where Splat-CBF reverses"); the paper preset turns
+    # both off
+    filter: FilterConfig = field(
+        default_factory=lambda: FilterConfig(soft_trust=True, rate_weight=3.0)
+    )
     # the barriers of each controller (name -> list of barrier specs; the QP's row order)
     barriers: dict[str, list[BarrierSpec]] = field(
         default_factory=lambda: {name: default_specs(name) for name in DEFAULT_BARRIERS}
@@ -306,6 +310,9 @@ def quick_config(scene: str | Path = DEFAULT_SCENE) -> ShelfConfig:
     return cfg
 
 
+_ROLLOUTS = itertools.count(1 << 40)  # motion ids of approach rollouts (never a run's)
+
+
 def approach_rollout(filt, nominal, robot, q0, T_goal, max_steps: int, tol: float, stall=10):
     """Kinematic rollout of the filtered approach toward the camera pose ``T_goal``:
     ``q ← q + u·dt`` with ``u`` the filter's command for the nominal's, until the camera is
@@ -313,9 +320,10 @@ def approach_rollout(filt, nominal, robot, q0, T_goal, max_steps: int, tol: floa
     Returns (final q, final camera position error [m], reached)."""
     q = np.array(q0, float)
     errs: list[float] = []
+    motion = next(_ROLLOUTS)  # each rollout is a motion of its own (the rate weight's reset)
     for k in range(max_steps):
         u_ref = nominal.compute(q, position=T_goal[:3, 3], rotation=T_goal[:3, :3])
-        res = filt.solve(q, u_ref)
+        res = filt.solve(q, u_ref, motion=motion)
         q = robot.check_q(q + res.u * filt.config.dt)
         robot.update(q)
         err = float(np.linalg.norm(robot.camera_pose(q)[:3, 3] - T_goal[:3, 3]))
