@@ -5,9 +5,11 @@ new motion, ρ = 0 is the paper's filter exactly, and the hard rows hold as with
 import numpy as np
 import pytest
 
+from kinova_splat.cbf.barrier import Barrier, BarrierValue
 from kinova_splat.cbf.barriers.joint_limits import JointLimitBarrier
 from kinova_splat.cbf.filter import FilterConfig, SafetyFilter
-from kinova_splat.errors import KinovaSplatError
+from kinova_splat.cbf.interface import MapView
+from kinova_splat.errors import InfeasibleQPError, KinovaSplatError
 
 
 def _filter(robot, rho, weighting="identity"):
@@ -100,3 +102,61 @@ def test_approach_rollouts_do_not_carry_a_command_over(robot):
     # equal up to the QP's tolerance (proxsuite warm-starts from the last solve)
     np.testing.assert_allclose(a[0], b[0], atol=1e-8)
     assert abs(a[1] - b[1]) < 1e-8
+
+
+class _Push(Barrier):
+    """One hard row on joint 0 with value ``h``.  At h = −1 it asks ``u₀`` for more than
+    the box allows, so the QP fails and the recovery command pushes joint 0 to the box's
+    edge (a non-zero fallback command); at a small negative h the QP is feasible."""
+
+    name = "push"
+    next_state_check = False
+
+    def __init__(self):
+        super().__init__(buffer=0.0)
+        self.h = 1.0
+
+    def n_rows(self):
+        return 1
+
+    def compute(self, ctx):
+        g = np.zeros((1, ctx.robot.nu))
+        g[0, 0] = 1.0
+        return BarrierValue(np.array([self.h]), g)
+
+
+def test_after_a_fallback_the_blend_starts_from_its_command(robot):
+    push = _Push()
+    cfg = FilterConfig(weighting="identity", speed="fixed", velocity_scale=0.3, rate_weight=2.0)
+    f = SafetyFilter(robot, [push], None, cfg, MapView())
+    q = robot.configuration("home")
+    u_ref = np.full(robot.nu, 0.05)
+    push.h = -1.0
+    fb = f.solve(q, u_ref)
+    assert fb.fallback and abs(fb.u[0]) > 0.1  # a recovery command, not the brake
+    push.h = 1.0
+    u = f.solve(q, u_ref).u
+    np.testing.assert_allclose(u, (u_ref + 2.0 * fb.u) / 3.0, atol=1e-7)
+
+
+def test_after_a_next_state_fallback_the_blend_starts_from_its_command(robot):
+    """The same when the next-state check is what fails (here forced: the check raises as
+    when no re-solve keeps h(q + u·dt) on target), outside the safe set (a recovery)."""
+    push = _Push()
+    cfg = FilterConfig(weighting="identity", speed="fixed", velocity_scale=0.3, rate_weight=2.0)
+    f = SafetyFilter(robot, [push], None, cfg, MapView())
+    q = robot.configuration("home")
+    u_ref = np.full(robot.nu, 0.05)
+    real = f._next_state
+
+    def fail(ctx, q, prob, *args):
+        raise InfeasibleQPError("next-state check failed (forced)", prob, "forced")
+
+    push.h = -0.01  # violated, but the QP can meet its rate: only the check fails
+    f._next_state = fail
+    fb = f.solve(q, u_ref)
+    assert fb.fallback and abs(fb.u[0]) > 0.1
+    f._next_state = real
+    push.h = 1.0
+    u = f.solve(q, u_ref).u
+    np.testing.assert_allclose(u, (u_ref + 2.0 * fb.u) / 3.0, atol=1e-7)
