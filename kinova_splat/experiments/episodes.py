@@ -65,6 +65,7 @@ from kinova_splat.cbf.registry import SAFETY_ONLY, BarrierSpec, SceneInfo
 from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
 from kinova_splat.experiments.evaluation import true_clearance
 from kinova_splat.experiments.shelf import (
+    INSTALLATION_STATES,
     mark_body_free,
     mark_installation_volume,
     mark_start_volume,
@@ -241,7 +242,7 @@ def run_episode(
     start_clearance: float = 0.06,
     trace: bool = False,
     self_filter: bool = True,
-    installation_states: tuple = ("vertical",),
+    installation_states: tuple = INSTALLATION_STATES,
 ) -> dict:
     """One episode (see the module docstring); returns a flat dict of counts.
 
@@ -253,8 +254,8 @@ def run_episode(
     ``min_clearance`` [m] (true, from MuJoCo), ``min_h_<label>`` of every hard barrier,
     ``fallback_steps``, ``blocked_steps``, ``final_goal_error`` [m], ``reversal_share``
     (the camera's reversing steps, :func:`~kinova_splat.metrics.reversal_share`),
-    ``camera_path_m`` (the camera's path length [m]), ``installation_marked``, ``wall_s``, ``cpu_s``
-    (process CPU time), ``map_s`` (wall time of the mapping), ``start_views``.
+    ``camera_path_m`` (the camera's path length [m]), ``installation_marked``, ``wall_s``,
+    ``cpu_s`` (process CPU time), ``map_s`` (wall time of the mapping), ``start_views``.
     ``filter_overrides``: other :class:`FilterConfig` fields (default: today's defaults).
     With ``unknown_space`` among ``specs`` the robot's volume at every start view and at the
     start configuration (spheres inflated by ``start_clearance``) and the scene's

@@ -79,6 +79,9 @@ from kinova_splat.splat.mapping.occupancy import OccupancyGrid
 log = logging.getLogger(__name__)
 
 CONTROLLERS = tuple(DEFAULT_BARRIERS)  # ("safety_only", "splat_cbf")
+# the robot configurations whose volume is known free where the scene keeps them clear
+# (mark_installation_volume; docs/protocol.md, "The installation volume")
+INSTALLATION_STATES = ("vertical",)
 KNOWN_SPACE_VOXEL = 0.02  # [m] occupancy voxel when the unknown-space row is on
 
 _START_VIEW_CACHE: dict[tuple, list[np.ndarray]] = {}
@@ -133,7 +136,7 @@ class ShelfConfig:
     # zero, the arm upright).  A scene where it has less than start_clearance of clearance
     # does not get it (logged, ``installation_marked`` in results.jsonl): docs/protocol.md,
     # "The installation volume"
-    installation_states: tuple = ("vertical",)
+    installation_states: tuple = INSTALLATION_STATES
     # with the unknown-space row: a wrist frame is integrated into the occupancy grid (not
     # the Gaussian map) every grid_every control steps of a motion, so the known-free space
     # grows as the camera moves (0: only at the captures)
@@ -202,13 +205,17 @@ def scene_planes(env: ShelfEnv) -> list[tuple[np.ndarray, float]]:
     return out
 
 
-def mark_start_volume(env: ShelfEnv, grid, start_clearance: float, boxes: bool = True) -> None:
+def mark_start_volume(
+    env: ShelfEnv, grid, start_clearance: float, boxes: bool = True, required: bool = True
+) -> float:
     """Mark known free in ``grid``: the robot's volume at its current (start) configuration,
     its spheres inflated by ``start_clearance``, and (``boxes``) the scene's declared
-    ``known_free`` boxes (docs/scenes.md, "Known space").
+    ``known_free`` boxes (docs/scenes.md, "Known space").  Returns the configuration's true
+    clearance [m] (at most ``start_clearance + 0.05``).
 
     The inflation is a precondition of the scene (the start pose has that much clearance);
-    a start configuration that violates it raises :class:`SceneFormatError`.
+    a configuration that violates it raises :class:`SceneFormatError`, or with ``required``
+    False marks nothing (the boxes neither) and returns its clearance.
     """
     from kinova_splat.errors import SceneFormatError
     from kinova_splat.sim.known_space import known_free_boxes
@@ -216,6 +223,8 @@ def mark_start_volume(env: ShelfEnv, grid, start_clearance: float, boxes: bool =
     robot = env.robot
     clearance = true_clearance(env, distmax=start_clearance + 0.05)
     if clearance < start_clearance:
+        if not required:
+            return clearance
         raise SceneFormatError(
             f"{Path(env.scene_path).name}: the robot's start configuration has "
             f"{clearance:.3f} m of clearance, less than start_clearance = {start_clearance} m "
@@ -226,6 +235,7 @@ def mark_start_volume(env: ShelfEnv, grid, start_clearance: float, boxes: bool =
     if boxes:
         for c, half, R in known_free_boxes(env.model):
             grid.mark_free_box(c, half, R)
+    return clearance
 
 
 def mark_installation_volume(env: ShelfEnv, grid, names, start_clearance: float) -> list[str]:
@@ -239,7 +249,7 @@ def mark_installation_volume(env: ShelfEnv, grid, names, start_clearance: float)
     marked = []
     for name in names:
         env.reset(env.robot.configuration(name))
-        clearance = true_clearance(env, distmax=start_clearance + 0.05)
+        clearance = mark_start_volume(env, grid, start_clearance, boxes=False, required=False)
         if clearance < start_clearance:
             log.warning(
                 "%s: installation state %r has %.3f m of clearance (< start_clearance "
@@ -250,7 +260,6 @@ def mark_installation_volume(env: ShelfEnv, grid, names, start_clearance: float)
                 start_clearance,
             )
             continue
-        mark_start_volume(env, grid, start_clearance, boxes=False)
         marked.append(str(name))
     return marked
 

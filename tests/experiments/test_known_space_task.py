@@ -58,7 +58,7 @@ def test_without_it_the_same_protocol_stops_short_limited_by_unknown_space():
 
 def test_installation_volume_is_the_inflated_spheres_at_the_named_posture():
     """The rule marks exactly what the start-volume rule marks at that posture (a fresh
-    grid each way), and nothing at a scene's start configuration changes by it."""
+    grid each way), and the upright volume reaches high above the mount."""
     env = ShelfEnv(DEFAULT_SCENE)
     a = make_grid(env, voxel=KNOWN_SPACE_VOXEL)
     assert mark_installation_volume(env, a, ("vertical",), 0.06) == ["vertical"]
