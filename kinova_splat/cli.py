@@ -218,6 +218,17 @@ def cmd_compare(args) -> int:
     return 0
 
 
+def cmd_per_motion(args) -> int:
+    """The per-motion paired protocol (kinova_splat/experiments/per_motion.py)."""
+    from kinova_splat.experiments.compare import run_per_motion
+
+    cfg = _grid_config(args, "compare")
+    if args.print_config:
+        return _print_config(cfg)
+    run_per_motion(Path(args.out) / args.name, cfg, resume=args.resume, **_scale(args))
+    return 0
+
+
 def cmd_run(args) -> int:
     """One (selector, controller, seed) run: the compare's files for a one-job grid."""
     from kinova_splat.experiments.compare import run_compare
@@ -465,6 +476,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sp.add_argument("--viz", action="store_true", help="watch live in meshcat (localhost)")
     sp.set_defaults(func=cmd_compare)
+
+    sp = sub.add_parser(
+        "per-motion",
+        help="Splat-CBF − Safety-Only per motion from shared states (docs/protocol.md)",
+    )
+    protocol_args(sp, "per_motion")
+    sp.add_argument("--selectors", default=None, help="comma list (default: every selector)")
+    sp.set_defaults(func=cmd_per_motion, controllers=None)
 
     sp = sub.add_parser("run", help="one selector/controller/seed run (compare's files)")
     protocol_args(sp, "single", grid=False)

@@ -160,6 +160,16 @@ reversals at the edge of known space (docs/protocol.md, "Where Splat-CBF reverse
 there the active set changes at the grid frames' period, and each change moves the
 optimum from one side of the last command to the other.
 
+Reference in the box.  With ``reference_in_box`` the nominal is scaled by the largest
+factor in (0, 1] that puts it inside this step's input box (the speed scale's box)
+before the cost is built, so its direction is kept.  A nominal far outside the box (the
+shelf protocol's asks 2.3 rad/s where the box near known space allows 0.39) puts the
+cost's target far away: the optimum is then the vertex of the active rows and the box
+that lies furthest along it, and as the rows of nearby unknown cells come and go the
+optimum jumps between vertices on either side of the boundary, step after step (the
+camera reversed on 17 % of the steps of test/wall_bracket, seed 0; docs/protocol.md,
+"Where Splat-CBF reverses").  Only the cost changes, as for the command rate.
+
 >>> from kinova_splat.robot.model import RobotModel
 >>> from kinova_splat.cbf.barriers.joint_limits import JointLimitBarrier
 >>> robot = RobotModel.gen3()
@@ -237,6 +247,8 @@ class FilterConfig:
     soft_trust: bool = False
     # command-rate weight ρ (module docstring, "Command rate"): 0 is the paper's filter
     rate_weight: float = 0.0
+    # scale u_ref uniformly into this step's input box before the QP (its direction kept)
+    reference_in_box: bool = False
 
 
 @dataclass(frozen=True)
@@ -483,6 +495,8 @@ class SafetyFilter:
             soft = replace(soft, b=np.where(soft.valid, np.minimum(soft.b, trust), soft.b))
         else:
             self._trust = None
+        if self.config.reference_in_box:
+            u_ref = self._into_box(u_ref)
         prob = self._build(self._rate_target(u_ref, motion), hard, soft, xi)
         self.last_problem = prob
         try:
@@ -551,6 +565,16 @@ class SafetyFilter:
             limiter,
             checks,
         )
+
+    def _into_box(self, u_ref: np.ndarray) -> np.ndarray:
+        """``u_ref`` scaled by the largest factor in (0, 1] that puts it in the input box
+        ``[u_lo, u_hi]`` (its direction kept); unchanged when it is inside."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            over = np.where(
+                u_ref > 0, u_ref / self.u_hi, np.where(u_ref < 0, u_ref / self.u_lo, 0.0)
+            )
+        r = float(np.max(over, initial=0.0))
+        return u_ref / r if r > 1.0 else u_ref
 
     def _rate_target(self, u_ref: np.ndarray, motion: int) -> np.ndarray:
         """The reference the QP's cost tracks: ``u_ref``, or with ``rate_weight`` ρ the blend

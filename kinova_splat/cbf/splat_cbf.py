@@ -176,6 +176,10 @@ class SplatCBFController:
             solve_ms=res.solve_ms,
             step_ms=(time.perf_counter() - t0) * 1e3,
             fallback=int(res.fallback),
+            # why, when it fell back: the solver's status and the action taken
+            fallback_reason=self.filter.events[-1].message
+            if res.fallback and self.filter.events
+            else "",
             next_state_resolves=int(res.next_state_resolves),
             active_hard=";".join(self._owners(hard_active)),
             perceive=int(perceive),

@@ -465,3 +465,63 @@ def run_ablation(
     if failure is not None:
         raise failure
     return path
+
+
+def run_per_motion(
+    out: str | Path, cc, resume: bool = False, workers: int = 1, cluster=None
+) -> Path:
+    """Every (selector, seed) of the :class:`CompareConfig` ``cc`` under the per-motion
+    protocol (:mod:`kinova_splat.experiments.per_motion`): the goal plans (``plans/``, as
+    ``compare``), then one job per (selector, seed) on the shared runner (local pool, Dask
+    or this process), its rows appended to ``pairs.jsonl`` as it ends (``resume``: the
+    seeds there are skipped; a failed job goes to ``failures.jsonl`` and the others go
+    on), then ``per_motion.md``.  Returns that file."""
+    from kinova_splat.experiments.per_motion import with_scene_path, write_summary
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cc = replace(cc, selectors=list(cc.selectors or available_selectors()))
+    _check_scene(cc.protocol)
+    _write_config(out, cc)
+    protocol = cc.protocol if workers <= 1 and cluster is None else with_scene_path(cc.protocol)
+    pairs_path, failures_path = out / "pairs.jsonl", out / "failures.jsonl"
+    done = set()
+    if resume:
+        kept = load_results(pairs_path)
+        pairs_path.write_text("".join(json.dumps(r) + "\n" for r in kept))
+        done = {(r["selector"], int(r["seed"])) for r in kept}
+    elif pairs_path.exists():
+        pairs_path.unlink()
+    if failures_path.exists():
+        failures_path.unlink()
+    todo = [(s, int(seed)) for seed in cc.seeds for s in cc.selectors if (s, int(seed)) not in done]
+    plans = run_plans(
+        out,
+        [(s, seed, protocol) for s, seed in todo],
+        resume=resume,
+        workers=workers,
+        cluster=cluster,
+    )
+    jobs = [
+        Job(s, "", seed, "", protocol, plans.get((s, seed)), kind="per_motion") for s, seed in todo
+    ]
+    failed = []
+
+    def on_result(res) -> None:
+        for r in res.rows:
+            append_result(pairs_path, r)
+
+    def on_failure(f) -> None:
+        log.error("per-motion %s failed on %s: %s\n%s", f.run_id, f.worker, f.error, f.traceback)
+        append_result(failures_path, f.record())
+        failed.append(f)
+
+    with tqdm(total=len(jobs), desc="per-motion seeds", unit="seed") as bar:
+        run_jobs(jobs, on_result, on_failure, workers=workers, cluster=cluster, bar=bar)
+    rows = load_results(pairs_path)
+    report = write_summary(out, rows) if rows else None
+    if failed:
+        raise RunsFailedError(f"{len(failed)} per-motion jobs failed; see {failures_path}", failed)
+    assert report is not None
+    print(f"per-motion protocol -> {report}")
+    return report

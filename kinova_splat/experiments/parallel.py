@@ -94,7 +94,10 @@ class Job:
 
     ``plan``: the goal plan the run follows (``GoalPlan.to_dict()``; None: the run plans
     its own, :func:`~kinova_splat.experiments.shelf.plan_goals`).  ``kind="plan"``: the job
-    only computes the goal plan of (selector, seed) and returns it (:class:`PlanOutput`).
+    only computes the goal plan of (selector, seed) and returns it (:class:`PlanOutput`);
+    ``kind="per_motion"``: the per-motion paired protocol of (selector, seed) under that
+    plan (:func:`~kinova_splat.experiments.per_motion.per_motion_pairs`,
+    :class:`PairsOutput`; ``controller`` is not used).
     """
 
     selector: str
@@ -109,6 +112,8 @@ class Job:
     def run_id(self) -> str:
         if self.kind == "plan":
             return f"plan_{self.selector}_{self.seed}"
+        if self.kind == "per_motion":
+            return f"per_motion_{self.selector}_{self.seed}"
         return f"{self.selector}_{self.controller}_{self.seed}" + (
             f"_{self.tag}" if self.tag else ""
         )
@@ -122,6 +127,17 @@ class PlanOutput:
     selector: str
     seed: int
     plan: dict
+    worker: str = ""
+
+
+@dataclass
+class PairsOutput:
+    """What a finished per-motion job sends back: its rows (one per motion and branch)."""
+
+    run_id: str
+    selector: str
+    seed: int
+    rows: list[dict]
     worker: str = ""
 
 
@@ -171,7 +187,7 @@ def _worker_name() -> str:
 
 def execute(
     job: Job, observers: Iterable = (), progress: Callable | None = None
-) -> RunOutput | PlanOutput:
+) -> RunOutput | PlanOutput | PairsOutput:
     """Run ``job`` here and return its :class:`RunOutput` (a plan job: its
     :class:`PlanOutput`); exceptions propagate."""
     from kinova_splat.experiments.shelf import GoalPlan, ShelfRun, plan_goals
@@ -179,6 +195,17 @@ def execute(
     if job.kind == "plan":
         plan = plan_goals(job.selector, job.seed, job.config)
         return PlanOutput(job.run_id, job.selector, job.seed, plan.to_dict(), _worker_name())
+    if job.kind == "per_motion":
+        from kinova_splat.experiments.per_motion import per_motion_pairs
+
+        rows = per_motion_pairs(
+            job.selector,
+            job.seed,
+            job.config,
+            plan=None if job.plan is None else GoalPlan.from_dict(job.plan),
+            progress=progress,
+        )
+        return PairsOutput(job.run_id, job.selector, job.seed, rows, _worker_name())
     run = ShelfRun(job.selector, job.controller, job.seed, job.config)
     run.observers.extend(observers)
     row = run.run(
@@ -234,7 +261,7 @@ def from_payload(payload: dict) -> Job:
     )
 
 
-def run_payload(payload: dict) -> RunOutput | PlanOutput | RunFailure:
+def run_payload(payload: dict) -> RunOutput | PlanOutput | PairsOutput | RunFailure:
     """The worker's entry point: rebuild the job, run it, never raise."""
     job = None
     try:

@@ -246,6 +246,8 @@ PAIRED_METRICS = [
     ("min_h_env_map", "min h_env [m]", 4, +1),
     ("views_reached", "views reached", 2, +1),
     ("known_free_m3", "known free [m³]", 4, +1),
+    ("occupancy_info_nats", "occupancy information of the motions [nats]", 0, +1),
+    ("time_to_task_s", "time to the task pose [s]", 3, -1),
     ("reversal_share", "reversing steps (share)", 3, -1),
 ]
 

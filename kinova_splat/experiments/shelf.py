@@ -137,6 +137,11 @@ class ShelfConfig:
     # does not get it (logged, ``installation_marked`` in results.jsonl): docs/protocol.md,
     # "The installation volume"
     installation_states: tuple = INSTALLATION_STATES
+    # with the unknown-space row: the joint-linear path from each marked installation state
+    # to home is marked too (the robot came to home from its installation posture, its body
+    # sweeping that volume), each sampled state under the same clearance rule; a path with
+    # a state below start_clearance is not marked (logged)
+    installation_path: bool = False
     # with the unknown-space row: a wrist frame is integrated into the occupancy grid (not
     # the Gaussian map) every grid_every control steps of a motion, so the known-free space
     # grows as the camera moves (0: only at the captures)
@@ -238,7 +243,9 @@ def mark_start_volume(
     return clearance
 
 
-def mark_installation_volume(env: ShelfEnv, grid, names, start_clearance: float) -> list[str]:
+def mark_installation_volume(
+    env: ShelfEnv, grid, names, start_clearance: float, path_to: np.ndarray | None = None
+) -> list[str]:
     """Mark known free the robot's volume at each named configuration in ``names``
     (``robot.toml``'s ``[configurations]``), its spheres inflated by ``start_clearance``:
     the postures the robot's installation keeps clear, under the start volume's rule
@@ -261,7 +268,40 @@ def mark_installation_volume(env: ShelfEnv, grid, names, start_clearance: float)
             )
             continue
         marked.append(str(name))
+        if path_to is not None and _mark_joint_path(
+            env, grid, env.robot.configuration(name), np.asarray(path_to, float), start_clearance
+        ):
+            marked.append(f"{name}->path")
     return marked
+
+
+def _mark_joint_path(env: ShelfEnv, grid, qa, qb, start_clearance: float) -> bool:
+    """Mark the inflated volume of the joint-linear path ``qa`` → ``qb``, sampled so that
+    no sphere moves more than ``start_clearance / 2`` between samples (the inflated
+    spheres of neighbours overlap: a continuous swept volume).  Every sample must have
+    ``start_clearance`` of true clearance, else nothing is marked (logged) and False."""
+    robot = env.robot
+    # the longest sphere path, from a dense probe of the straight joint path
+    probe = [robot.sphere_centers(qa + t * (qb - qa)).copy() for t in np.linspace(0, 1, 65)]
+    length = float(np.linalg.norm(np.diff(np.array(probe), axis=0), axis=2).sum(axis=0).max())
+    n = max(2, int(np.ceil(length / (0.5 * start_clearance))) + 1)
+    states = [qa + t * (qb - qa) for t in np.linspace(0.0, 1.0, n)]
+    for q in states:
+        env.reset(q)
+        c = true_clearance(env, distmax=start_clearance + 0.05)
+        if c < start_clearance:
+            log.warning(
+                "%s: the installation path has a state with %.3f m of clearance (< %.3f m): "
+                "not marked known free",
+                Path(env.scene_path).name,
+                c,
+                start_clearance,
+            )
+            return False
+    for q in states:
+        robot.update(q)
+        grid.mark_free_spheres(robot.sphere_centers(), robot.spheres.radius + start_clearance)
+    return True
 
 
 def mark_body_free(robot, grid, q, in_contact: bool) -> int:
@@ -925,7 +965,11 @@ class ShelfRun:
         env = self.env
         if self._known_space and self.installation_marked is None:
             self.installation_marked = mark_installation_volume(
-                env, self.grid, self.cfg.installation_states, self.cfg.start_clearance
+                env,
+                self.grid,
+                self.cfg.installation_states,
+                self.cfg.start_clearance,
+                path_to=self.robot.configuration("home") if self.cfg.installation_path else None,
             )
         for q0 in derived_start_views(env, self.cfg):
             env.reset(q0)
@@ -983,6 +1027,7 @@ class ShelfRun:
         self.plan_used = plan
         self.initial_map()
         self.evaluate(0)
+        entropy0 = self.grid.entropy() if self._known_space else float("nan")
         reached_views = 0
         self.views_selected = plan.n_goals
         self.views_unseen = plan.unseen
@@ -1063,6 +1108,11 @@ class ShelfRun:
             "reversal_share": reversal_share(cam_path, phases) if len(phases) else float("nan"),
             # the occupancy grid's known-free volume at the end [m³] (NaN: no grid in use)
             "known_free_m3": float(self.grid.state_counts()["free"] * self.grid.voxel**3)
+            if self._known_space
+            else float("nan"),
+            # what the motions (their frames, grid frames and the self-filter) lowered the
+            # grid's occupancy entropy by [nats] (NaN: no grid in use)
+            "occupancy_info_nats": entropy0 - self.grid.entropy()
             if self._known_space
             else float("nan"),
             "self_filter_skipped": int(self.self_filter_skipped),

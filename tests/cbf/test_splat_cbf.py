@@ -151,13 +151,14 @@ def test_hard_perception_conflict_brakes(shelf):
     assert res.fallback and log["fallback"] == 1
     np.testing.assert_array_equal(res.u, np.zeros(7))
     assert len(ctrl.filter.events) == 1 and "braking" in ctrl.filter.events[0].message
+    assert log["fallback_reason"] == ctrl.filter.events[0].message  # the step log's reason
     # braking is safe: every hard safety row holds at the state (ḣ = 0 under u = 0)
     h = hard_rows(res, ctrl)
     assert np.all(h[np.isfinite(h)] >= 0)
     # the same conflict with the soft row: feasible, the perception row relaxed, u in the box
     soft = make_controller(shelf, {"info_ratio": kappa, "alpha": alpha})
     res2, log2 = soft.step(q, u_ref)
-    assert not res2.fallback and log2["delta_p"] > 0
+    assert not res2.fallback and log2["delta_p"] > 0 and log2["fallback_reason"] == ""
     assert np.all(np.abs(res2.u) <= soft.filter.u_hi + 1e-9)
 
 

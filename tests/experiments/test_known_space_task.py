@@ -87,3 +87,35 @@ def test_a_posture_the_scene_does_not_keep_clear_is_not_marked(caplog):
     # a posture that scene keeps clear is still marked
     assert mark_installation_volume(env, grid, ("retract", "vertical"), 0.06) == ["retract"]
     assert grid.state_counts()["free"] > before
+
+
+def test_installation_path_marks_the_swept_volume_to_home_or_nothing(caplog):
+    """``installation_path``: on the shelf the joint-linear path vertical → home is marked
+    (every sampled posture's inflated spheres, so the midpoint's spheres are free, and
+    more than the two end postures); on test/wall_bracket a posture of that path has less
+    than start_clearance (0.054 m < 0.06 m): only the posture is marked, with a warning."""
+    env = ShelfEnv(DEFAULT_SCENE)
+    robot = env.robot
+    home, up = robot.configuration("home"), robot.configuration("vertical")
+    g = make_grid(env, voxel=KNOWN_SPACE_VOXEL)
+    assert mark_installation_volume(env, g, ("vertical",), 0.06, path_to=home) == [
+        "vertical",
+        "vertical->path",
+    ]
+    ends = make_grid(env, voxel=KNOWN_SPACE_VOXEL)
+    mark_installation_volume(env, ends, ("vertical",), 0.06)
+    env.reset(home)
+    mark_start_volume(env, ends, 0.06, boxes=False)
+    assert g.state_counts()["free"] > ends.state_counts()["free"]
+    mid = robot.sphere_centers(0.5 * (up + home)).copy()
+    idx, inside = g.index_of(mid)
+    assert inside.all()
+    assert np.all(g.state()[tuple(idx.T)] == 1)  # FREE
+    env = ShelfEnv(SCENES / "wall_bracket.xml")
+    w = make_grid(env, voxel=KNOWN_SPACE_VOXEL)
+    with caplog.at_level("WARNING"):
+        marked = mark_installation_volume(
+            env, w, ("vertical",), 0.06, path_to=env.robot.configuration("home")
+        )
+    assert marked == ["vertical"]
+    assert "installation path" in caplog.text

@@ -105,6 +105,15 @@ class OccupancyGrid:
             "occupied": int((s == OCCUPIED).sum()),
         }
 
+    def entropy(self) -> float:
+        """Σ over voxels of the binary entropy [nats] of the occupancy probability
+        ``σ(log_odds)`` (an unknown voxel holds ln 2); what a frame lowers it by is the
+        information it gave about occupancy."""
+        p = 1.0 / (1.0 + np.exp(-self.log_odds[self.touched].astype(np.float64)))
+        p = np.clip(p, 1e-12, 1.0 - 1e-12)
+        seen = -(p * np.log(p) + (1.0 - p) * np.log1p(-p))
+        return float(seen.sum() + (self.touched.size - int(self.touched.sum())) * np.log(2.0))
+
     def state_at(self, points: np.ndarray) -> np.ndarray:
         """State of the voxels holding ``points`` [N, 3] (UNKNOWN outside the box)."""
         idx, inside = self.index_of(as_array("points", points, (None, 3)))

@@ -1,0 +1,72 @@
+"""``FilterConfig.reference_in_box`` (cbf/filter.py, "Reference in the box"): the nominal is
+scaled uniformly into this step's input box before the QP, so the cost's target keeps the
+nominal's direction instead of lying far outside the box, where the QP's optimum jumps
+between vertices of the active rows (the reversals at the edge of known space)."""
+
+import numpy as np
+import pytest
+
+from kinova_splat.cbf.barriers.joint_limits import JointLimitBarrier
+from kinova_splat.cbf.filter import FilterConfig, SafetyFilter
+
+
+def _filter(robot, on=True, **kw):
+    cfg = FilterConfig(weighting="identity", speed="fixed", reference_in_box=on, **kw)
+    return SafetyFilter(robot, [JointLimitBarrier(robot)], config=cfg)
+
+
+def test_the_scaled_reference_is_the_largest_parallel_one_in_the_box(robot):
+    f = _filter(robot)
+    rng = np.random.default_rng(0)
+    f.u_lo, f.u_hi = -rng.uniform(0.2, 0.6, robot.nu), rng.uniform(0.2, 0.6, robot.nu)
+    for _ in range(50):
+        u = rng.normal(0.0, 1.5, robot.nu)
+        s = f._into_box(u)
+        assert np.all(s >= f.u_lo - 1e-12) and np.all(s <= f.u_hi + 1e-12)
+        k = float(s @ u / (u @ u))
+        np.testing.assert_allclose(s, k * u, atol=1e-12)  # parallel, same direction
+        assert 0.0 < k <= 1.0
+        bound = np.where(s > 0, f.u_hi, f.u_lo)
+        assert np.min(np.abs(np.abs(s) - np.abs(bound))) < 1e-12  # one component at its bound
+        small = 0.1 * s
+        np.testing.assert_array_equal(f._into_box(small), small)  # inside: unchanged
+
+
+def test_the_optimum_keeps_the_direction_where_no_row_is_active(robot):
+    """Far from every limit, a reference far outside the box: without the rule the QP clips
+    component-wise (a turned direction), with it the command is the reference scaled."""
+    q = robot.configuration("home")
+    u_ref = np.linspace(-2.0, 3.0, robot.nu)
+    on, off = _filter(robot, True), _filter(robot, False)
+    u_on, u_off = on.solve(q, u_ref).u, off.solve(q, u_ref).u
+    cos = lambda a, b: a @ b / np.linalg.norm(a) / np.linalg.norm(b)  # noqa: E731
+    assert cos(u_on, u_ref) == pytest.approx(1.0, abs=1e-6)
+    assert cos(u_off, u_ref) < 0.99
+    np.testing.assert_allclose(u_off, np.clip(u_ref, off.u_lo, off.u_hi), atol=1e-6)
+
+
+def test_a_reference_inside_the_box_is_the_filter_without_it(robot):
+    q = robot.configuration("home")
+    rng = np.random.default_rng(2)
+    on, off = _filter(robot, True, rate_weight=2.0), _filter(robot, False, rate_weight=2.0)
+    for _ in range(5):
+        u_ref = rng.uniform(-0.1, 0.1, robot.nu)
+        np.testing.assert_array_equal(on.solve(q, u_ref).u, off.solve(q, u_ref).u)
+
+
+def test_the_joint_limits_stay_invariant(robot):
+    """Driven hard into a joint's upper limit (a reference 10x the box), the plant never
+    crosses it and still moves toward it."""
+    cfg = FilterConfig(reference_in_box=True, rate_weight=3.0)
+    f = SafetyFilter(robot, [JointLimitBarrier(robot)], config=cfg)
+    q = robot.configuration("home").copy()
+    j = int(np.flatnonzero(robot.limited)[0])
+    q[j] = robot.q_upper[j] - 0.05
+    u_ref = np.full(robot.nu, -3.0)
+    u_ref[j] = 10.0
+    for _ in range(150):
+        res = f.solve(q, u_ref)
+        assert not res.fallback
+        q = q + res.u * f.config.dt
+        assert q[j] <= robot.q_upper[j] + 1e-9
+    assert q[j] > robot.q_upper[j] - 0.05
