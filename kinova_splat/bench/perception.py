@@ -21,6 +21,8 @@ Shelf cases (the Gen3 in the shelf; ground-truth map of
 information, 10 % never observed; 16 seeded states ``home + U(±0.15 rad)`` with nominal
 commands toward the shelf; barrier resolution 40x30, float32):
 
+* ``trajectory_mask``: :meth:`TrajectoryMask.compute` alone (the protocol's soft band:
+  the balls' k-d tree queries and the smoothstep weights of the pairs within reach);
 * ``perception_grad``: :meth:`PerceptionBarrier.compute` with the analytic gradient
   (mask + support + one EIG forward/reverse + chain through the camera Jacobian);
 * ``perception_grad_fd``: the same with the paper's central FD over the 7 joints
@@ -177,6 +179,14 @@ def _shelf_cases(suite, n, reps):
 
         return fn
 
+    def mask_fn(i):
+        q, u = states[i % len(states)]
+        robot.update(q)
+        return (
+            ctrls["analytic"].barrier("perception").mask.compute(robot, u, ctrls["analytic"].world)
+        )
+
+    suite.results.append(time_call(mask_fn, reps, 3, "trajectory_mask", params))
     r_a = time_call(grad_fn("analytic"), reps, 3, "perception_grad", params)
     r_f = time_call(grad_fn("fd"), max(3, reps // 2), 1, "perception_grad_fd", params)
     # agreement, at the timed settings and in float64 with a small step

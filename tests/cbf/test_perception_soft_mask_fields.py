@@ -64,3 +64,23 @@ def test_a_mask_of_one_gaussian_in_the_band_has_its_partial_weight(robot):
     m = TrajectoryMask(c).compute(robot, U_TOWARD, world)
     np.testing.assert_array_equal(m.index, [0])
     assert m.weight[0] == pytest.approx(w, abs=1e-12)
+
+
+def test_a_capped_soft_mask_keeps_the_nearest_with_their_own_weights(robot, world):
+    """``max_masked`` below the soft mask's size: the kept Gaussians are the nearest to the
+    path (as for the binary mask) and each keeps the weight the uncapped mask gives it
+    (the ball's pairs only are evaluated; the cap selects rows of both arrays alike)."""
+    robot.update(robot.configuration("home"))
+    band = 0.05
+    full = TrajectoryMask(PerceptionConfig(mask_band=band)).compute(robot, U_TOWARD, world)
+    cap = len(full.index) // 3
+    assert cap > 10
+    m = TrajectoryMask(PerceptionConfig(mask_band=band, max_masked=cap)).compute(
+        robot, U_TOWARD, world
+    )
+    assert len(m.index) == cap and np.all(np.diff(m.index) > 0)
+    means = world.gmap.means
+    dist = np.linalg.norm(means[full.index, None] - full.centers[None], axis=2).min(axis=1)
+    np.testing.assert_array_equal(m.index, np.sort(full.index[np.argsort(dist)[:cap]]))
+    pos = np.searchsorted(full.index, m.index)
+    np.testing.assert_array_equal(m.weight, full.weight[pos])

@@ -347,15 +347,32 @@ class TrajectoryMask:
         radii = c.r_min + c.beta1 * np.exp(-c.beta2 * np.maximum(min_rho, 0.0))
         band = c.mask_band
         hits = tree.query_ball_point(P, radii + band)
-        index = np.unique(np.concatenate([np.asarray(h, dtype=np.int64) for h in hits]))
+        lens = np.fromiter((len(h) for h in hits), dtype=np.int64, count=len(hits))
+        flat = (
+            np.concatenate([np.asarray(h, dtype=np.int64) for h in hits])
+            if lens.sum()
+            else np.zeros(0, dtype=np.int64)
+        )
+        weight = None
+        if band == 0 or len(flat) == 0:
+            index = np.unique(flat)
+        else:
+            # the smoothstep weight of each (Gaussian, path point) pair within reach: a
+            # pair out of the ball has t = 0 and adds nothing to the max, so only the
+            # ball's pairs are evaluated (not the [M, B] matrix of every pair)
+            index, inv = np.unique(flat, return_inverse=True)
+            bid = np.repeat(np.arange(len(P)), lens)
+            D = np.linalg.norm(means[flat] - P[bid], axis=1)
+            t = np.clip((radii[bid] + band - D) / band, 0.0, 1.0)
+            weight = np.zeros(len(index))
+            np.maximum.at(weight, inv, t * t * (3.0 - 2.0 * t))  # smoothstep: C¹ in the path
         if len(index) > c.max_masked:  # keep those nearest to the path
             dist = np.min(np.linalg.norm(means[index, None] - P[None], axis=2), axis=1)
-            index = np.sort(index[np.argsort(dist)[: c.max_masked]])
-        if band == 0 or len(index) == 0:  # the binary mask: weight 1 each
+            keep = np.sort(np.argsort(dist)[: c.max_masked])
+            index = index[keep]
+            weight = None if weight is None else weight[keep]
+        if weight is None or len(index) == 0:  # the binary mask: weight 1 each
             return MaskResult(index, P, radii, min_rho, path, s)
-        D = np.linalg.norm(means[index, None] - P[None], axis=2)  # [M, B]
-        t = np.clip((radii[None] + band - D) / band, 0.0, 1.0)
-        weight = np.max(t * t * (3.0 - 2.0 * t), axis=1)  # smoothstep: C¹ in the path
         return MaskResult(index, P, radii, min_rho, path, s, weight)
 
 
