@@ -160,7 +160,7 @@ reversals at the edge of known space (docs/protocol.md, "Where Splat-CBF reverse
 there the active set changes at the grid frames' period, and each change moves the
 optimum from one side of the last command to the other.
 
-Reference in the box.  With ``reference_in_box`` the nominal is scaled by the largest
+Reference in the box.  With ``reference_in_box = "always"`` the nominal is scaled by the largest
 factor in (0, 1] that puts it inside this step's input box (the speed scale's box)
 before the cost is built, so its direction is kept.  A nominal far outside the box (the
 shelf protocol's asks 2.3 rad/s where the box near known space allows 0.39) puts the
@@ -168,7 +168,10 @@ cost's target far away: the optimum is then the vertex of the active rows and th
 that lies furthest along it, and as the rows of nearby unknown cells come and go the
 optimum jumps between vertices on either side of the boundary, step after step (the
 camera reversed on 17 % of the steps of test/wall_bracket, seed 0; docs/protocol.md,
-"Where Splat-CBF reverses").  Only the cost changes, as for the command rate.
+"Where Splat-CBF reverses").  ``"held"`` scales it only at a step that follows one of
+the same motion whose optimum had an active hard row (a motion held at a boundary), so a
+free motion keeps the component-wise clip of the paper's filter.  Only the cost changes,
+as for the command rate.
 
 >>> from kinova_splat.robot.model import RobotModel
 >>> from kinova_splat.cbf.barriers.joint_limits import JointLimitBarrier
@@ -247,8 +250,10 @@ class FilterConfig:
     soft_trust: bool = False
     # command-rate weight ρ (module docstring, "Command rate"): 0 is the paper's filter
     rate_weight: float = 0.0
-    # scale u_ref uniformly into this step's input box before the QP (its direction kept)
-    reference_in_box: bool = False
+    # scale u_ref uniformly into this step's input box before the QP (its direction kept):
+    # "off" (the paper's filter), "always", or "held" (only after a step of the same
+    # motion whose optimum had an active hard row); module docstring, "Reference in the box"
+    reference_in_box: str = "off"
 
 
 @dataclass(frozen=True)
@@ -289,6 +294,9 @@ class FilterResult:
     speed_scale: float = 1.0  # s: the input box of this step is s · control_bounds()
     speed_limiter: str = ""  # label of the barrier that set s ("" when none did)
     next_state_resolves: int = 0  # re-solves the next-state check needed (0: passed at once)
+
+
+REFERENCE_IN_BOX = ("off", "always", "held")  # FilterConfig.reference_in_box
 
 
 @dataclass
@@ -346,6 +354,10 @@ class SafetyFilter:
         check_scalar("velocity_scale", c.velocity_scale, lo=0.0, lo_open=True)
         check_scalar("near_velocity_scale", c.near_velocity_scale, lo=0.0, lo_open=True)
         check_scalar("rate_weight", c.rate_weight, lo=0.0)
+        if c.reference_in_box not in REFERENCE_IN_BOX:
+            raise UnknownNameError(
+                f"unknown reference_in_box {c.reference_in_box!r}; use one of {REFERENCE_IN_BOX}"
+            )
         self.task_frame = c.task_frame
         if self.task_frame is not None:
             robot.frame_id(self.task_frame)
@@ -356,6 +368,7 @@ class SafetyFilter:
         self._trust: tuple | None = None
         # the last returned command and its motion (rate_weight)
         self._u_last: tuple[int, np.ndarray] | None = None
+        self._held: tuple[int, bool] | None = None  # (motion, a hard row was active)
         self.events: list[FilterEvent] = []
         self.retries = 0  # solves that needed the cold retry
         self.relaxations = 0  # solves whose buffers were dropped after a failure
@@ -495,7 +508,7 @@ class SafetyFilter:
             soft = replace(soft, b=np.where(soft.valid, np.minimum(soft.b, trust), soft.b))
         else:
             self._trust = None
-        if self.config.reference_in_box:
+        if self._reference_into_box(motion):
             u_ref = self._into_box(u_ref)
         prob = self._build(self._rate_target(u_ref, motion), hard, soft, xi)
         self.last_problem = prob
@@ -543,6 +556,7 @@ class SafetyFilter:
         valid = np.concatenate([hard.valid, soft.valid])
         act = np.flatnonzero(valid & ((rows < self.config.active_tol) | (lam > 1e-9)))
         active = tuple(prob.names[i] for i in act)
+        self._held = (motion, bool(np.any(act < hard.m)))
         hv = hard.h[hard.valid]
         return FilterResult(
             u,
@@ -565,6 +579,13 @@ class SafetyFilter:
             limiter,
             checks,
         )
+
+    def _reference_into_box(self, motion: int) -> bool:
+        mode = self.config.reference_in_box
+        if mode == "always":
+            return True
+        held = self._held
+        return mode == "held" and held is not None and held[0] == motion and held[1]
 
     def _into_box(self, u_ref: np.ndarray) -> np.ndarray:
         """``u_ref`` scaled by the largest factor in (0, 1] that puts it in the input box

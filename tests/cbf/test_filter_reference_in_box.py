@@ -11,7 +11,8 @@ from kinova_splat.cbf.filter import FilterConfig, SafetyFilter
 
 
 def _filter(robot, on=True, **kw):
-    cfg = FilterConfig(weighting="identity", speed="fixed", reference_in_box=on, **kw)
+    mode = on if isinstance(on, str) else ("always" if on else "off")
+    cfg = FilterConfig(weighting="identity", speed="fixed", reference_in_box=mode, **kw)
     return SafetyFilter(robot, [JointLimitBarrier(robot)], config=cfg)
 
 
@@ -57,7 +58,7 @@ def test_a_reference_inside_the_box_is_the_filter_without_it(robot):
 def test_the_joint_limits_stay_invariant(robot):
     """Driven hard into a joint's upper limit (a reference 10x the box), the plant never
     crosses it and still moves toward it."""
-    cfg = FilterConfig(reference_in_box=True, rate_weight=3.0)
+    cfg = FilterConfig(reference_in_box="always", rate_weight=3.0)
     f = SafetyFilter(robot, [JointLimitBarrier(robot)], config=cfg)
     q = robot.configuration("home").copy()
     j = int(np.flatnonzero(robot.limited)[0])
@@ -70,3 +71,34 @@ def test_the_joint_limits_stay_invariant(robot):
         q = q + res.u * f.config.dt
         assert q[j] <= robot.q_upper[j] + 1e-9
     assert q[j] > robot.q_upper[j] - 0.05
+
+
+def test_held_mode_scales_only_after_a_step_with_an_active_hard_row(robot):
+    """``"held"``: a new motion and a step after a free optimum track the nominal as it is;
+    a step after one whose optimum had an active hard row tracks it scaled into the box."""
+    q = robot.configuration("home").copy()
+    j = int(np.flatnonzero(robot.limited)[0])
+    u_far = np.linspace(-2.0, 3.0, robot.nu)  # far outside the box
+    held, off = _filter(robot, "held"), _filter(robot, False)
+    # a free state: no active row, so the command stays the component-wise clip
+    for _ in range(2):
+        np.testing.assert_allclose(held.solve(q, u_far).u, off.solve(q, u_far).u, atol=1e-9)
+    # at a joint's upper limit with the nominal pushing into it: the row is active
+    q[j] = robot.q_upper[j] - 1e-4
+    push = np.zeros(robot.nu)
+    push[j] = 5.0
+    res = held.solve(q, push, motion=1)
+    assert any(n.startswith("joint_upper") for n in res.active)
+    assert held._reference_into_box(1) and not held._reference_into_box(2)  # per motion
+    q[j] = robot.q_upper[j] - 0.5  # away from it again: the next step is scaled
+    u = held.solve(q, u_far, motion=1).u
+    cos = u @ u_far / np.linalg.norm(u) / np.linalg.norm(u_far)
+    assert cos == pytest.approx(1.0, abs=1e-6)
+    assert not held._reference_into_box(1)  # that optimum was free: the next is not scaled
+
+
+def test_an_unknown_mode_is_refused(robot):
+    from kinova_splat.errors import UnknownNameError
+
+    with pytest.raises(UnknownNameError, match="reference_in_box"):
+        SafetyFilter(robot, [JointLimitBarrier(robot)], config=FilterConfig(reference_in_box="x"))
