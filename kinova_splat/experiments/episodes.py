@@ -53,7 +53,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import mujoco
@@ -66,6 +66,7 @@ from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
 from kinova_splat.experiments.evaluation import true_clearance
 from kinova_splat.experiments.shelf import (
     INSTALLATION_STATES,
+    ShelfConfig,
     mark_body_free,
     mark_installation_volume,
     mark_start_volume,
@@ -577,6 +578,17 @@ def specs_of(
     return [BarrierSpec(s.name, dict(params)) if s.name == "unknown_space" else s for s in specs]
 
 
+def protocol_filter_overrides() -> dict:
+    """The fields of the shelf protocol's filter (``ShelfConfig().filter``) that differ from
+    :class:`FilterConfig`'s defaults, less ``velocity_scale`` (the suites set it)."""
+    proto, base = ShelfConfig().filter, FilterConfig()
+    return {
+        f.name: getattr(proto, f.name)
+        for f in fields(FilterConfig)
+        if f.name != "velocity_scale" and getattr(proto, f.name) != getattr(base, f.name)
+    }
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(
         prog="python -m kinova_splat.experiments.episodes",
@@ -602,6 +614,12 @@ def main(argv=None) -> None:
         default=None,
         help="nearest_k of the unknown_space row (cubes per sphere; implies mode nearest; "
         "with --unknown-mode alone: 1)",
+    )
+    p.add_argument(
+        "--protocol-filter",
+        action="store_true",
+        help="the shelf protocol's filter (ShelfConfig.filter: rate weight, soft trust, ...) "
+        "instead of FilterConfig's defaults; --velocity-scale still sets the speed",
     )
     p.add_argument("--out", type=Path, help="JSON lines file (one row per episode)")
     a = p.parse_args(argv)
@@ -629,6 +647,7 @@ def main(argv=None) -> None:
         capture_every=a.capture_every,
         n_views=a.views,
         progress=progress,
+        filter_overrides=protocol_filter_overrides() if a.protocol_filter else None,
     )
     if fh:
         fh.close()

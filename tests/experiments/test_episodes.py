@@ -200,3 +200,32 @@ def test_a_braking_stall_is_counted_without_solving_it_and_counts_the_same(pilla
         assert r["steps"] == 60 and r["fallback_steps"] == 60 and r["blocked_steps"] == 60
         assert r["frames"] == 3 and r["contact_steps"] == 0 and not r["reached"]
     assert fast["min_clearance"] == pytest.approx(slow["min_clearance"], abs=1e-3)
+
+
+def test_the_protocol_filter_flag_passes_the_shelf_filter(monkeypatch):
+    """``--protocol-filter``: the suites run the shelf protocol's filter (its fields that
+    differ from FilterConfig's defaults, the speed left to --velocity-scale); without it
+    FilterConfig's defaults."""
+    import kinova_splat.experiments.episodes as ep
+    from kinova_splat.cbf.filter import FilterConfig
+    from kinova_splat.experiments.shelf import ShelfConfig
+
+    over = ep.protocol_filter_overrides()
+    proto = ShelfConfig().filter
+    assert over and "velocity_scale" not in over
+    for k, v in over.items():
+        assert getattr(proto, k) == v != getattr(FilterConfig(), k)
+    from dataclasses import replace
+
+    assert replace(FilterConfig(), **over) == replace(proto, velocity_scale=1.0)
+    seen = []
+
+    def fake(scenes, n, specs, **kw):
+        seen.append(kw.get("filter_overrides"))
+        return {"summary": []}
+
+    monkeypatch.setattr(ep, "run_episodes", fake)
+    monkeypatch.setattr(ep, "format_table", lambda s: "")
+    ep.main(["x.xml", "--n", "1", "--protocol-filter"])
+    ep.main(["x.xml", "--n", "1"])
+    assert seen == [over, None]
