@@ -145,6 +145,12 @@ def _write_run(out: Path, res: RunOutput) -> None:
     write_ply(res.gmap, out / "maps" / f"{rid}.ply", sh_rest=False)
 
 
+def absolute_scene(cfg):
+    """``cfg`` with its scene path made absolute: for other processes, maybe in another
+    working directory."""
+    return replace(cfg, scene=str(Path(cfg.scene).resolve()))
+
+
 def run_grid(
     out: Path,
     jobs: list,
@@ -195,7 +201,7 @@ def _run_grid(out, jobs, resume, viz, workers, cluster, start_method) -> list[di
             continue
         if (workers > 1 or cluster is not None) and hasattr(j.config, "scene"):
             # other processes, maybe in another working directory: an absolute scene path
-            j = replace(j, config=replace(j.config, scene=str(Path(j.config.scene).resolve())))
+            j = replace(j, config=absolute_scene(j.config))
         todo.append(j)
     rows: list[dict] = []
     failed: list[RunFailure] = []
@@ -253,7 +259,7 @@ def run_plans(
             plans[(sel, int(seed))] = json.loads(path.read_text())
             continue
         if workers > 1 or cluster is not None:
-            cfg = replace(cfg, scene=str(Path(cfg.scene).resolve()))
+            cfg = absolute_scene(cfg)
         todo.append(Job(sel, cfg.planner, int(seed), "", cfg, kind="plan"))
     failed: list[RunFailure] = []
 
@@ -476,14 +482,14 @@ def run_per_motion(
     or this process), its rows appended to ``pairs.jsonl`` as it ends (``resume``: the
     seeds there are skipped; a failed job goes to ``failures.jsonl`` and the others go
     on), then ``per_motion.md``.  Returns that file."""
-    from kinova_splat.experiments.per_motion import with_scene_path, write_summary
+    from kinova_splat.experiments.per_motion import write_summary
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cc = replace(cc, selectors=list(cc.selectors or available_selectors()))
     _check_scene(cc.protocol)
     _write_config(out, cc)
-    protocol = cc.protocol if workers <= 1 and cluster is None else with_scene_path(cc.protocol)
+    protocol = cc.protocol if workers <= 1 and cluster is None else absolute_scene(cc.protocol)
     pairs_path, failures_path = out / "pairs.jsonl", out / "failures.jsonl"
     done = set()
     if resume:

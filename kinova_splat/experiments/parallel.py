@@ -189,7 +189,8 @@ def execute(
     job: Job, observers: Iterable = (), progress: Callable | None = None
 ) -> RunOutput | PlanOutput | PairsOutput:
     """Run ``job`` here and return its :class:`RunOutput` (a plan job: its
-    :class:`PlanOutput`); exceptions propagate."""
+    :class:`PlanOutput`; a per-motion job: its :class:`PairsOutput`); exceptions
+    propagate."""
     from kinova_splat.experiments.shelf import GoalPlan, ShelfRun, plan_goals
 
     if job.kind == "plan":

@@ -29,7 +29,7 @@ import copy
 import json
 import logging
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -63,13 +63,11 @@ class Snapshot:
 
     q: np.ndarray
     mapper: Any  # an OnlineMapper (deep-copied)
-    grid: dict  # the OccupancyGrid's fields (deep-copied)
+    grid: dict  # OccupancyGrid.copy_state()
 
 
 def snapshot(run: ShelfRun) -> Snapshot:
-    return Snapshot(
-        run.env.q_ref.copy(), copy.deepcopy(run.mapper), copy.deepcopy(run.grid.__dict__)
-    )
+    return Snapshot(run.env.q_ref.copy(), copy.deepcopy(run.mapper), run.grid.copy_state())
 
 
 def restore(run: ShelfRun, snap: Snapshot, revision: int) -> None:
@@ -78,23 +76,20 @@ def restore(run: ShelfRun, snap: Snapshot, revision: int) -> None:
     grid's ``revision`` becomes ``revision`` (new to every branch: no stale cache)."""
     run.env.reset(snap.q)
     run.mapper = copy.deepcopy(snap.mapper)
-    run.grid.__dict__.update(copy.deepcopy(snap.grid))
-    run.grid.revision = int(revision)
+    run.grid.load_state(snap.grid, revision)
     run.ctrl.update_map(run.mapper.gmap, run.mapper.fisher_prior)
     run.robot.update(run.env.q_ref)
 
 
 def _known_free(run: ShelfRun) -> float:
-    if not run._known_space:
-        return math.nan
-    return float(run.grid.state_counts()["free"] * run.grid.voxel**3)
+    return run.grid.free_volume() if run.known_space else math.nan
 
 
 def _motion(run: ShelfRun, T_goal: np.ndarray, phase: str) -> dict:
     """Run one motion on ``run`` and return its scores."""
     n_steps, n_gains, n_paths = len(run.steps), len(run.frame_gains), len(run.path_gains)
     free0 = _known_free(run)
-    entropy0 = run.grid.entropy() if run._known_space else math.nan
+    entropy0 = run.grid.entropy() if run.known_space else math.nan
     start = run.robot.camera_pose(run.env.q_ref)[:3, 3].tolist()
     reached = run.move_with_looks(T_goal, phase)
     steps = run.steps[n_steps:]
@@ -114,7 +109,7 @@ def _motion(run: ShelfRun, T_goal: np.ndarray, phase: str) -> dict:
         "frame_gain": float(sum(g for _, g in run.frame_gains[n_gains:])),
         "path_gain": float(sum(g for _, g in run.path_gains[n_paths:])),
         "known_free_gain_m3": _known_free(run) - free0,
-        "occupancy_info_nats": entropy0 - run.grid.entropy() if run._known_space else math.nan,
+        "occupancy_info_nats": entropy0 - run.grid.entropy() if run.known_space else math.nan,
         "reversal_share": reversal_share(cam, [s["phase"] for s in steps])
         if len(cam) > 2
         else math.nan,
@@ -269,7 +264,3 @@ def write_summary(out: Path, rows: list[dict]) -> Path:
     path.write_text("\n".join(lines) + "\n")
     (Path(out) / "per_motion_summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     return path
-
-
-def with_scene_path(cfg: ShelfConfig) -> ShelfConfig:
-    return replace(cfg, scene=str(Path(cfg.scene).resolve()))

@@ -728,6 +728,12 @@ class ShelfRun:
         self.selected_poses: list[np.ndarray] = []
         self.observers: list = []  # objects with notify(run, event, **data), e.g. a live viewer
 
+    @property
+    def known_space(self) -> bool:
+        """Whether this run's controller has the unknown-space row (and so a workspace
+        occupancy grid with the known-space rules)."""
+        return self._known_space
+
     def _notify(self, event: str, **data) -> None:
         for o in self.observers:
             o.notify(self, event, **data)
@@ -1107,9 +1113,7 @@ class ShelfRun:
             "camera_extent_z": float(extent[2]),
             "reversal_share": reversal_share(cam_path, phases) if len(phases) else float("nan"),
             # the occupancy grid's known-free volume at the end [m³] (NaN: no grid in use)
-            "known_free_m3": float(self.grid.state_counts()["free"] * self.grid.voxel**3)
-            if self._known_space
-            else float("nan"),
+            "known_free_m3": self.grid.free_volume() if self._known_space else float("nan"),
             # what the motions (their frames, grid frames and the self-filter) lowered the
             # grid's occupancy entropy by [nats] (NaN: no grid in use)
             "occupancy_info_nats": entropy0 - self.grid.entropy()

@@ -105,6 +105,26 @@ class OccupancyGrid:
             "occupied": int((s == OCCUPIED).sum()),
         }
 
+    def free_volume(self) -> float:
+        """The known-free volume [m³] (FREE voxels times the voxel's volume)."""
+        return float(self.state_counts()["free"] * self.voxel**3)
+
+    def copy_state(self) -> dict:
+        """A deep copy of everything a frame or a marking changes (evidence, caches,
+        revision), for :meth:`load_state`."""
+        import copy
+
+        return copy.deepcopy(self.__dict__)
+
+    def load_state(self, state: dict, revision: int) -> None:
+        """Put this grid (in place: its users keep their reference) in the state
+        ``state`` of :meth:`copy_state`, with ``revision`` as its revision: pass one no
+        user of either grid has seen, so no cached index of another state survives."""
+        import copy
+
+        self.__dict__.update(copy.deepcopy(state))
+        self.revision = int(revision)
+
     def entropy(self) -> float:
         """Σ over voxels of the binary entropy [nats] of the occupancy probability
         ``σ(log_odds)`` (an unknown voxel holds ln 2); what a frame lowers it by is the
