@@ -32,7 +32,9 @@ commands toward the shelf; barrier resolution 40x30, float32):
   cut-offs), median over the states;
 * ``splat_cbf_step``: one :meth:`SplatCBFController.step` (mask, EIG + gradient, every
   hard barrier, frontier distance over an occupancy grid of the three start views with
-  the robot's volume at every bench state known free, QP), target ≤ 30 ms at 1e5;
+  the robot's volume at every bench state known free, QP), target ≤ 20 ms at 1e5 (issue 27);
+* ``splat_cbf_step_1thread``: the same step with the EIG kernels on one numba thread
+  (``ratios["step_1thread_over_step_N"]``: the default's speed-up, same run);
 * ``splat_cbf_step_occupancy``: the same step with the occupancy information term as half
   of ``h_p`` (``occupancy_weight = 0.5``: the swept volume of the rollout, the current,
   four turned and the goal views' ``I_occ``); ``extra`` holds the term's median time and
@@ -227,7 +229,7 @@ def _shelf_cases(suite, n, reps):
             ctrl.start_motion()
             logs.append(ctrl.step(q, u)[1])
 
-        return time_call(step, reps, 3, name, dict(params, target_ms=30)), logs
+        return time_call(step, reps, 3, name, dict(params, target_ms=20)), logs
 
     r, logs = timed_step(ctrls["analytic"], "splat_cbf_step")
     r.extra = {
@@ -235,6 +237,13 @@ def _shelf_cases(suite, n, reps):
         for k in ("masked", "in_view", "perception_ms", "solve_ms")
     }
     suite.results.append(r)
+    # the same step with the EIG kernels on one numba thread (the default before
+    # 2026-12-24; the experiment pool still gives each of N workers cpu_count // N)
+    one = SplatCBFController(robot, ControllerConfig(barriers=_specs(threads=1)), occupancy=grid)
+    one.update_map(g, prior)
+    r_1, _ = timed_step(one, "splat_cbf_step_1thread")
+    suite.results.append(r_1)
+    suite.ratios[f"step_1thread_over_step_{n}"] = r_1.median_ms / r.median_ms
 
     # the occupancy information term (issue 27): the same step with it as half of h_p,
     # and the term's own time and share of the step

@@ -166,13 +166,25 @@ class GaussianMap:
 
     # ------------------------------------------------------------------ set operations
     def subset(self, index) -> GaussianMap:
-        """The Gaussians selected by an integer index array or a boolean mask [N]."""
+        """The Gaussians selected by an integer index array or a boolean mask [N] (copies)."""
         idx = np.asarray(index)
+        if idx.size == 0 and idx.dtype != bool:
+            idx = idx.astype(np.int64)  # [] reads as float
+        if idx.ndim != 1 or not (idx.dtype == bool or np.issubdtype(idx.dtype, np.integer)):
+            raise ShapeError(
+                f"subset: index must be a 1-D integer array or boolean mask, got "
+                f"{idx.dtype} of shape {idx.shape}"
+            )
         if idx.dtype == bool and idx.shape != (len(self),):
             raise ShapeError(
                 f"subset: boolean mask must have shape ({len(self)},), got {idx.shape}"
             )
-        return GaussianMap(*(getattr(self, f.name)[idx] for f in fields(self)))
+        # rows of a map that passed __post_init__ pass it again, so the copy is not
+        # re-validated (a hot path: the perception row takes a sub-map every step)
+        out = object.__new__(type(self))
+        for f in fields(self):
+            setattr(out, f.name, getattr(self, f.name)[idx])
+        return out
 
     @staticmethod
     def concatenate(maps) -> GaussianMap:

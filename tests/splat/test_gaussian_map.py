@@ -46,6 +46,16 @@ def test_subset_and_concatenate():
     assert len(GaussianMap.concatenate([])) == 0
     with pytest.raises(ShapeError):
         g.subset(np.zeros(3, dtype=bool))
+    # a subset is not validated again (its rows passed when the map was built), so an
+    # index that is not a 1-D integer or boolean array is refused up front
+    for bad in (np.array([0.0, 1.0]), np.zeros((2, 1), dtype=int), np.int64(3)):
+        with pytest.raises(ShapeError, match="1-D integer"):
+            g.subset(bad)
+    e = g.subset([])
+    assert len(e) == 0 and e.quats.shape == (0, 4)
+    c = g.subset([2, 2, 5])  # copies: editing the subset leaves the map as it was
+    c.means[:] = 0.0
+    assert np.all(g.means[[2, 5]] != 0.0) and c.quats.shape == (3, 4)
 
 
 def test_validation_errors():

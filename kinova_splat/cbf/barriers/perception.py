@@ -200,6 +200,7 @@ from __future__ import annotations
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
+from itertools import chain
 
 import numpy as np
 from numba import njit
@@ -270,7 +271,9 @@ class PerceptionConfig:
     max_masked: int = 20000  # cap on the masked set (nearest to the path kept)
     cull_guard: float = 3.5  # σ band of the support window / frustum cull
     precision: str = "float32"  # raster precision of the EIG
-    threads: int | None = 1  # numba threads of the EIG kernels (None: numba's setting)
+    # numba threads of the EIG kernels (None: numba's setting, every core in a lone process;
+    # the experiment pool gives each of N workers cpu_count // N)
+    threads: int | None = None
     frontier_mode: str = "ahead"  # d_k: free run ahead of the motion | "path" (the paper's)
     frontier_range: float = 1.0  # [m] how far ahead d_k looks (along path + extension)
     # information about the occupancy the next motion needs (module docstring, "Occupancy
@@ -346,10 +349,12 @@ class TrajectoryMask:
         min_rho = rho.min(axis=1)
         radii = c.r_min + c.beta1 * np.exp(-c.beta2 * np.maximum(min_rho, 0.0))
         band = c.mask_band
-        hits = tree.query_ball_point(P, radii + band)
+        # each ball's members in any order: the mask is the sorted union (and each
+        # Gaussian's weight a max over its balls), so the k-d tree need not sort them
+        hits = tree.query_ball_point(P, radii + band, return_sorted=False)
         lens = np.fromiter((len(h) for h in hits), dtype=np.int64, count=len(hits))
         flat = (
-            np.concatenate([np.asarray(h, dtype=np.int64) for h in hits])
+            np.fromiter(chain.from_iterable(hits), dtype=np.int64, count=int(lens.sum()))
             if lens.sum()
             else np.zeros(0, dtype=np.int64)
         )
@@ -360,12 +365,7 @@ class TrajectoryMask:
             # the smoothstep weight of each (Gaussian, path point) pair within reach: a
             # pair out of the ball has t = 0 and adds nothing to the max, so only the
             # ball's pairs are evaluated (not the [M, B] matrix of every pair)
-            index, inv = np.unique(flat, return_inverse=True)
-            bid = np.repeat(np.arange(len(P)), lens)
-            D = np.linalg.norm(means[flat] - P[bid], axis=1)
-            t = np.clip((radii[bid] + band - D) / band, 0.0, 1.0)
-            weight = np.zeros(len(index))
-            np.maximum.at(weight, inv, t * t * (3.0 - 2.0 * t))  # smoothstep: C¹ in the path
+            index, weight = _ball_weights(flat, lens, means, P, radii, band, len(means))
         if len(index) > c.max_masked:  # keep those nearest to the path
             dist = np.min(np.linalg.norm(means[index, None] - P[None], axis=2), axis=1)
             keep = np.sort(np.argsort(dist)[: c.max_masked])
@@ -424,6 +424,40 @@ def _cull_window(means, sigma, R, t, K, guard, window):  # pragma: no cover - nu
         v = fy * y / z + cy
         out[i] = (u > u0 - ru) and (u < u1 + ru) and (v > v0 - rv) and (v < v1 + rv)
     return out
+
+
+@njit(cache=True)
+def _ball_weights(flat, lens, means, P, radii, band, n_map):  # pragma: no cover - numba
+    """The sorted union ``index`` [M] of the balls' members ``flat`` (ball b holds the next
+    ``lens[b]`` entries) and each member's weight [M], the largest smoothstep
+    ``t²(3 − 2t)``, ``t = clip((radii[b] + band − ‖μ − P[b]‖) / band, 0, 1)``, over its
+    balls (one pass over the pairs, a dense [n_map] scratch instead of a sort)."""
+    best = np.full(n_map, -1.0)
+    k = 0
+    for b in range(lens.shape[0]):
+        reach = radii[b] + band
+        for _ in range(lens[b]):
+            i = flat[k]
+            k += 1
+            dx, dy, dz = means[i, 0] - P[b, 0], means[i, 1] - P[b, 1], means[i, 2] - P[b, 2]
+            t = (reach - np.sqrt(dx * dx + dy * dy + dz * dz)) / band
+            t = min(max(t, 0.0), 1.0)
+            w = t * t * (3.0 - 2.0 * t)
+            if w > best[i]:
+                best[i] = w
+    m = 0
+    for i in range(n_map):
+        if best[i] >= 0.0:
+            m += 1
+    index = np.empty(m, dtype=np.int64)
+    weight = np.empty(m)
+    m = 0
+    for i in range(n_map):
+        if best[i] >= 0.0:
+            index[m] = i
+            weight[m] = best[i]
+            m += 1
+    return index, weight
 
 
 @contextmanager

@@ -293,3 +293,28 @@ def test_api_errors():
         appearance_eig(g, cam, np.ones(5), np.ones(5), weight_depth=-1.0)
     with pytest.raises(UnknownNameError):
         appearance_eig(g, cam, np.ones(5), np.ones(5), precision="float16")
+
+
+def test_the_eig_and_its_gradient_do_not_depend_on_the_thread_count():
+    """The perception row runs the EIG kernels on numba's threads (``threads=None``); the
+    experiment pool gives its workers fewer.  Every tile and every Gaussian is its own
+    work item, so one thread and every thread give bitwise the same numbers."""
+    import numba
+
+    n_max = numba.config.NUMBA_NUM_THREADS
+    if n_max < 2:
+        pytest.skip("numba has one thread here")
+    g, cam = random_scene(11, 400, width=80, height=60)
+    wc, wo = random_weights(len(g), 11)
+    old = numba.get_num_threads()
+    out = []
+    try:
+        for n in (1, n_max):
+            numba.set_num_threads(n)
+            r = appearance_eig_full(g, cam, wc, wo, precision="float32")
+            out.append((r.value, r.grad_twist.copy(), r.per_pixel.copy()))
+    finally:
+        numba.set_num_threads(old)
+    assert out[0][0] == out[1][0] and out[0][0] > 0
+    np.testing.assert_array_equal(out[0][1], out[1][1])
+    np.testing.assert_array_equal(out[0][2], out[1][2])
