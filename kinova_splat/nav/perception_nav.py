@@ -75,6 +75,7 @@ planner's.
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from dataclasses import dataclass, field
@@ -83,6 +84,8 @@ from typing import Any
 import numpy as np
 
 from kinova_splat.errors import ConfigError, UnknownNameError
+
+log = logging.getLogger(__name__)
 
 METHODS = ("splat_cbf", "caap", "passive")
 ROBOTS = ("unicycle", "bicycle")
@@ -201,6 +204,21 @@ class GroundNavConfig:
     xi_range: tuple[float, float] = (0.1, 4.0)
     slack_d0: float = 0.5  # [m] frontier length scale of the adaptive weight
     perception_gamma: float = 2.0  # [1/s] α_p(h) = γ tanh(h)
+    # unknown space is an obstacle (issue 28): the arm's unknown-space row (mode "nearest":
+    # each sphere's exact clearance to its unknown_nearest_k nearest non-free cubes) over
+    # the grid's cells in the spheres' height band (cells wholly below or above it are
+    # left out), for every method alike; with self_filter the cells the body covers are
+    # marked known free at every step (mark_body_free, the arm's swept-volume rule), and
+    # the start box (body and the camera's blind band ahead) is known free as before
+    unknown_space: bool = False
+    unknown_nearest_k: int = 3
+    self_filter: bool = True
+    # [m] with unknown_space, the start box (body and blind band) grows by this much on
+    # every side in the band's layers (the arm's start_clearance): the row needs the cells
+    # next to the body known, and a grid cell is 0.1 m; never by more than the start's
+    # true clearance less half a cell diagonal (logged)
+    start_clearance: float = 0.2
+    drive_angle: float | None = None  # [rad] see view_half_angle
     perception: dict = field(default_factory=dict)  # PerceptionConfig overrides
     caap: dict = field(default_factory=dict)  # caap_barriers overrides
 
@@ -218,6 +236,11 @@ class GroundNavConfig:
         if self.plan_unknown not in ("free", "obstacle"):
             raise UnknownNameError(
                 f"unknown plan_unknown {self.plan_unknown!r}; use 'free' or 'obstacle'"
+            )
+        if self.unknown_space and self.robot != "unicycle":
+            raise ConfigError(
+                "unknown_space: the row is first order (a velocity-controlled body); the "
+                "bicycle's second-order form of it is not written yet"
             )
         if not self.w_p > 0:
             raise ConfigError(f"w_p must be > 0, got {self.w_p}")
@@ -323,8 +346,9 @@ def make_filter(cfg: GroundNavConfig, robot, world):
         # the EIG of the robot's own camera (its field of view), as Splat-CBF's row
         params["eig"] = {"fovy": cfg.fovy, **params.get("eig", {})}
         bars = caap_barriers(robot, safety_params=env_params, **params)
+        bars += unknown_space_rows(cfg, robot)
         return SafetyFilter(robot, bars, caap_slack(params.get("xi", CAAP_XI)), fcfg, world)
-    bars = [safety]
+    bars = [safety, *unknown_space_rows(cfg, robot)]
     slack = SlackWeight(xi_min=cfg.xi_range[0], xi_max=cfg.xi_range[1], d0=cfg.slack_d0)
     if cfg.method == "splat_cbf":
         r = float(robot.spheres.radius.max())
@@ -335,6 +359,88 @@ def make_filter(cfg: GroundNavConfig, robot, world):
         elif cfg.slack == "hard":
             slack = SlackWeight(mode="hard")
     return SafetyFilter(robot, bars, slack, fcfg, world)
+
+
+def height_band(cfg: GroundNavConfig, robot) -> tuple[float, float]:
+    """The heights [m] the robot's spheres sweep: from ``sphere_lift`` over the floor to
+    the top of the largest sphere."""
+    return cfg.sphere_lift, cfg.sphere_lift + 2.0 * float(np.max(robot.spheres.radius))
+
+
+def view_half_angle(cfg: GroundNavConfig) -> float:
+    """The heading error [rad] below which the robot may drive with unknown space an
+    obstacle: ``drive_angle`` (default: the camera's horizontal half field of view, from
+    ``fovy`` and the frame's aspect)."""
+    if cfg.drive_angle is not None:
+        return float(cfg.drive_angle)
+    return math.atan(math.tan(math.radians(cfg.fovy) / 2.0) * cfg.width / cfg.height)
+
+
+def turning_radius(robot) -> float:
+    """The radius [m] of the disk the body's spheres sweep turning in place about its
+    origin: the largest ``|offset| + radius``."""
+    sp = robot.spheres
+    return float(np.max(np.abs(sp.offset) + sp.radius))
+
+
+def blind_radius(robot, z_band, voxel: float, fovy: float) -> float:
+    """The distance [m] from the body origin within which the camera cannot clear the
+    band's lowest cells: a cell is cleared only with its bounding ball (radius ½√3·v)
+    wholly in view (``OccupancyGrid.integrate``), so the ball's bottom must be above the
+    lower edge of the view: ``(h_cam − z₀ + ½√3·v) / tan(fovy/2)`` from the camera, with
+    ``z₀`` the lowest band cell's centre, plus the camera's offset ahead of the origin.
+    At the start nothing there has been seen from farther away."""
+    z0 = z_band[0] + 0.5 * voxel
+    drop = robot.camera_height - z0 + 0.5 * math.sqrt(3.0) * voxel
+    tilt = math.radians(fovy) / 2.0 + robot.camera_pitch
+    return float(max(drop, 0.0) / math.tan(tilt) + abs(robot.camera_offset))
+
+
+def start_growth(cfg: GroundNavConfig, robot, gt, voxel: float) -> float:
+    """How far [m] the start volumes (the box of the body and its blind band, the turning
+    disk) may grow beyond the body: ``cfg.start_clearance``, at most the clearance of the
+    turning disk to the ground truth's occupied columns less half a cell diagonal (a cell
+    marked by its centre reaches that far beyond); logged when the scene allows less."""
+    from kinova_splat.splat.mapping.occupancy import OCCUPIED
+
+    occ, res, org = gt.layout
+    ij = np.argwhere(occ == OCCUPIED)
+    if not len(ij):
+        return float(cfg.start_clearance)
+    cols = np.asarray(org, float)[:2] + (ij + 0.5) * float(res)
+    origin = robot.q[:2]
+    d = np.sqrt(((cols - origin) ** 2).sum(axis=1)).min()
+    band = height_band(cfg, robot)
+    R0 = max(turning_radius(robot), blind_radius(robot, band, voxel, cfg.fovy))
+    room = float(d - R0 - 0.5 * float(res) * np.sqrt(2))
+    limit = max(room - 0.5 * np.sqrt(3) * voxel, 0.0)
+    if limit < cfg.start_clearance:
+        log.warning(
+            "start box: the start has %.3f m of clearance; the box grows by %.3f m "
+            "instead of start_clearance %.3f m",
+            room,
+            limit,
+            cfg.start_clearance,
+        )
+    return float(min(cfg.start_clearance, limit))
+
+
+def unknown_space_rows(cfg: GroundNavConfig, robot) -> list:
+    """``[UnknownSpaceBarrier]`` with ``cfg.unknown_space`` (else ``[]``): the arm's row over
+    the grid's cells in :func:`height_band` (two known planes leave out every cell wholly
+    below or above the band, which no sphere of a planar robot can reach)."""
+    if not cfg.unknown_space:
+        return []
+    from kinova_splat.cbf.barriers.unknown_space import UnknownSpaceBarrier
+
+    lo, hi = height_band(cfg, robot)
+    # a cell whose top is the band's bottom (the floor's layer: sphere_lift is a whole
+    # cell) is below it; 1 µm keeps the rounding of the cell centres from putting it in
+    tol = 1e-6
+    planes = [((0.0, 0.0, 1.0), lo + tol), ((0.0, 0.0, -1.0), -hi + tol)]
+    return [
+        UnknownSpaceBarrier(robot, mode="nearest", nearest_k=cfg.unknown_nearest_k, planes=planes)
+    ]
 
 
 def occupancy_entropy(grid, k0: int, k1: int) -> float:
@@ -374,8 +480,12 @@ class RouteFollower:
     stall_steps = 10
     escape_steps = 15
 
-    def __init__(self, robot, goal, lookahead: float, goal_tol: float):
+    def __init__(self, robot, goal, lookahead: float, goal_tol: float, view_half_angle=None):
         self.robot = robot
+        # with unknown space an obstacle: no forward speed while the look-ahead point lies
+        # outside this half-angle [rad] of the heading (the camera's horizontal half field
+        # of view), so the robot drives only into space its camera is facing
+        self.view_half_angle = None if view_half_angle is None else float(view_half_angle)
         self.goal = np.asarray(goal, float)
         self.lookahead = float(lookahead)
         self.goal_tol = float(goal_tol)
@@ -464,6 +574,8 @@ class RouteFollower:
         self._alpha = alpha
         v_max = robot.v_max
         v = v_max * max(math.cos(alpha), 0.0) ** 2
+        if self.view_half_angle is not None and abs(alpha) > self.view_half_angle:
+            v = 0.0
         if self.to_goal:
             v = min(v, max(remaining, 0.0) / 1.0)
         if not bicycle:
@@ -534,7 +646,7 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     robot = _robot(cfg, scene)
     r = float(scene.robot_radius)
     goal_tol = r if cfg.goal_tol is None else float(cfg.goal_tol)
-    z_band = (cfg.sphere_lift, cfg.sphere_lift + 2 * r)
+    z_band = height_band(cfg, robot)
 
     # ground truth: the reference route (the step budget) and the columns for coverage
     gt = GroundTruthOccupancy(scene, resolution=cfg.voxel, z_band=z_band)
@@ -562,9 +674,19 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     c, s_ = math.cos(start[2]), math.sin(start[2])
     mid = start[:2] + 0.5 * (ahead - back) * np.array([c, s_])
     rot = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
+    grow = start_growth(cfg, robot, gt, grid.voxel) if cfg.unknown_space else 0.0
     grid.mark_free_box(
-        [mid[0], mid[1], zc], [0.5 * (ahead + back), r, zh + 1e-6], R=rot, cover="center"
+        [mid[0], mid[1], zc],
+        [0.5 * (ahead + back) + grow, r + grow, zh + 1e-6],
+        R=rot,
+        cover="center",
     )
+    if cfg.unknown_space:
+        # and the disk the body sweeps turning in place there (its installation volume):
+        # the wrist of a ground robot is its chassis, and beside it the camera sees nothing
+        # closer than about half a metre at 0.1 m cells
+        R0 = max(turning_radius(robot), blind_radius(robot, z_band, grid.voxel, cfg.fovy))
+        grid.mark_free_cylinder(start[:2], R0 + grow, z_band[0], z_band[1])
 
     mapper = OnlineMapper(
         MapperConfig(
@@ -577,7 +699,9 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     )
     world = MapView(occupancy=grid)
     filt = make_filter(cfg, robot, world)
-    follow = RouteFollower(robot, goal, cfg.lookahead, goal_tol)
+    follow = RouteFollower(
+        robot, goal, cfg.lookahead, goal_tol, view_half_angle(cfg) if cfg.unknown_space else None
+    )
     H0 = occupancy_entropy(grid, k0, k1)
 
     steps: list[dict] = []
@@ -697,6 +821,14 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
             x_new = robot.step(x, res.u, cfg.dt)
             length += float(np.linalg.norm(x_new[:2] - x[:2]))
             x = x_new
+            if cfg.unknown_space and cfg.self_filter:
+                # the swept-volume rule (the arm's experiments.shelf.mark_body_free): the
+                # whole voxels inside the body's spheres are free; none at a contact (the
+                # spheres cover the body, which then overlaps geometry)
+                robot.update(x)
+                centers = robot.sphere_centers()
+                if float(np.min(clearances(scene, centers, r))) >= 0.0:
+                    grid.mark_free_spheres(centers, robot.spheres.radius)
             if float(np.linalg.norm(x[:2] - goal)) <= goal_tol:
                 reached = True
                 k += 1

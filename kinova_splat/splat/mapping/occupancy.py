@@ -322,6 +322,27 @@ class OccupancyGrid:
             self.revision += 1
         return n
 
+    def mark_free_cylinder(self, center_xy, radius: float, z_lo: float, z_hi: float) -> int:
+        """Mark as known FREE the voxels whose centre lies in the vertical cylinder of
+        ``radius`` [m] about ``center_xy`` [2], between heights ``z_lo`` and ``z_hi`` [m]
+        (a ground robot's turning disk over its height band; a voxel marked by its centre
+        reaches ``½√3·voxel`` beyond the cylinder, so the caller needs that much clearance
+        beyond it).  Returns the number of voxels marked."""
+        c = as_array("center_xy", center_xy, (2,))
+        r = float(radius)
+        if not (np.isfinite(r) and np.isfinite(z_lo) and np.isfinite(z_hi)):
+            raise KinovaSplatError("mark_free_cylinder: radius and heights must be finite")
+        if r <= 0 or z_hi <= z_lo:
+            return 0
+        lo = np.array([c[0] - r, c[1] - r, z_lo])
+        hi = np.array([c[0] + r, c[1] + r, z_hi])
+
+        def inside(p):
+            d2 = (p[:, 0] - c[0]) ** 2 + (p[:, 1] - c[1]) ** 2
+            return (d2 <= r * r) & (p[:, 2] >= z_lo) & (p[:, 2] <= z_hi)
+
+        return self._mark_free(lo, hi, inside)
+
     def mark_free_box(self, center, half_size, R=None, cover: str = "inside") -> int:
         """Mark as known FREE the voxels of the box ``center`` [3], half-extents ``half_size``
         [3] along the columns of the rotation ``R`` [3, 3] (world from box; identity if None).

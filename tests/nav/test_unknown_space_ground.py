@@ -1,0 +1,142 @@
+"""Unknown space as an obstacle for the ground robot (issue 28, item 1): the arm's
+unknown-space row over the grid's cells in the robot's height band, the start volumes
+(the turning disk and the camera's blind radius), the swept-volume rule and the nominal
+that drives only toward what the camera faces."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from kinova_splat.cbf.filter import FilterConfig, SafetyFilter
+from kinova_splat.cbf.interface import MapView, StepContext
+from kinova_splat.errors import ConfigError
+from kinova_splat.nav.ground import Unicycle
+from kinova_splat.nav.perception_nav import (
+    GroundNavConfig,
+    RouteFollower,
+    blind_radius,
+    height_band,
+    turning_radius,
+    unknown_space_rows,
+    view_half_angle,
+)
+from kinova_splat.splat.mapping.occupancy import FREE, OccupancyGrid
+
+CFG = GroundNavConfig(unknown_space=True)
+
+
+def _robot():
+    return Unicycle(radius=0.2, v_max=0.3, omega_max=1.0, height=0.3, camera_height=0.35)
+
+
+def _grid():
+    return OccupancyGrid(lower=(-1.0, -1.0, 0.0), upper=(3.0, 1.0, 0.8), voxel=0.1)
+
+
+def test_mark_free_cylinder_marks_the_centres_inside_and_nothing_else():
+    g = _grid()
+    n = g.mark_free_cylinder([0.52, -0.13], 0.37, 0.1, 0.5)
+    idx = np.argwhere(np.ones(g.shape, bool))
+    c = g.centers(idx)
+    inside = (
+        (np.hypot(c[:, 0] - 0.52, c[:, 1] + 0.13) <= 0.37) & (c[:, 2] >= 0.1) & (c[:, 2] <= 0.5)
+    )
+    free = g.state()[tuple(idx.T)] == FREE
+    np.testing.assert_array_equal(free, inside)
+    assert n == int(inside.sum()) > 0
+    rev = g.revision
+    assert g.mark_free_cylinder([0.52, -0.13], 0.37, 0.1, 0.5) == n
+    assert g.revision == rev  # nothing changed: the rows keep their cell index
+    assert g.mark_free_cylinder([0.0, 0.0], 0.0, 0.1, 0.5) == 0
+    assert g.mark_free_cylinder([0.0, 0.0], 0.3, 0.5, 0.1) == 0
+
+
+def test_the_row_sees_only_the_cells_of_the_height_band():
+    """Everything unknown except a free slab of the band around the robot: the floor's
+    layer and the layers above the band are unknown too, yet each sphere's row is its
+    exact lateral clearance to the slab's edge (brute force over the band's cells)."""
+    robot = _robot()
+    robot.update(np.array([0.0, 0.0, 0.0]))
+    lo, hi = height_band(CFG, robot)
+    assert (lo, hi) == pytest.approx((0.1, 0.5))
+    g = _grid()
+    g.mark_free_box([0.15, 0.05, 0.3], [0.45, 0.4, 0.2 + 1e-6], cover="center")
+    (bar,) = unknown_space_rows(CFG, robot)
+    v = bar.compute(StepContext(robot, np.zeros(2), MapView(occupancy=g), 0.1))
+    P = robot.sphere_centers()
+    # brute force: every non-free cell of the band's layers (1..4), as a cube
+    st = g.state()
+    idx = np.argwhere(st != FREE)
+    idx = idx[(idx[:, 2] >= 1) & (idx[:, 2] <= 4)]
+    C = g.centers(idx)
+    for s, p in enumerate(P):
+        x = np.clip(p, C - 0.05, C + 0.05)
+        d = np.linalg.norm(x - p, axis=1).min() - bar.radii[s]
+        assert d < bar.activation  # a live row
+        assert v.h[s * bar.nearest_k] == pytest.approx(d, abs=1e-9)
+    # a cube of the floor's layer right under the robot changes nothing
+    g.log_odds[10, 10, 0] = 2.0
+    g.touched[10, 10, 0] = True
+    g.revision += 1
+    v2 = bar.compute(StepContext(robot, np.zeros(2), MapView(occupancy=g), 0.1))
+    np.testing.assert_allclose(v2.h, v.h)
+
+
+def test_a_unicycle_driven_into_unseen_space_stops_at_its_edge():
+    """Forward invariance in closed loop: the nominal drives at full speed toward space no
+    frame has seen; every sphere keeps its margin to every non-free cube of the band at
+    every step, and the robot comes to rest short of the edge."""
+    robot = _robot()
+    x = np.array([0.0, 0.0, 0.0])
+    robot.update(x)
+    g = _grid()
+    g.mark_free_box([0.25, 0.0, 0.3], [0.75, 0.6, 0.2 + 1e-6], cover="center")  # to x = 1
+    bars = unknown_space_rows(CFG, robot)
+    filt = SafetyFilter(robot, bars, config=FilterConfig(weighting="identity", dt=0.1),
+                        world=MapView(occupancy=g))  # fmt: skip
+    edge = 1.0
+    for _ in range(80):
+        res = filt.solve(x, np.array([0.3, 0.0]))
+        assert not res.fallback
+        x = robot.step(x, res.u, 0.1)
+        robot.update(x)
+        front = robot.sphere_centers()[:, 0].max() + robot.spheres.radius.max()
+        assert front <= edge + 1e-9
+    assert front > edge - 0.05  # it went most of the way, not safe by standing still
+    assert abs(res.u[0]) < 1e-3
+
+
+def test_blind_radius_puts_the_lowest_cell_ball_at_the_view_edge():
+    robot = _robot()
+    band = height_band(CFG, robot)
+    v = 0.1
+    R = blind_radius(robot, band, v, CFG.fovy)
+    d = R - abs(robot.camera_offset)
+    z_bottom = band[0] + 0.5 * v - 0.5 * math.sqrt(3) * v
+    angle = math.atan2(robot.camera_height - z_bottom, d)
+    assert angle == pytest.approx(math.radians(CFG.fovy) / 2 + robot.camera_pitch)
+    assert turning_radius(robot) == pytest.approx(np.max(np.abs(robot.spheres.offset)) + 0.2)
+
+
+def test_the_nominal_drives_only_toward_what_the_camera_faces():
+    robot = _robot()
+    half = view_half_angle(CFG)
+    assert half == pytest.approx(math.atan(math.tan(math.radians(30)) * 80 / 60))
+    gated = RouteFollower(robot, goal=[3.0, 0.0], lookahead=0.6, goal_tol=0.2, view_half_angle=half)
+    free = RouteFollower(robot, goal=[3.0, 0.0], lookahead=0.6, goal_tol=0.2)
+    for f in (gated, free):
+        f.set_route(np.array([[0.0, 0.0], [0.0, 2.0]]), to_goal=False)
+    side = np.array([0.0, 0.0, np.pi / 2 - 1.2 * half])  # the route just outside the view
+    assert gated(side)[0] == 0.0 and free(side)[0] > 0.0
+    assert gated(side)[1] == pytest.approx(free(side)[1])  # it turns the same way
+    ahead = np.array([0.0, 0.0, np.pi / 2 - 0.5 * half])  # inside: as before
+    np.testing.assert_allclose(gated(ahead), free(ahead))
+
+
+def test_unknown_space_on_the_bicycle_is_refused():
+    with pytest.raises(ConfigError, match="second-order"):
+        GroundNavConfig(robot="bicycle", unknown_space=True)
+    assert unknown_space_rows(GroundNavConfig(), _robot()) == []
