@@ -523,7 +523,7 @@ class SafetyFilter:
             if self.config.raise_on_failure:
                 raise
             res = self._fallback(exc, hard, soft, xi, t0, values, frontier_distance)
-            self._u_last = (motion, res.u.copy())
+            self._remember(motion, res.u, held=True)
             return replace(res, speed_scale=scale, speed_limiter=limiter)
         nv = robot.nu
         checks = 0
@@ -536,10 +536,9 @@ class SafetyFilter:
                 if self.config.raise_on_failure:
                     raise
                 res = self._fallback(exc, hard, soft, xi, t0, values, frontier_distance)
-                self._u_last = (motion, res.u.copy())
+                self._remember(motion, res.u, held=True)
                 return replace(res, speed_scale=scale, speed_limiter=limiter)
         u, delta = x[:nv].copy(), np.maximum(x[nv:], 0.0)
-        self._u_last = (motion, u.copy())
         if soft.m:
             self.slack.observe(delta)
         if trust is not None:
@@ -556,7 +555,7 @@ class SafetyFilter:
         valid = np.concatenate([hard.valid, soft.valid])
         act = np.flatnonzero(valid & ((rows < self.config.active_tol) | (lam > 1e-9)))
         active = tuple(prob.names[i] for i in act)
-        self._held = (motion, bool(np.any(act < hard.m)))
+        self._remember(motion, u, held=bool(np.any(act < hard.m)))
         hv = hard.h[hard.valid]
         return FilterResult(
             u,
@@ -579,6 +578,13 @@ class SafetyFilter:
             limiter,
             checks,
         )
+
+    def _remember(self, motion: int, u: np.ndarray, held: bool) -> None:
+        """What the next step of the same motion reads of this one: the returned command
+        (the rate blend's ``u_last``) and whether a hard row held it (``"held"`` mode).
+        A fallback counts as held: its command is the brake or the least-violating one."""
+        self._u_last = (motion, np.array(u, float, copy=True))
+        self._held = (motion, bool(held))
 
     def _reference_into_box(self, motion: int) -> bool:
         mode = self.config.reference_in_box

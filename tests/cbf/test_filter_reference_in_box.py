@@ -102,3 +102,28 @@ def test_an_unknown_mode_is_refused(robot):
 
     with pytest.raises(UnknownNameError, match="reference_in_box"):
         SafetyFilter(robot, [JointLimitBarrier(robot)], config=FilterConfig(reference_in_box="x"))
+
+
+def test_held_mode_counts_a_fallback_as_held_and_the_rate_blend_reads_its_command(robot):
+    """A fallback's command (the brake) is what the next step of the motion blends with,
+    and in ``"held"`` mode it counts as held: the next step tracks the reference scaled."""
+    from tests.cbf.test_soft_trust_fallback import _Switch
+
+    switch = _Switch()
+    cfg = FilterConfig(
+        weighting="identity", speed="fixed", reference_in_box="held", rate_weight=1.0
+    )
+    f = SafetyFilter(robot, [switch], config=cfg)
+    q = robot.configuration("home").copy()
+    u_far = np.linspace(-2.0, 3.0, robot.nu)
+    first = f.solve(q, u_far, motion=1)
+    assert not first.fallback and not f._reference_into_box(1)
+    switch.clash = True
+    res = f.solve(q, u_far, motion=1)
+    assert res.fallback
+    assert f._reference_into_box(1)
+    np.testing.assert_array_equal(f._u_last[1], res.u)
+    switch.clash = False
+    u = f.solve(q, u_far, motion=1).u  # blended with the brake: (scaled u_far + u_fb) / 2
+    target = (f._into_box(u_far) + res.u) / 2.0
+    np.testing.assert_allclose(u, target, atol=1e-6)
