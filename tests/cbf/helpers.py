@@ -100,3 +100,25 @@ def filtered_approach(robot, bar, world, q0, steps=80, seed=0):
         v = bar.evaluate(robot, q, world)
         assert v.h[v.valid].min() >= -1e-6
     return moved
+
+
+def assert_joint_limit_invariant(robot, config, push: float, others: float = 0.0, steps=150):
+    """Drive the first limited joint from 0.05 rad below its upper limit with a reference
+    ``push`` [rad/s] on it (``others`` on every other joint) through a filter of
+    ``config`` with the joint-limit row: the plant (``q += u·dt``) never crosses the limit,
+    no step falls back, and the joint ends nearer the limit than it began."""
+    from kinova_splat.cbf.barriers.joint_limits import JointLimitBarrier
+    from kinova_splat.cbf.filter import SafetyFilter
+
+    f = SafetyFilter(robot, [JointLimitBarrier(robot)], config=config)
+    q = robot.configuration("home").copy()
+    j = int(np.flatnonzero(robot.limited)[0])
+    q[j] = robot.q_upper[j] - 0.05
+    u_ref = np.full(robot.nu, float(others))
+    u_ref[j] = float(push)
+    for _ in range(steps):
+        res = f.solve(q, u_ref)
+        assert not res.fallback
+        q = q + res.u * f.config.dt
+        assert q[j] <= robot.q_upper[j] + 1e-9
+    assert q[j] > robot.q_upper[j] - 0.05  # it moved toward the limit, not held off

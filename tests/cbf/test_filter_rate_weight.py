@@ -10,6 +10,7 @@ from kinova_splat.cbf.barriers.joint_limits import JointLimitBarrier
 from kinova_splat.cbf.filter import FilterConfig, SafetyFilter
 from kinova_splat.cbf.interface import MapView
 from kinova_splat.errors import InfeasibleQPError, KinovaSplatError
+from tests.cbf.helpers import assert_joint_limit_invariant
 
 
 def _filter(robot, rho, weighting="identity"):
@@ -60,19 +61,7 @@ def test_a_constant_reference_is_reached_geometrically(robot):
 @pytest.mark.parametrize("rho", [1.0, 4.0])
 def test_the_joint_limits_stay_invariant(robot, rho):
     """Driven into a joint's upper limit, the filtered plant never crosses it."""
-    bar = JointLimitBarrier(robot)
-    f = SafetyFilter(robot, [bar], config=FilterConfig(rate_weight=rho))
-    q = robot.configuration("home").copy()
-    j = int(np.flatnonzero(robot.limited)[0])
-    q[j] = robot.q_upper[j] - 0.05
-    u_ref = np.zeros(robot.nu)
-    u_ref[j] = 1.0
-    for _ in range(150):
-        res = f.solve(q, u_ref)
-        assert not res.fallback
-        q = q + res.u * f.config.dt
-        assert q[j] <= robot.q_upper[j] + 1e-9
-    assert q[j] > robot.q_upper[j] - 0.05  # it moved toward the limit, not held off
+    assert_joint_limit_invariant(robot, FilterConfig(rate_weight=rho), push=1.0)
 
 
 def test_a_negative_weight_is_refused(robot):

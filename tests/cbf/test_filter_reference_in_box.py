@@ -8,6 +8,7 @@ import pytest
 
 from kinova_splat.cbf.barriers.joint_limits import JointLimitBarrier
 from kinova_splat.cbf.filter import FilterConfig, SafetyFilter
+from tests.cbf.helpers import assert_joint_limit_invariant
 
 
 def _filter(robot, on=True, **kw):
@@ -59,18 +60,7 @@ def test_the_joint_limits_stay_invariant(robot):
     """Driven hard into a joint's upper limit (a reference 10x the box), the plant never
     crosses it and still moves toward it."""
     cfg = FilterConfig(reference_in_box="always", rate_weight=3.0)
-    f = SafetyFilter(robot, [JointLimitBarrier(robot)], config=cfg)
-    q = robot.configuration("home").copy()
-    j = int(np.flatnonzero(robot.limited)[0])
-    q[j] = robot.q_upper[j] - 0.05
-    u_ref = np.full(robot.nu, -3.0)
-    u_ref[j] = 10.0
-    for _ in range(150):
-        res = f.solve(q, u_ref)
-        assert not res.fallback
-        q = q + res.u * f.config.dt
-        assert q[j] <= robot.q_upper[j] + 1e-9
-    assert q[j] > robot.q_upper[j] - 0.05
+    assert_joint_limit_invariant(robot, cfg, push=10.0, others=-3.0)
 
 
 def test_held_mode_scales_only_after_a_step_with_an_active_hard_row(robot):
