@@ -164,9 +164,7 @@ def summarise(rows: list[dict], metrics=MOTION_METRICS, phase_prefix: str = "vie
     """Per metric: the pooled per-motion differences Splat-CBF − Safety-Only over the
     motions whose phase starts with ``phase_prefix``: n, mean, 95 % CI half-width
     (paired t), Wilcoxon p, sd and the minimum detectable effect (:data:`Z_MDE` · sd/√n)."""
-    import scipy.stats as sstats
-
-    from kinova_splat.experiments.report import mean_ci
+    from kinova_splat.experiments.report import paired_stats
 
     by = {
         (r["selector"], r["seed"], r["motion"], r["controller"]): r
@@ -183,26 +181,11 @@ def summarise(rows: list[dict], metrics=MOTION_METRICS, phase_prefix: str = "vie
             if a is None or b is None or not (np.isfinite(a) and np.isfinite(b)):
                 continue
             d.append(float(a) - float(b))
-        d_arr = np.asarray(d)
-        mean, half = mean_ci(d_arr)
-        n = len(d_arr)
-        sd = float(np.std(d_arr, ddof=1)) if n >= 2 else math.nan
-        p = math.nan
-        if n >= 2:
-            p = 1.0 if np.all(d_arr == 0) else float(sstats.wilcoxon(d_arr).pvalue)
+        st = paired_stats(d)
+        n, sd = st["n"], st["sd"]
+        mde = Z_MDE * sd / math.sqrt(n) if n >= 2 else math.nan
         out.append(
-            {
-                "metric": key,
-                "label": label,
-                "digits": digits,
-                "sign": sign,
-                "n": n,
-                "mean": mean,
-                "half": half,
-                "p": p,
-                "sd": sd,
-                "mde": Z_MDE * sd / math.sqrt(n) if n >= 2 else math.nan,
-            }
+            {"metric": key, "label": label, "digits": digits, "sign": sign, **st, "mde": mde}
         )
     return out
 

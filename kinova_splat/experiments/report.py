@@ -267,6 +267,19 @@ PAPER_KINOVA = {
 }
 
 
+def paired_stats(d) -> dict:
+    """Statistics of paired differences ``d``: n, mean, the 95% CI half-width (paired
+    Student t, :func:`mean_ci`), the two-sided Wilcoxon signed-rank p-value (NaN below 2
+    pairs; 1 when every difference is 0) and the sample sd (NaN below 2)."""
+    d = np.asarray(d, float)
+    mean, half = mean_ci(d)
+    p = sd = math.nan
+    if len(d) >= 2:
+        p = 1.0 if np.all(d == 0) else float(sstats.wilcoxon(d).pvalue)
+        sd = float(np.std(d, ddof=1))
+    return {"n": len(d), "mean": mean, "half": half, "p": p, "sd": sd}
+
+
 def paired_differences(
     rows: list[dict], metric: str, a: str = "splat_cbf", b: str = "safety_only"
 ) -> dict[str, dict]:
@@ -286,11 +299,9 @@ def paired_differences(
             {k[2] for k in by if k[0] == sel and (sel, a, k[2]) in by and (sel, b, k[2]) in by}
         )
         d = np.array([by[(sel, a, s)] - by[(sel, b, s)] for s in seeds])
-        mean, half = mean_ci(d)
-        p = math.nan
-        if len(d) >= 2:
-            p = 1.0 if np.all(d == 0) else float(sstats.wilcoxon(d).pvalue)
-        out[sel] = {"n": len(d), "mean": mean, "half": half, "p": p, "diffs": d.tolist()}
+        st = paired_stats(d)
+        del st["sd"]
+        out[sel] = {**st, "diffs": d.tolist()}
     return out
 
 
