@@ -218,7 +218,7 @@ class GroundNavConfig:
     # next to the body known, and a grid cell is 0.1 m; never by more than the start's
     # true clearance less half a cell diagonal (logged)
     start_clearance: float = 0.2
-    drive_angle: float | None = None  # [rad] see view_half_angle
+    drive_angle: float | None = None  # [rad] see drive_half_angle
     perception: dict = field(default_factory=dict)  # PerceptionConfig overrides
     caap: dict = field(default_factory=dict)  # caap_barriers overrides
 
@@ -367,7 +367,7 @@ def height_band(cfg: GroundNavConfig, robot) -> tuple[float, float]:
     return cfg.sphere_lift, cfg.sphere_lift + 2.0 * float(np.max(robot.spheres.radius))
 
 
-def view_half_angle(cfg: GroundNavConfig) -> float:
+def drive_half_angle(cfg: GroundNavConfig) -> float:
     """The heading error [rad] below which the robot may drive with unknown space an
     obstacle: ``drive_angle`` (default: the camera's horizontal half field of view, from
     ``fovy`` and the frame's aspect)."""
@@ -480,12 +480,12 @@ class RouteFollower:
     stall_steps = 10
     escape_steps = 15
 
-    def __init__(self, robot, goal, lookahead: float, goal_tol: float, view_half_angle=None):
+    def __init__(self, robot, goal, lookahead: float, goal_tol: float, drive_half_angle=None):
         self.robot = robot
         # with unknown space an obstacle: no forward speed while the look-ahead point lies
         # outside this half-angle [rad] of the heading (the camera's horizontal half field
         # of view), so the robot drives only into space its camera is facing
-        self.view_half_angle = None if view_half_angle is None else float(view_half_angle)
+        self.drive_half_angle = None if drive_half_angle is None else float(drive_half_angle)
         self.goal = np.asarray(goal, float)
         self.lookahead = float(lookahead)
         self.goal_tol = float(goal_tol)
@@ -574,7 +574,7 @@ class RouteFollower:
         self._alpha = alpha
         v_max = robot.v_max
         v = v_max * max(math.cos(alpha), 0.0) ** 2
-        if self.view_half_angle is not None and abs(alpha) > self.view_half_angle:
+        if self.drive_half_angle is not None and abs(alpha) > self.drive_half_angle:
             v = 0.0
         if self.to_goal:
             v = min(v, max(remaining, 0.0) / 1.0)
@@ -700,7 +700,7 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     world = MapView(occupancy=grid)
     filt = make_filter(cfg, robot, world)
     follow = RouteFollower(
-        robot, goal, cfg.lookahead, goal_tol, view_half_angle(cfg) if cfg.unknown_space else None
+        robot, goal, cfg.lookahead, goal_tol, drive_half_angle(cfg) if cfg.unknown_space else None
     )
     H0 = occupancy_entropy(grid, k0, k1)
 
@@ -770,8 +770,15 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
                 reasons[res.status] = reasons.get(res.status, 0) + 1
             sg = res.values.get("environment")
             follow.observe(res.u, u_ref, None if sg is None else sg.grad.sum(axis=0), x)
-            centers = robot.sphere_centers()
+            # at the state the step starts from (the filter's next-state check may have
+            # left the model at q + u·dt)
+            centers = robot.sphere_centers(x)
             clear = float(np.min(clearances(scene, centers, r)))
+            if cfg.unknown_space and cfg.self_filter and clear >= 0.0:
+                # the swept-volume rule (the arm's experiments.shelf.mark_body_free): the
+                # whole voxels inside the body's spheres are free; none at a contact (the
+                # spheres cover the body, which then overlaps geometry)
+                grid.mark_free_spheres(centers, robot.spheres.radius)
             h_s = _safety_h(res.values.get("environment"))
             soft = [b for b in filt.barriers if b.soft]
             # δ_p and ξ exist only for a soft row that was solved (not the hard mode, whose
@@ -821,14 +828,6 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
             x_new = robot.step(x, res.u, cfg.dt)
             length += float(np.linalg.norm(x_new[:2] - x[:2]))
             x = x_new
-            if cfg.unknown_space and cfg.self_filter:
-                # the swept-volume rule (the arm's experiments.shelf.mark_body_free): the
-                # whole voxels inside the body's spheres are free; none at a contact (the
-                # spheres cover the body, which then overlaps geometry)
-                robot.update(x)
-                centers = robot.sphere_centers()
-                if float(np.min(clearances(scene, centers, r))) >= 0.0:
-                    grid.mark_free_spheres(centers, robot.spheres.radius)
             if float(np.linalg.norm(x[:2] - goal)) <= goal_tol:
                 reached = True
                 k += 1

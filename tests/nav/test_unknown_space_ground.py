@@ -18,10 +18,10 @@ from kinova_splat.nav.perception_nav import (
     GroundNavConfig,
     RouteFollower,
     blind_radius,
+    drive_half_angle,
     height_band,
     turning_radius,
     unknown_space_rows,
-    view_half_angle,
 )
 from kinova_splat.splat.mapping.occupancy import FREE, OccupancyGrid
 
@@ -123,9 +123,11 @@ def test_blind_radius_puts_the_lowest_cell_ball_at_the_view_edge():
 
 def test_the_nominal_drives_only_toward_what_the_camera_faces():
     robot = _robot()
-    half = view_half_angle(CFG)
+    half = drive_half_angle(CFG)
     assert half == pytest.approx(math.atan(math.tan(math.radians(30)) * 80 / 60))
-    gated = RouteFollower(robot, goal=[3.0, 0.0], lookahead=0.6, goal_tol=0.2, view_half_angle=half)
+    gated = RouteFollower(
+        robot, goal=[3.0, 0.0], lookahead=0.6, goal_tol=0.2, drive_half_angle=half
+    )
     free = RouteFollower(robot, goal=[3.0, 0.0], lookahead=0.6, goal_tol=0.2)
     for f in (gated, free):
         f.set_route(np.array([[0.0, 0.0], [0.0, 2.0]]), to_goal=False)
