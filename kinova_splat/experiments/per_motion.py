@@ -64,19 +64,27 @@ class Snapshot:
     q: np.ndarray
     mapper: Any  # an OnlineMapper (deep-copied)
     grid: dict  # OccupancyGrid.copy_state()
+    look_rng: Any  # the look-at views' generator (deep-copied): both branches draw alike
 
 
 def snapshot(run: ShelfRun) -> Snapshot:
-    return Snapshot(run.env.q_ref.copy(), copy.deepcopy(run.mapper), run.grid.copy_state())
+    return Snapshot(
+        run.env.q_ref.copy(),
+        copy.deepcopy(run.mapper),
+        run.grid.copy_state(),
+        copy.deepcopy(run.look_rng),
+    )
 
 
 def restore(run: ShelfRun, snap: Snapshot, revision: int) -> None:
     """Put ``run`` in the state ``snap`` (arm at rest at its configuration, a copy of the
-    map and mapper, the grid's arrays in place so the controller's reference stays).  The
+    map and mapper, the grid's arrays in place so the controller's reference stays, the
+    look-at views' generator).  The
     grid's ``revision`` becomes ``revision`` (new to every branch: no stale cache)."""
     run.env.reset(snap.q)
     run.mapper = copy.deepcopy(snap.mapper)
     run.grid.load_state(snap.grid, revision)
+    run.look_rng = copy.deepcopy(snap.look_rng)
     run.ctrl.update_map(run.mapper.gmap, run.mapper.fisher_prior)
     run.robot.update(run.env.q_ref)
 

@@ -718,7 +718,7 @@ class ShelfRun:
         self.self_filter_skipped = 0  # steps with a contact: the self-filter marked nothing
         self.looks: list[dict] = []  # the look-at views of move_with_looks
         self.look_frames = 0
-        self._look_rng = np.random.default_rng([int(seed), 27])
+        self.look_rng = np.random.default_rng([int(seed), 27])
         self.contact_kinds = {"scene": 0, "self": 0}
         self.min_clearance = np.inf
         self.t_sim = 0.0
@@ -845,7 +845,7 @@ class ShelfRun:
         self.ctrl.start_motion(T_goal if view else None)
         reached = False
         stalled = 0
-        for _ in range(max_steps):
+        for k_step in range(max_steps):
             q = env.q_ref
             u_ref = self.nominal.compute(q, position=T_goal[:3, 3], rotation=T_goal[:3, :3])
             res, log = self.ctrl.step(q, u_ref, perceive=view)
@@ -885,7 +885,9 @@ class ShelfRun:
                 taken += 1
                 captured = True
             if not captured and self._known_space and cfg.grid_every:
-                if len(self.steps) % cfg.grid_every == 0:
+                # counted within the motion, so a motion's frames do not depend on the
+                # steps before it (per-motion branches replay alike)
+                if (k_step + 1) % cfg.grid_every == 0:
                     self.grid.integrate(env.render_rgbd())  # known space grows as the arm moves
                     self.grid_frames += 1
             if err < cfg.goal_tolerance:
@@ -919,7 +921,7 @@ class ShelfRun:
             q = self.env.q_ref.copy()
             pts = blocking_space(self.ctrl, self.robot, q)
             views = look_at_views(
-                self.env, self.ctrl, self._look_rng, self.cfg, q, pts, self._rollout()
+                self.env, self.ctrl, self.look_rng, self.cfg, q, pts, self._rollout()
             )
             entry = {"phase": phase, "attempt": k, "blocking": pts.tolist(), "found": len(views)}
             self.looks.append(entry)

@@ -78,6 +78,12 @@ def test_restore_replays_a_motion_exactly(cfg):
     changed = int(np.sum(g0 != snap.grid["log_odds"]))  # the voxels the motion's frames set
     assert changed > 1000
     assert np.sum(g0 != g1) <= 0.001 * changed  # a depth-edge pixel may land one voxel over
+    # the look-at views' generator is part of the state: both branches draw alike
+    draws = []
+    for rep in range(2):
+        restore(run, snap, revision=3000 + rep)
+        draws.append(run.look_rng.random(4))
+    np.testing.assert_array_equal(draws[0], draws[1])
     # and the snapshot itself was not touched by either motion
     restore(run, snap, revision=2000)
     np.testing.assert_array_equal(run.grid.log_odds, snap.grid["log_odds"])

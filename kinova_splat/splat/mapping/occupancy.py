@@ -8,15 +8,18 @@ paper's ``frontier_mode = "path"`` the distance from the predicted path to the
 (:meth:`distance_to_frontier`).  :class:`OccupancyGrid` keeps that knowledge
 as a voxel grid over a workspace box, updated from every integrated RGB-D frame:
 
-* **free** evidence is projective (no gaps between rays): a voxel gets
-  ``log_odds += l_free`` (``l_free < 0``) when the whole voxel (its bounding ball, radius
-  ``½√3·voxel``) lies in front of the camera and nearer than the measured depth of every
-  pixel its projection can touch (the minimum of the depth image over a window at least
-  as large as the ball's projected radius; pixels without a return count as depth 0, so a
-  voxel beside a hole or the image border is not cleared).  Free space is therefore never
-  claimed where a ray did not reach, and a ray bundle that diverges with distance leaves
-  no unknown holes in observed space (ray casting per pixel did: at 2 cm voxels a 40×30
-  ray set left 1–2 % of the voxels inside observed free space unknown);
+* **free** evidence is projective, tested per pixel ray (:func:`_clear_by_rays`): a voxel
+  gets ``log_odds += l_free`` (``l_free < 0``) when its bounding ball (radius
+  ``½√3·voxel``) lies in front of the camera, inside the image, and every pixel whose
+  footprint meets the ball measured a surface beyond the ball's far side within that
+  footprint (pixels without a return count as depth 0, so a voxel beside a hole or the
+  image border is not cleared).  Free space is therefore never claimed where a ray did
+  not reach, and a ray bundle that diverges with distance leaves no unknown holes in
+  observed space (ray casting per pixel did: at 2 cm voxels a 40×30 ray set left 1–2 % of
+  the voxels inside observed free space unknown).  The test it replaced compared the
+  ball's deepest point with the minimum depth over a square window rounded up to a few
+  sizes; for a voxel just above the floor that window reached nearer floor pixels the
+  ball does not meet, leaving holes in the lowest layer seen by a ground robot;
 * **occupied** evidence: the voxel holding the surface point of each valid depth pixel
   (every ``stride``-th) gets ``log_odds += l_occ``;
 * a voxel is **unknown** while no ray touched it, **occupied** when its log-odds is
@@ -39,6 +42,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import numba as nb
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -164,13 +168,9 @@ class OccupancyGrid:
         self._tree = None
         self.revision += 1
 
-    # half-widths [px] of the minimum-depth windows (the largest bounds the near range)
-    _WINDOWS = (0, 1, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48)
-
     def _free_evidence(self, cam, depth: np.ndarray) -> np.ndarray:
-        """Flat indices of the voxels that lie wholly in front of the measured surface."""
-        from scipy.ndimage import minimum_filter
-
+        """Flat indices of the voxels that lie wholly in front of the measured surface
+        along every pixel ray that meets them (:func:`_clear_by_rays`)."""
         d = np.where(np.isfinite(depth) & (depth > 0), depth, 0.0)
         valid = cam.backproject(d)
         if len(valid) == 0:
@@ -188,27 +188,12 @@ class OccupancyGrid:
         R, t = cam.T_world_cam[:3, :3], cam.T_world_cam[:3, 3]
         pc = (self.centers(ijk) - t) @ R  # camera frame
         r = 0.5 * np.sqrt(3.0) * self.voxel
-        z = pc[:, 2]
-        front = z > r + 1e-9
-        ijk, pc, z = ijk[front], pc[front], z[front]
+        front = pc[:, 2] > r + 1e-9
+        ijk, pc = ijk[front], np.ascontiguousarray(pc[front])
         K = cam.K
-        tx, ty = pc[:, 0] / z, pc[:, 1] / z
-        u = K[0, 0] * tx + K[0, 2]
-        v = K[1, 1] * ty + K[1, 2]
-        # projected radius of the voxel's ball (bound of |Δ(x/z)| for |Δp| <= r)
-        rho = max(K[0, 0], K[1, 1]) * r * np.sqrt(1.0 + tx**2 + ty**2) / (z - r)
-        H, W = d.shape
-        pu, pv = np.floor(u).astype(np.int64), np.floor(v).astype(np.int64)
-        ok = (pu >= 0) & (pu < W) & (pv >= 0) & (pv < H) & (rho <= self._WINDOWS[-1])
-        ijk, z, rho, pu, pv = ijk[ok], z[ok], rho[ok], pu[ok], pv[ok]
-        level = np.searchsorted(np.asarray(self._WINDOWS), np.ceil(rho))
-        free = np.zeros(len(z), dtype=bool)
-        for li in np.unique(level):
-            w = self._WINDOWS[li]
-            dmin = d if w == 0 else minimum_filter(d, size=2 * w + 1, mode="constant", cval=0.0)
-            sel = level == li
-            dm = dmin[pv[sel], pu[sel]]
-            free[sel] = (dm > 0) & (z[sel] + r < dm)
+        free = _clear_by_rays(
+            pc, r, float(K[0, 0]), float(K[1, 1]), float(K[0, 2]), float(K[1, 2]), d
+        )
         return np.ravel_multi_index(tuple(ijk[free].T), self.shape)
 
     # ------------------------------------------------------------------ frontier
@@ -366,3 +351,61 @@ class OccupancyGrid:
             return np.all(loc + pad <= hs, axis=1)
 
         return self._mark_free(c0 - ext, c0 + ext, inside)
+
+
+@nb.njit(cache=True)
+def _clear_by_rays(pc, r, fx, fy, cx, cy, depth):  # pragma: no cover - compiled
+    """Which voxels (bounding balls of radius ``r`` centred at ``pc`` [N, 3], camera
+    frame) a depth image [H, W] (z-depth, 0 = no return) shows to be free.
+
+    Pixel (u, v) measures the z-depth ``d`` along the ray ``s·((u + ½ − cx)/fx,
+    (v + ½ − cy)/fy, 1)``, and its surface may fill the pixel's footprint: within
+    δ = (z + r)·½√(fx⁻² + fy⁻²) of that ray at the ball's depths.  So the pixel bears on
+    the ball when its ray passes within ``r + δ`` of the centre, and then clears it only
+    if ``d`` exceeds the deepest point of the ball within its footprint, bounded by
+    ``min(z + r, s_far + δ·sin θ)``: ``s_far`` the far root of the inflated ball along the
+    ray, θ the ray's angle to the optical axis (a point of the ball within δ of the ray has
+    its foot on the ray inside the inflated ball, and lies at most δ·sin θ deeper).
+    A voxel is free when every pixel that bears on it clears it; a pixel outside the
+    image or without a return clears nothing, and a ball that reaches the camera is not
+    cleared.
+    """
+    H, W = depth.shape
+    n = pc.shape[0]
+    out = np.zeros(n, dtype=np.bool_)
+    hd = 0.5 * np.sqrt(1.0 / (fx * fx) + 1.0 / (fy * fy))
+    fmax = max(fx, fy)
+    for i in range(n):
+        x, y, z = pc[i, 0], pc[i, 1], pc[i, 2]
+        ri = r + (z + r) * hd
+        if z <= ri:
+            continue
+        tx, ty = x / z, y / z
+        # projected radius [px] of the inflated ball (bound of |Δ(x/z)| for |Δp| <= ri)
+        rho = fmax * ri * np.sqrt(1.0 + tx * tx + ty * ty) / (z - ri) + 1.0
+        uc, vc = fx * tx + cx, fy * ty + cy
+        u0, u1 = int(np.floor(uc - rho)), int(np.floor(uc + rho))
+        v0, v1 = int(np.floor(vc - rho)), int(np.floor(vc + rho))
+        if u0 < 0 or v0 < 0 or u1 >= W or v1 >= H:
+            continue  # the ball may reach beyond the image: no evidence there
+        cc = x * x + y * y + z * z - ri * ri
+        ok = True
+        for v in range(v0, v1 + 1):
+            dy = (v + 0.5 - cy) / fy
+            for u in range(u0, u1 + 1):
+                dx = (u + 0.5 - cx) / fx
+                a = dx * dx + dy * dy + 1.0
+                b = dx * x + dy * y + z
+                disc = b * b - a * cc
+                if disc < 0.0:
+                    continue  # this pixel's ray misses the ball
+                sin_t = np.sqrt((dx * dx + dy * dy) / a)
+                far = min((b + np.sqrt(disc)) / a + (ri - r) * sin_t, z + r)
+                dp = depth[v, u]
+                if not (dp > far):
+                    ok = False
+                    break
+            if not ok:
+                break
+        out[i] = ok
+    return out

@@ -141,3 +141,79 @@ def test_known_free_voxels_are_free_for_state_and_frontier_and_evidence_still_co
         g.integrate(_wall_frame(0.6))
         assert g.state_at(wall)[0] == (FREE if k < 5 else OCCUPIED)
     assert g.state_at(np.array([[0.3, 0.0, 0.0]]))[0] == FREE  # free rays keep free voxels
+
+
+# ---------------------------------------------------------------- the per-ray free test
+def _floor_frame(height=0.35, w=80, h=60, fovy=60.0, wall=3.0):
+    """A camera ``height`` m above the floor z = 0, looking along +x, with a wall at
+    x = ``wall``: the depth image is exact (the nearer of floor and wall per pixel ray)."""
+    T = np.eye(4)
+    T[:3, :3] = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+    T[:3, 3] = (0.0, 0.0, height)
+    K = intrinsics_from_fovy(fovy, w, h)
+    dy = (np.arange(h)[:, None] + 0.5 - K[1, 2]) / K[1, 1] * np.ones((1, w))
+    with np.errstate(divide="ignore"):
+        floor = np.where(dy > 0, height / dy, np.inf)
+    depth = np.minimum(floor, wall).astype(np.float32)
+    return RGBDFrame(np.zeros((h, w, 3), np.uint8), depth, Camera(K, w, h, T))
+
+
+def test_a_cell_just_above_the_floor_is_cleared_when_its_rays_meet_the_floor_beyond_it():
+    """The free test is per pixel ray: a 0.1 m cell whose top is 0.2 m up, 0.8 m ahead of a
+    camera 0.35 m up, is free, since every ray through it meets the floor behind it.  A
+    test against the minimum depth over a square window around the cell's projection (the
+    test this replaced) saw nearer floor pixels beside the cell and left it unknown."""
+    f = _floor_frame()
+    g = OccupancyGrid(lower=(0.0, -0.5, 0.0), upper=(2.0, 0.5, 0.6), voxel=0.1, stride=1)
+    g.integrate(f)
+    row = np.array([[x, 0.05, 0.15] for x in (0.75, 0.85, 0.95, 1.05, 1.15, 1.25)])
+    assert np.all(g.state_at(row) == FREE)
+    assert np.all(g.state_at(np.array([[0.85, 0.05, 0.05]])) != FREE)  # the floor layer
+
+
+def test_a_free_cell_is_in_front_of_the_surface_along_every_ray_of_every_pixel_it_meets():
+    """Soundness against brute force: on depth images with steps and holes, every cell
+    the test clears lies wholly inside the image and in front of the measured depth along
+    a dense bundle of sub-pixel rays (each pixel's depth standing for its footprint)."""
+    rng = np.random.default_rng(3)
+    for trial in range(3):
+        f = _floor_frame(height=0.3 + 0.1 * trial, wall=1.2 + 0.4 * trial)
+        h, w = f.depth.shape
+        for _ in range(4):  # boxes nearer than the floor, and holes
+            v0, u0 = rng.integers(0, h - 8), rng.integers(0, w - 8)
+            f.depth[v0 : v0 + 8, u0 : u0 + 8] = rng.uniform(0.3, 0.9)
+        f.depth[rng.integers(0, h, 20), rng.integers(0, w, 20)] = 0.0
+        g = OccupancyGrid(lower=(0.0, -0.6, -0.1), upper=(2.0, 0.6, 0.8), voxel=0.05, stride=1)
+        g.integrate(f)
+        free = _all_centres(g)[g.state().reshape(-1) == FREE]
+        assert len(free) > 200
+        K, T = f.camera.K, f.camera.T_world_cam
+        sub = (np.arange(4) + 0.5) / 4  # 4 x 4 rays a pixel
+        uu = (np.arange(w)[:, None] + sub[None]).reshape(-1)
+        vv = (np.arange(h)[:, None] + sub[None]).reshape(-1)
+        U, V = np.meshgrid(uu, vv)
+        dirs = np.stack([(U - K[0, 2]) / K[0, 0], (V - K[1, 2]) / K[1, 1], np.ones_like(U)], -1)
+        dirs = dirs.reshape(-1, 3)
+        dpix = f.depth[V.astype(int), U.astype(int)].astype(float)
+        corners = free[:, None, :] + 0.5 * g.voxel * _CORNERS[None]
+        pcc = (corners - T[:3, 3]) @ T[:3, :3]
+        assert np.all(pcc[..., 2] > 0)
+        ucor = K[0, 0] * pcc[..., 0] / pcc[..., 2] + K[0, 2]
+        vcor = K[1, 1] * pcc[..., 1] / pcc[..., 2] + K[1, 2]
+        assert np.all((ucor >= 0) & (ucor < w) & (vcor >= 0) & (vcor < h))
+        # slab test (world frame, axis-aligned cell) of the sub-rays in each cell's
+        # projected bounding box; t is the z-depth (the rays' camera z is 1)
+        dw = (dirs @ T[:3, :3].T).reshape(len(vv), len(uu), 3)
+        dpix = dpix.reshape(len(vv), len(uu))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = 1.0 / dw
+        o = T[:3, 3]
+        for c, uc, vc in zip(free, ucor, vcor):
+            iu = slice(int(4 * np.floor(uc.min())), int(4 * np.ceil(uc.max())))
+            iv = slice(int(4 * np.floor(vc.min())), int(4 * np.ceil(vc.max())))
+            t1 = (c - 0.5 * g.voxel - o) * inv[iv, iu]
+            t2 = (c + 0.5 * g.voxel - o) * inv[iv, iu]
+            tnear = np.nanmax(np.minimum(t1, t2), axis=-1)
+            tfar = np.nanmin(np.maximum(t1, t2), axis=-1)
+            hit = tfar >= np.maximum(tnear, 0.0)
+            assert hit.any() and np.all(tfar[hit] < dpix[iv, iu][hit]), (trial, c)
