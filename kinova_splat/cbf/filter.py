@@ -110,7 +110,9 @@ else the fallback.
 
 proxsuite reports an infeasible problem as ``MAX_ITER_REACHED`` rather than as infeasible;
 the first solve therefore gets ``max_iter`` (200) iterations and a ``MAX_ITER_REACHED`` is
-retried once from a cold start with ``retry_iter_factor`` times the budget; any other
+retried once from a cold start with ``retry_iter_factor`` times the budget and the
+tolerance ``retry_eps_abs`` (the first solve's 1e-9 lies at the residuals' floor for some
+problems with rows of very different norms); any other
 failure once from a cold start; :attr:`SafetyFilter.retries` counts them.
 
 Failure and fallback
@@ -232,6 +234,10 @@ class FilterConfig:
     feasibility_tol: float = 1e-6  # accepted row/bound violation of a returned command
     active_tol: float = 1e-6  # a row with A u − b below this is reported active
     retry_iter_factor: int = 10  # MAX_ITER on a feasible problem: one cold retry with 10x
+    # ... and this absolute tolerance (the residuals' floor: a recorded unknown-space step,
+    # 97 rows of norms 1e-3 to 12, stalled with its dual residual at 1.4e-9 after 2,459
+    # iterations at 1e-9 and solved in 16 at 1e-8; 1e-7 moves the command by under 1e-6)
+    retry_eps_abs: float = 1e-7
     raise_on_failure: bool = False  # True: let InfeasibleQPError propagate
     recovery_weight: float = 1e4  # row-violation weight of the recovery QP (see _fallback)
     dt: float = 0.02  # [s] control period (StepContext.dt; ShelfEnv.control_dt)
@@ -679,9 +685,11 @@ class SafetyFilter:
         # conflict of the perception row with the safety rows is the expected cause, and a
         # 10x budget per step only delays the documented brake (measured: the hard arm of
         # the ablation took 38 min for one run)
+        eps = None
         if first.status == "PROXQP_MAX_ITER_REACHED" and not self._step.hardened:
             budget *= self.config.retry_iter_factor
-        sol = self._solve(prob, cold=True, max_iter=budget)
+            eps = max(self.config.eps_abs, self.config.retry_eps_abs)
+        sol = self._solve(prob, cold=True, max_iter=budget, eps_abs=eps)
         self.retries += 1
         log.info("safety QP: %s, solved on a cold retry (%d iterations)", first, sol[4])
         return sol
@@ -882,18 +890,25 @@ class SafetyFilter:
         u_box = np.concatenate([self.u_hi, np.full(ns, _BIG)])
         return QPProblem(H, g, C, lo, up, l_box, u_box, hard.names + soft.names, ns)
 
-    def _solve(self, p: QPProblem, cold: bool = False, max_iter: int | None = None):
+    def _solve(
+        self,
+        p: QPProblem,
+        cold: bool = False,
+        max_iter: int | None = None,
+        eps_abs: float | None = None,
+    ):
         n, m = p.H.shape[0], p.C.shape[0]
         t0 = time.perf_counter()
         if self._dims != (n, m):
             qp = _PX.dense.QP(n, 0, m, True)
             s = qp.settings
-            s.eps_abs, s.eps_rel = self.config.eps_abs, 0.0
+            eps = self.config.eps_abs if eps_abs is None else float(eps_abs)
+            s.eps_abs, s.eps_rel = eps, 0.0
             # stop on the duality gap too: without it a warm start from the last step's
             # point and multipliers passes the residual test at once when only a bound moved
             # (H, g, C unchanged; e.g. the speed share's box), and returns the stale point
             s.check_duality_gap = True
-            s.eps_duality_gap_abs, s.eps_duality_gap_rel = self.config.eps_abs, 0.0
+            s.eps_duality_gap_abs, s.eps_duality_gap_rel = eps, 0.0
             s.max_iter = self.config.max_iter if max_iter is None else int(max_iter)
             s.initial_guess = (
                 _PX.InitialGuess.NO_INITIAL_GUESS
@@ -910,6 +925,8 @@ class SafetyFilter:
         if cold:
             qp.settings.initial_guess = _PX.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
             qp.settings.max_iter = self.config.max_iter
+            qp.settings.eps_abs = self.config.eps_abs
+            qp.settings.eps_duality_gap_abs = self.config.eps_abs
         t_qp = (time.perf_counter() - t0) * 1e3
         r = qp.results
         status = str(r.info.status).split(".")[-1]

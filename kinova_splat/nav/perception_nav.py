@@ -120,6 +120,7 @@ ROW_FIELDS = (
     "fallbacks",
     "fallback_reasons",
     "escapes",
+    "looks",
     "xi_min",
     "xi_mean",
     "xi_max",
@@ -184,8 +185,10 @@ class GroundNavConfig:
     start_jitter: tuple[float, float] = (0.05, 0.05)  # [m], [rad] seeded start perturbation
     lookahead: float = 0.35  # [m] pure-pursuit look-ahead along the route
     # the planner's unknown cells: "free" (default, optimistic: plan through what has not
-    # been seen, replan as it is) or "obstacle" (known-free cells only)
-    plan_unknown: str = "free"
+    # been seen, replan as it is), "obstacle" (known-free cells only) or "near" (unknown
+    # columns within near_unknown_radius of the robot are obstacles, the rest passable;
+    # the default with unknown_space: see near_unknown_radius)
+    plan_unknown: str | None = None
     # the planner's clearance cost (plan_2d's clearance_cost, over clearance_range [m]):
     # routes keep to the middle of doorways where they can.  The barriers keep the robot
     # radius plus 2 cm plus the AV@R offset c_ε σ of the map's Gaussians (4–11 cm for walls
@@ -233,9 +236,11 @@ class GroundNavConfig:
             raise ConfigError("caap: its rows are written for the unicycle (paper §IV-B)")
         if self.frame_every < 1 or self.dt <= 0:
             raise ConfigError("frame_every must be ≥ 1 and dt > 0")
-        if self.plan_unknown not in ("free", "obstacle"):
+        if self.plan_unknown is None:
+            self.plan_unknown = "near" if self.unknown_space else "free"
+        if self.plan_unknown not in ("free", "obstacle", "near"):
             raise UnknownNameError(
-                f"unknown plan_unknown {self.plan_unknown!r}; use 'free' or 'obstacle'"
+                f"unknown plan_unknown {self.plan_unknown!r}; use 'free', 'obstacle' or 'near'"
             )
         if self.unknown_space and self.robot != "unicycle":
             raise ConfigError(
@@ -367,13 +372,151 @@ def height_band(cfg: GroundNavConfig, robot) -> tuple[float, float]:
     return cfg.sphere_lift, cfg.sphere_lift + 2.0 * float(np.max(robot.spheres.radius))
 
 
-def drive_half_angle(cfg: GroundNavConfig) -> float:
+def drive_half_angle(cfg: GroundNavConfig, robot=None) -> float:
     """The heading error [rad] below which the robot may drive with unknown space an
-    obstacle: ``drive_angle`` (default: the camera's horizontal half field of view, from
-    ``fovy`` and the frame's aspect)."""
+    obstacle: ``drive_angle`` if set, else the horizontal half field of view ``φ`` (from
+    ``fovy`` and the frame's aspect) less the angle ``atan(w / R)`` under which the swept
+    corridor's half-width ``w`` (the largest sphere radius) appears at the blind radius
+    ``R`` (:func:`blind_radius`): driving at a heading error below it keeps the corridor
+    ahead in view from where its lowest cells can first be cleared, so the robot reaches
+    only space it saw (0 if the corridor does not fit in the view; without ``robot``, φ).
+    """
     if cfg.drive_angle is not None:
         return float(cfg.drive_angle)
-    return math.atan(math.tan(math.radians(cfg.fovy) / 2.0) * cfg.width / cfg.height)
+    phi = math.atan(math.tan(math.radians(cfg.fovy) / 2.0) * cfg.width / cfg.height)
+    if robot is None:
+        return phi
+    R = blind_radius(robot, height_band(cfg, robot), cfg.voxel, cfg.fovy)
+    w = float(np.max(robot.spheres.radius))
+    return max(phi - math.atan2(w, R), 0.0)
+
+
+def near_unknown_radius(cfg: GroundNavConfig, robot) -> float:
+    """The radius [m] about the robot within which the ``"near"`` planner treats unknown
+    columns as obstacles: the blind radius (:func:`blind_radius`: the camera cannot clear
+    them from here, so the unknown-space row will hold the robot off them) plus the
+    largest sphere radius (a route passing beside such a column keeps its clearance).
+    Beyond it unknown columns stay passable: the camera sees them before the robot gets
+    there, or they come within the radius and the route is replanned around them (a wide
+    turn round a blind corner, where an optimistic route cut the corner and the row held
+    the robot at it)."""
+    R = blind_radius(robot, height_band(cfg, robot), cfg.voxel, cfg.fovy)
+    return float(R + np.max(robot.spheres.radius))
+
+
+def block_unknown_near(occ2d, resolution: float, origin, xy, radius: float) -> np.ndarray:
+    """A copy of the 2-D occupancy ``occ2d`` with its ``UNKNOWN`` columns whose centre lies
+    within ``radius`` [m] of ``xy`` marked ``OCCUPIED``."""
+    from kinova_splat.splat.mapping.occupancy import OCCUPIED, UNKNOWN
+
+    out = np.array(occ2d, copy=True)
+    nx, ny = out.shape
+    c = (np.asarray(xy, float) - np.asarray(origin, float)) / float(resolution) - 0.5
+    n = int(np.ceil(radius / resolution)) + 1
+    i0, i1 = max(int(c[0]) - n, 0), min(int(c[0]) + n + 1, nx)
+    j0, j1 = max(int(c[1]) - n, 0), min(int(c[1]) + n + 1, ny)
+    if i0 >= i1 or j0 >= j1:
+        return out
+    I, J = np.meshgrid(np.arange(i0, i1), np.arange(j0, j1), indexing="ij")
+    near = (I - c[0]) ** 2 + (J - c[1]) ** 2 <= (radius / resolution) ** 2
+    win = out[i0:i1, j0:j1]
+    win[near & (win == UNKNOWN)] = OCCUPIED
+    return out
+
+
+def look_point(cfg: GroundNavConfig, robot, occ2d, occ_plan, resolution, origin, xy, end):
+    """Where to look from when a ``"near"`` route stops short of the goal at ``end`` [2]:
+    the cell passable in ``occ_plan`` (the planner's grid; reachable from ``xy``) nearest
+    ``end`` whose centre lies at least ``near_unknown_radius + ½ cell`` from every unknown
+    column of ``occ2d`` (the map's) within that radius of ``end`` (the space that cut the
+    route), or None (no such column, or no such cell).
+    From there the camera can clear those columns and the planner no longer counts them
+    as near; the robot scans in place at a route's end that is not the goal."""
+    from scipy import ndimage
+
+    from kinova_splat.nav.astar import passable_cells
+    from kinova_splat.splat.mapping.occupancy import UNKNOWN
+
+    h = float(resolution)
+    org = np.asarray(origin, float)
+    R = near_unknown_radius(cfg, robot)
+    ij = np.argwhere(np.asarray(occ2d) == UNKNOWN)
+    if not len(ij):
+        return None
+    cells = org + (ij + 0.5) * h
+    B = cells[np.linalg.norm(cells - np.asarray(end, float), axis=1) <= R]
+    if not len(B):
+        return None
+    ok = passable_cells(occ_plan, h, float(np.max(robot.spheres.radius)), "free")
+    lab, _ = ndimage.label(ok, structure=np.ones((3, 3)))
+    s = np.floor((np.asarray(xy, float) - org) / h).astype(int)
+    if np.any(s < 0) or np.any(s >= np.array(ok.shape)) or lab[s[0], s[1]] == 0:
+        return None
+    cand = np.argwhere(lab == lab[s[0], s[1]])
+    pts = org + (cand + 0.5) * h
+    from scipy.spatial import cKDTree
+
+    dB, _ = cKDTree(B).query(pts)
+    far = dB >= R + 0.5 * h
+    if not far.any():
+        return None
+    pts = pts[far]
+    return pts[int(np.argmin(np.linalg.norm(pts - np.asarray(end, float), axis=1)))]
+
+
+def plan_route(cfg: GroundNavConfig, robot, occ2d, resolution, origin, x, goal, look=None):
+    """The route after a map update: ``(route [k, 2] or None, to_goal, look)``.
+
+    A* (:func:`~kinova_splat.nav.astar.plan_2d`, unreachable goal: the reachable cell
+    nearest it) over ``occ2d`` with ``cfg.plan_unknown``'s unknown cells.  With ``"near"``
+    the unknown columns within :func:`near_unknown_radius` of the robot are obstacles, and
+    a route that then stops short of the goal within two cells of the robot (the robot is
+    at its end, held off unseen space it cannot see from there) is replaced by a route to
+    a look point (:func:`look_point`), held until the robot is within a cell of it; the
+    route to the goal is tried first at every update."""
+    from kinova_splat.nav.astar import NoPathError, plan_2d
+
+    r = float(np.max(robot.spheres.radius))
+    xy = np.asarray(x, float)[:2]
+    near = cfg.plan_unknown == "near"
+    occ_plan = (
+        block_unknown_near(occ2d, resolution, origin, xy, near_unknown_radius(cfg, robot))
+        if near
+        else occ2d
+    )
+
+    def plan(target):
+        return plan_2d(
+            occ_plan,
+            resolution,
+            origin,
+            xy,
+            target,
+            r,
+            unknown="free" if near else cfg.plan_unknown,
+            unreachable="closest",
+            clearance_cost=cfg.plan_clearance_cost,
+            clearance_range=cfg.plan_clearance_range,
+        )
+
+    try:
+        route = plan(goal)
+    except NoPathError:
+        return None, False, None
+    to_goal = bool(np.linalg.norm(route[-1] - goal) < 1e-9)
+    if not near or to_goal:
+        return route, to_goal, None
+    if look is not None and np.linalg.norm(look - xy) <= float(resolution):
+        look = None  # reached: the robot scans here
+        return route, False, None
+    if look is None and np.linalg.norm(route[-1] - xy) <= 2.0 * float(resolution):
+        look = look_point(cfg, robot, occ2d, occ_plan, resolution, origin, xy, route[-1])
+    if look is None:
+        return route, False, None
+    try:
+        return plan(look), False, np.asarray(look, float)
+    except NoPathError:
+        return route, False, None
 
 
 def turning_radius(robot) -> float:
@@ -624,11 +767,9 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     from kinova_splat.cbf.interface import MapView
     from kinova_splat.nav.astar import (
         GroundTruthOccupancy,
-        NoPathError,
         band_layers,
         nav_start_goal,
         path_length,
-        plan_2d,
         project_occupancy,
     )
     from kinova_splat.nav.render import NavRenderer
@@ -700,7 +841,11 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     world = MapView(occupancy=grid)
     filt = make_filter(cfg, robot, world)
     follow = RouteFollower(
-        robot, goal, cfg.lookahead, goal_tol, drive_half_angle(cfg) if cfg.unknown_space else None
+        robot,
+        goal,
+        cfg.lookahead,
+        goal_tol,
+        drive_half_angle(cfg, robot) if cfg.unknown_space else None,
     )
     H0 = occupancy_entropy(grid, k0, k1)
 
@@ -713,6 +858,8 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     compute_s = mapping_s = plan_s = 0.0
     coverage, entropy = 0.0, H0
     fallbacks = 0
+    looks = 0  # look points planned ("near" planner)
+    look = None
     reasons: dict[str, int] = {}
     length = 0.0
     frames = 0
@@ -741,25 +888,19 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
                 entropy = occupancy_entropy(grid, k0, k1)
                 mapping_s += time.perf_counter() - t0
                 t0 = time.perf_counter()
-                try:
-                    route = plan_2d(
-                        occ2d,
-                        res2d,
-                        org2d,
-                        x[:2],
-                        goal,
-                        r,
-                        unknown=cfg.plan_unknown,
-                        unreachable="closest",
-                        clearance_cost=cfg.plan_clearance_cost,
-                        clearance_range=cfg.plan_clearance_range,
-                    )
-                    to_goal = bool(np.linalg.norm(route[-1] - goal) < 1e-9)
-                except NoPathError:
-                    route, to_goal = None, False
+                route, to_goal, look = plan_route(cfg, robot, occ2d, res2d, org2d, x, goal, look)
+                if look is not None:
+                    looks += int(not routes or routes[-1][3] is None)  # a new look
                 follow.set_route(route, to_goal)
                 plan_s += time.perf_counter() - t0
-                routes.append((k * cfg.dt, None if route is None else route.tolist(), to_goal))
+                routes.append(
+                    (
+                        k * cfg.dt,
+                        None if route is None else route.tolist(),
+                        to_goal,
+                        None if look is None else look.tolist(),
+                    )
+                )
                 if progress is not None:
                     progress(k, n_max)
             u_ref = follow(x)
@@ -878,6 +1019,7 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
         fallbacks=fallbacks,
         fallback_reasons=reasons,
         escapes=follow.escapes,
+        looks=looks,
         xi_min=float(np.nanmin(xis)) if np.isfinite(xis).any() else math.nan,
         xi_mean=float(np.nanmean(xis)) if np.isfinite(xis).any() else math.nan,
         xi_max=float(np.nanmax(xis)) if np.isfinite(xis).any() else math.nan,

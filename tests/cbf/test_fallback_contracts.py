@@ -220,7 +220,7 @@ def test_dropped_buffers_use_the_buffer_free_bound_of_a_nonlinear_alpha(robot, c
     assert len(calls) == 2 and not res.fallback
     np.testing.assert_allclose(calls[0][0].l, [-0.5, -BIG])
     np.testing.assert_allclose(calls[1][0].l, [-1.0, -BIG])
-    assert calls[0][1] == {} and calls[1][1] == {"cold": True, "max_iter": 2000}
+    assert calls[0][1] == {} and calls[1][1] == {"cold": True, "max_iter": 2000, "eps_abs": 1e-7}
     assert f.relaxations == 1 and f.retries == 1 and f.last_problem is calls[1][0]
     info = _events(caplog, logging.INFO)
     assert info[0] == "safety QP: forced; buffers of padded[0] dropped for this step"
@@ -261,7 +261,7 @@ def test_every_step_that_needs_the_cold_retry_counts_it(robot, caplog):
             assert not res.fallback
             np.testing.assert_allclose(res.u, np.minimum(u_ref, [0.1, *[9] * 6]), atol=1e-6)
     assert f.retries == 2
-    assert [c[1] for c in calls] == [{}, {"cold": True, "max_iter": 200}] * 2
+    assert [c[1] for c in calls] == [{}, {"cold": True, "max_iter": 200, "eps_abs": 1e-7}] * 2
     assert len([m for m in _events(caplog, logging.INFO) if "cold retry" in m]) == 2
 
 

@@ -239,9 +239,9 @@ def test_soft_row_slack_and_kkt(robot):
     budgets = []
     solve = f2._solve
 
-    def recording(p, cold=False, max_iter=None):
+    def recording(p, cold=False, max_iter=None, eps_abs=None):
         budgets.append(max_iter)
-        return solve(p, cold=cold, max_iter=max_iter)
+        return solve(p, cold=cold, max_iter=max_iter, eps_abs=eps_abs)
 
     f2._solve = recording
     res2 = f2.solve(q, np.zeros(robot.nv), soft_rows=_perception_row(robot, 0.2))

@@ -266,3 +266,31 @@ def test_a_row_its_step_bound_proves_is_not_checked(robot):
     res = f.solve(q, np.r_[1.0, np.zeros(6)])
     assert not res.fallback and res.next_state_resolves == 0
     assert _Bounded.calls == 1  # the step's own evaluation, none at q + u·dt
+
+
+def test_a_recorded_problem_that_stalls_at_the_tight_tolerance_is_solved_on_the_retry(robot):
+    """A Splat-CBF step of wall_bracket (97 unknown-space rows of norms 1e-3 to 12 and the
+    perception row; recorded): the first solve's 1e-9 lies below its dual residual's floor
+    (proxsuite stops at MAX_ITER), the cold retry at ``retry_eps_abs`` solves it, and its
+    command matches an interior-point solve (clarabel) and meets every row."""
+    import pathlib
+
+    import qpsolvers
+
+    from kinova_splat.cbf.filter import QPProblem
+    from kinova_splat.errors import InfeasibleQPError
+
+    d = np.load(pathlib.Path(__file__).parent / "data" / "qp_stalls_at_1e-9.npz")
+    prob = QPProblem(d["H"], d["g"], d["C"], d["l"], d["u"], d["lb"], d["ub"], (), 1)
+    f = SafetyFilter(robot, [], config=FilterConfig(next_state_check=False))
+    with pytest.raises(InfeasibleQPError) as first:
+        f._solve(prob, cold=True)
+    assert first.value.status == "PROXQP_MAX_ITER_REACHED"
+    x = f._retry(prob, first.value)[0]
+    ref = qpsolvers.solve_qp(
+        d["H"], d["g"], G=-d["C"], h=-d["l"], lb=d["lb"], ub=d["ub"], solver="clarabel"
+    )
+    np.testing.assert_allclose(x[:-1], ref[:-1], atol=1e-6)  # the command [rad/s]
+    assert abs(x[-1] - ref[-1]) < 1e-4  # the slack, at clarabel's own accuracy
+    assert np.all(d["C"] @ x >= d["l"] - 1e-9)
+    assert f.retries == 1

@@ -18,12 +18,16 @@ from kinova_splat.nav.perception_nav import (
     GroundNavConfig,
     RouteFollower,
     blind_radius,
+    block_unknown_near,
     drive_half_angle,
     height_band,
+    look_point,
+    near_unknown_radius,
+    plan_route,
     turning_radius,
     unknown_space_rows,
 )
-from kinova_splat.splat.mapping.occupancy import FREE, OccupancyGrid
+from kinova_splat.splat.mapping.occupancy import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 
 CFG = GroundNavConfig(unknown_space=True)
 
@@ -123,8 +127,14 @@ def test_blind_radius_puts_the_lowest_cell_ball_at_the_view_edge():
 
 def test_the_nominal_drives_only_toward_what_the_camera_faces():
     robot = _robot()
-    half = drive_half_angle(CFG)
-    assert half == pytest.approx(math.atan(math.tan(math.radians(30)) * 80 / 60))
+    phi = math.atan(math.tan(math.radians(30)) * 80 / 60)  # the horizontal half view
+    assert drive_half_angle(CFG) == pytest.approx(phi)
+    # with the robot: at this heading error the swept corridor's edge at the blind radius
+    # lies on the edge of the view
+    half = drive_half_angle(CFG, robot)
+    R = blind_radius(robot, height_band(CFG, robot), CFG.voxel, CFG.fovy)
+    edge = half + math.atan2(float(np.max(robot.spheres.radius)), R)
+    assert 0.0 < half < phi and edge == pytest.approx(phi)
     gated = RouteFollower(
         robot, goal=[3.0, 0.0], lookahead=0.6, goal_tol=0.2, drive_half_angle=half
     )
@@ -142,3 +152,72 @@ def test_unknown_space_on_the_bicycle_is_refused():
     with pytest.raises(ConfigError, match="second-order"):
         GroundNavConfig(robot="bicycle", unknown_space=True)
     assert unknown_space_rows(GroundNavConfig(), _robot()) == []
+
+
+# ---------------------------------------------------------------- the "near" planner
+def _room(nx=60, ny=40, h=0.1):
+    """A walled 6 × 4 m room, all seen free, with a 0.4 m unknown square at (4.0, 2.0)."""
+    occ = np.full((nx, ny), FREE, dtype=np.int8)
+    occ[0, :] = occ[-1, :] = occ[:, 0] = occ[:, -1] = OCCUPIED
+    occ[38:42, 18:22] = UNKNOWN
+    return occ, h, np.zeros(2)
+
+
+def test_block_unknown_near_marks_exactly_the_unknown_columns_within_the_radius():
+    occ, h, org = _room()
+    xy, R = np.array([3.5, 2.05]), 0.57  # no cell centre on the circle
+    out = block_unknown_near(occ, h, org, xy, R)
+    ij = np.argwhere(np.ones_like(occ, bool))
+    d = np.linalg.norm(org + (ij + 0.5) * h - xy, axis=1).reshape(occ.shape)
+    expect = occ.copy()
+    expect[(occ == UNKNOWN) & (d <= R)] = OCCUPIED
+    np.testing.assert_array_equal(out, expect)
+    assert np.any((occ == UNKNOWN) & (d > R) & (out == UNKNOWN))  # the far part stays
+    np.testing.assert_array_equal(block_unknown_near(occ, h, org, [-5.0, -5.0], R), occ)
+
+
+def test_a_route_held_short_by_near_unknown_space_goes_to_a_look_point_first():
+    """The goal lies in an unknown square: with the robot beside it, the "near" planner
+    blocks the square, the route ends at the robot, and the route goes instead to the
+    passable cell nearest that end from which every near unknown column is beyond the
+    radius (brute force over the room's cells); from afar it goes to the goal."""
+    robot = _robot()
+    occ, h, org = _room()
+    R = near_unknown_radius(CFG, robot)
+    goal = np.array([3.9, 2.0])  # in the square, nearer its side facing the robot
+    x = np.array([3.5, 2.0, 0.0])  # the whole square within the radius
+    route, to_goal, look = plan_route(CFG, robot, occ, h, org, x, goal)
+    assert not to_goal and look is not None
+    np.testing.assert_allclose(route[-1], look, atol=1e-9)
+    occ_plan = block_unknown_near(occ, h, org, x[:2], R)
+    from kinova_splat.nav.astar import plan_2d
+
+    end = plan_2d(
+        occ_plan,
+        h,
+        org,
+        x[:2],
+        goal,
+        0.2,
+        unknown="free",
+        unreachable="closest",
+        clearance_cost=CFG.plan_clearance_cost,
+        clearance_range=CFG.plan_clearance_range,
+    )[-1]
+    assert np.linalg.norm(end - x[:2]) <= 2 * h  # held at the robot
+    ij = np.argwhere(occ == UNKNOWN)
+    cells = org + (ij + 0.5) * h
+    B = cells[np.linalg.norm(cells - end, axis=1) <= R]
+    assert len(B)
+    assert np.min(np.linalg.norm(B - look, axis=1)) >= R + 0.5 * h - 1e-9
+    np.testing.assert_allclose(
+        look_point(CFG, robot, occ, occ_plan, h, org, x[:2], end), look, atol=1e-12
+    )
+    # from 2 m away the square is beyond the radius: the route goes to the goal itself
+    far = plan_route(CFG, robot, occ, h, org, np.array([1.5, 2.0, 0.0]), goal)
+    assert far[1] and far[2] is None
+    # the optimistic planner goes to the goal from beside it too
+    opt = plan_route(
+        GroundNavConfig(unknown_space=True, plan_unknown="free"), robot, occ, h, org, x, goal
+    )
+    assert opt[1] and opt[2] is None
