@@ -637,6 +637,7 @@ class RouteFollower:
         self._stall = 0
         self._escape = 0
         self._escape_dir = 1.0
+        self._scan = 0  # steps of a scan in place still to run (start_scan)
         self._alpha = 0.0  # the last heading error to the look-ahead point [rad]
         self.escapes = 0  # escape manoeuvres started
 
@@ -667,6 +668,11 @@ class RouteFollower:
             self._escape = self.escape_steps
             self._stall = 0
             self.escapes += 1
+
+    def start_scan(self, steps: int) -> None:
+        """Turn in place (a unicycle's scan, ``0.5 ω_max``) for the next ``steps`` calls,
+        before following the route."""
+        self._scan = max(int(steps), 0)
 
     def set_route(self, route, to_goal: bool) -> None:
         self.route = None if route is None else np.asarray(route, float)
@@ -702,6 +708,9 @@ class RouteFollower:
         x = np.asarray(x, float)
         xy, th = x[:2], float(x[2])
         bicycle = x.size == 4
+        if self._scan > 0 and not bicycle:
+            self._scan -= 1
+            return np.array([0.0, 0.5 * robot.omega_max])
         if self._escape > 0:
             if bicycle:
                 a = float(np.clip((0.2 * robot.v_max - x[3]) / 0.5, -robot.a_max, robot.a_max))
@@ -847,6 +856,12 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
         goal_tol,
         drive_half_angle(cfg, robot) if cfg.unknown_space else None,
     )
+    if cfg.unknown_space:
+        # a full turn in place first, inside the known start disk: the camera clears the
+        # ring beyond the blind radius all round, so the turning disk of every pose near the
+        # start is known (a forward camera never sees its own side; measured on office: a
+        # route flipping back after 0.3 m left the robot unable to turn there)
+        follow.start_scan(math.ceil(2.0 * math.pi / (0.5 * robot.omega_max * cfg.dt)))
     H0 = occupancy_entropy(grid, k0, k1)
 
     steps: list[dict] = []

@@ -221,3 +221,16 @@ def test_a_route_held_short_by_near_unknown_space_goes_to_a_look_point_first():
         GroundNavConfig(unknown_space=True, plan_unknown="free"), robot, occ, h, org, x, goal
     )
     assert opt[1] and opt[2] is None
+
+
+def test_the_start_scan_turns_in_place_for_its_steps_then_follows_the_route():
+    robot = _robot()
+    f = RouteFollower(robot, goal=[3.0, 0.0], lookahead=0.6, goal_tol=0.2)
+    f.set_route(np.array([[0.0, 0.0], [3.0, 0.0]]), to_goal=True)
+    x = np.zeros(3)
+    plain = f(x)
+    f.start_scan(3)
+    for _ in range(3):
+        np.testing.assert_allclose(f(x), [0.0, 0.5 * robot.omega_max])
+    np.testing.assert_allclose(f(x), plain)
+    assert plain[0] > 0.0
