@@ -5,6 +5,10 @@ Cases
 * ``mapping_integrate``: one :meth:`OnlineMapper.integrate` (seeding + optimisation +
   pruning + observation/Fisher bookkeeping) at 160x120, timed on every frame of a 40-frame
   run (10 in quick mode) after 2 warm-up frames; target ≤ 0.5 s (median).
+* ``occupancy_integrate``: one :meth:`OccupancyGrid.integrate` (occupied hits and the
+  per-ray free test, the compiled ``_clear_by_rays``) of the same frames into the shelf's
+  2 cm known-space grid, after the same warm-up; ``extra`` holds its ratio to
+  ``mapping_integrate`` of this run (the occupancy grid's share of a frame's mapping).
 * ``mapping_quality``: not timed (median_ms = time of the whole run); ``extra`` and the
   printed summary hold the held-out PSNR [dB], SSIM and depth RMSE [m] after 10, 20 and
   40 integrated frames and the map size.  Held-out views are drawn with another seed and
@@ -102,6 +106,30 @@ def run(quick: bool = False) -> Suite:
             float(np.percentile(ms, 90)),
             len(ms),
             {"target_ms": 500.0},
+        )
+    )
+    from kinova_splat.experiments.shelf import KNOWN_SPACE_VOXEL, workspace_box
+    from kinova_splat.sim.shelf_env import ShelfEnv as _Env
+    from kinova_splat.splat.mapping.occupancy import OccupancyGrid
+
+    env = _Env(width=160, height=120)
+    grid = OccupancyGrid(*workspace_box(env), voxel=KNOWN_SPACE_VOXEL)
+    env.close()
+    occ_ms = []
+    for i, f in enumerate(train):
+        t1 = time.perf_counter()
+        grid.integrate(f)
+        if i >= 2:
+            occ_ms.append((time.perf_counter() - t1) * 1e3)
+    om = np.asarray(occ_ms)
+    suite.results.append(
+        Result(
+            "occupancy_integrate",
+            {"W": 160, "H": 120, "frames": n_frames, "voxel": KNOWN_SPACE_VOXEL},
+            float(np.median(om)),
+            float(np.percentile(om, 90)),
+            len(om),
+            {"over_mapping_integrate": round(float(np.median(om) / np.median(ms)), 4)},
         )
     )
     extra = {}

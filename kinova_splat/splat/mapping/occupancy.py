@@ -354,6 +354,46 @@ class OccupancyGrid:
 
 
 @nb.njit(cache=True)
+def _min_table(depth):  # pragma: no cover - compiled
+    """2-D sparse table of ``depth`` [H, W]: ``T[i, j, v, u]`` is the minimum over the
+    ``2^i × 2^j`` block (rows × columns) starting at ``(v, u)`` (so any rectangle's minimum
+    is four lookups)."""
+    H, W = depth.shape
+    LI, LJ = 1, 1
+    while (1 << LI) <= H:
+        LI += 1
+    while (1 << LJ) <= W:
+        LJ += 1
+    T = np.empty((LI, LJ, H, W), dtype=np.float64)
+    T[0, 0] = depth
+    for j in range(1, LJ):
+        w = 1 << (j - 1)
+        for v in range(H):
+            for u in range(W - (1 << j) + 1):
+                T[0, j, v, u] = min(T[0, j - 1, v, u], T[0, j - 1, v, u + w])
+    for i in range(1, LI):
+        h = 1 << (i - 1)
+        for j in range(LJ):
+            for v in range(H - (1 << i) + 1):
+                for u in range(W - (1 << j) + 1):
+                    T[i, j, v, u] = min(T[i - 1, j, v, u], T[i - 1, j, v + h, u])
+    return T
+
+
+@nb.njit(cache=True, inline="always")
+def _rect_min(T, v0, v1, u0, u1):  # pragma: no cover - compiled
+    """Minimum of the table's image over rows ``v0..v1`` and columns ``u0..u1``."""
+    i = 0
+    while (1 << (i + 1)) <= v1 - v0 + 1:
+        i += 1
+    j = 0
+    while (1 << (j + 1)) <= u1 - u0 + 1:
+        j += 1
+    vb, ub = v1 - (1 << i) + 1, u1 - (1 << j) + 1
+    return min(min(T[i, j, v0, u0], T[i, j, v0, ub]), min(T[i, j, vb, u0], T[i, j, vb, ub]))
+
+
+@nb.njit(cache=True)
 def _clear_by_rays(pc, r, fx, fy, cx, cy, depth):  # pragma: no cover - compiled
     """Which voxels (bounding balls of radius ``r`` centred at ``pc`` [N, 3], camera
     frame) a depth image [H, W] (z-depth, 0 = no return) shows to be free.
@@ -368,11 +408,15 @@ def _clear_by_rays(pc, r, fx, fy, cx, cy, depth):  # pragma: no cover - compiled
     its foot on the ray inside the inflated ball, and lies at most δ·sin θ deeper).
     A voxel is free when every pixel that bears on it clears it; a pixel outside the
     image or without a return clears nothing, and a ball that reaches the camera is not
-    cleared.
+    cleared.  A voxel whose whole pixel square lies beyond ``z + r`` (the minimum over the
+    square from a sparse table, :func:`_min_table`) is free without the per-pixel loop:
+    that bound is never below the per-ray one (same result, 27.5 → 14.7 ms a 160 × 120
+    shelf frame at 2 cm voxels; the window test it replaced took 6.7 ms).
     """
     H, W = depth.shape
     n = pc.shape[0]
     out = np.zeros(n, dtype=np.bool_)
+    T = _min_table(depth)
     hd = 0.5 * np.sqrt(1.0 / (fx * fx) + 1.0 / (fy * fy))
     fmax = max(fx, fy)
     for i in range(n):
@@ -388,6 +432,11 @@ def _clear_by_rays(pc, r, fx, fy, cx, cy, depth):  # pragma: no cover - compiled
         v0, v1 = int(np.floor(vc - rho)), int(np.floor(vc + rho))
         if u0 < 0 or v0 < 0 or u1 >= W or v1 >= H:
             continue  # the ball may reach beyond the image: no evidence there
+        # every pixel of the square beyond the ball's deepest point (z + r, the bound the
+        # per-ray test never exceeds): free without the per-pixel test
+        if _rect_min(T, v0, v1, u0, u1) > z + r:
+            out[i] = True
+            continue
         cc = x * x + y * y + z * z - ri * ri
         ok = True
         for v in range(v0, v1 + 1):
