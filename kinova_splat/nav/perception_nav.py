@@ -216,10 +216,11 @@ class GroundNavConfig:
     unknown_space: bool = False
     unknown_nearest_k: int = 3
     self_filter: bool = True
-    # [m] with unknown_space, the start box (body and blind band) grows by this much on
-    # every side in the band's layers (the arm's start_clearance): the row needs the cells
-    # next to the body known, and a grid cell is 0.1 m; never by more than the start's
-    # true clearance less half a cell diagonal (logged)
+    # [m] with unknown_space, the start disk (turning disk, blind radius, blind band ahead)
+    # grows by this much in the band's layers (the arm's start_clearance): the row needs
+    # the cells next to the body known, and a grid cell is 0.1 m; never beyond the start's
+    # true clearance less half a column diagonal and a cell's ball (start_disk_radius,
+    # logged)
     start_clearance: float = 0.2
     drive_angle: float | None = None  # [rad] see drive_half_angle
     perception: dict = field(default_factory=dict)  # PerceptionConfig overrides
@@ -386,7 +387,7 @@ def drive_half_angle(cfg: GroundNavConfig, robot=None) -> float:
     phi = math.atan(math.tan(math.radians(cfg.fovy) / 2.0) * cfg.width / cfg.height)
     if robot is None:
         return phi
-    R = blind_radius(robot, height_band(cfg, robot), cfg.voxel, cfg.fovy)
+    R = blind_radius(robot, height_band(cfg, robot), cfg.voxel, cfg.fovy, cfg.height)
     w = float(np.max(robot.spheres.radius))
     return max(phi - math.atan2(w, R), 0.0)
 
@@ -400,7 +401,7 @@ def near_unknown_radius(cfg: GroundNavConfig, robot) -> float:
     there, or they come within the radius and the route is replanned around them (a wide
     turn round a blind corner, where an optimistic route cut the corner and the row held
     the robot at it)."""
-    R = blind_radius(robot, height_band(cfg, robot), cfg.voxel, cfg.fovy)
+    R = blind_radius(robot, height_band(cfg, robot), cfg.voxel, cfg.fovy, cfg.height)
     return float(R + np.max(robot.spheres.radius))
 
 
@@ -470,10 +471,12 @@ def plan_route(cfg: GroundNavConfig, robot, occ2d, resolution, origin, x, goal, 
     A* (:func:`~kinova_splat.nav.astar.plan_2d`, unreachable goal: the reachable cell
     nearest it) over ``occ2d`` with ``cfg.plan_unknown``'s unknown cells.  With ``"near"``
     the unknown columns within :func:`near_unknown_radius` of the robot are obstacles, and
-    a route that then stops short of the goal within two cells of the robot (the robot is
-    at its end, held off unseen space it cannot see from there) is replaced by a route to
-    a look point (:func:`look_point`), held until the robot is within a cell of it; the
-    route to the goal is tried first at every update."""
+    a route that then stops short of the goal within that radius of the robot (cut by the
+    near unknown columns: the robot would be held off unseen space it cannot see from
+    there) is replaced by a route to a look point (:func:`look_point`), held until the
+    robot is within a cell of it; the route to the goal is tried first at every update.
+    (Within two cells, the first rule, office seeds 2 and 3 ended 0.27 m from the robot
+    and stalled there.)"""
     from kinova_splat.nav.astar import NoPathError, plan_2d
 
     r = float(np.max(robot.spheres.radius))
@@ -509,7 +512,7 @@ def plan_route(cfg: GroundNavConfig, robot, occ2d, resolution, origin, x, goal, 
     if look is not None and np.linalg.norm(look - xy) <= float(resolution):
         look = None  # reached: the robot scans here
         return route, False, None
-    if look is None and np.linalg.norm(route[-1] - xy) <= 2.0 * float(resolution):
+    if look is None and np.linalg.norm(route[-1] - xy) <= near_unknown_radius(cfg, robot):
         look = look_point(cfg, robot, occ2d, occ_plan, resolution, origin, xy, route[-1])
     if look is None:
         return route, False, None
@@ -526,46 +529,74 @@ def turning_radius(robot) -> float:
     return float(np.max(np.abs(sp.offset) + sp.radius))
 
 
-def blind_radius(robot, z_band, voxel: float, fovy: float) -> float:
+def blind_radius(robot, z_band, voxel: float, fovy: float, height_px: int | None = None) -> float:
     """The distance [m] from the body origin within which the camera cannot clear the
     band's lowest cells: a cell is cleared only with its bounding ball (radius ½√3·v)
     wholly in view (``OccupancyGrid.integrate``), so the ball's bottom must be above the
     lower edge of the view: ``(h_cam − z₀ + ½√3·v) / tan(fovy/2)`` from the camera, with
     ``z₀`` the lowest band cell's centre, plus the camera's offset ahead of the origin.
-    At the start nothing there has been seen from farther away."""
+    With ``height_px`` (the frame's rows) it is the free test's own condition instead: the
+    nearest distance straight ahead at which the ball inflated by a pixel footprint, plus
+    a pixel, projects inside the image (:func:`~kinova_splat.splat.mapping.occupancy.
+    _clear_by_rays`; about 3 cm more at 80 × 60, 0.1 m cells, and the start disk of that
+    radius then leaves no unclearable ring around it).  At the start nothing there has
+    been seen from farther away."""
     z0 = z_band[0] + 0.5 * voxel
     drop = robot.camera_height - z0 + 0.5 * math.sqrt(3.0) * voxel
     tilt = math.radians(fovy) / 2.0 + robot.camera_pitch
-    return float(max(drop, 0.0) / math.tan(tilt) + abs(robot.camera_offset))
+    R = max(drop, 0.0) / math.tan(tilt)
+    if height_px is not None:
+        H = int(height_px)
+        f = 0.5 * H / math.tan(math.radians(fovy) / 2.0)
+        hd = 0.5 * math.sqrt(2.0) / f  # square pixels
+        r = 0.5 * math.sqrt(3.0) * voxel
+        dz, p = robot.camera_height - z0, robot.camera_pitch
+
+        def fits(D):  # the kernel's bounds test for the cell straight ahead, D away
+            z = D * math.cos(p) + dz * math.sin(p)
+            y = dz * math.cos(p) - D * math.sin(p)
+            ri = r + (z + r) * hd
+            if z <= ri:
+                return False
+            ty = y / z
+            rho = f * ri * math.sqrt(1.0 + ty * ty) / (z - ri) + 1.0
+            return f * ty + rho < 0.5 * H - 1.0
+
+        lo, hi = R, R + 2.0 + 10.0 * voxel
+        if fits(lo):
+            hi = lo
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if fits(mid) else (mid, hi)
+        R = hi
+    return float(R + abs(robot.camera_offset))
 
 
-def start_growth(cfg: GroundNavConfig, robot, gt, voxel: float) -> float:
-    """How far [m] the start volumes (the box of the body and its blind band, the turning
-    disk) may grow beyond the body: ``cfg.start_clearance``, at most the clearance of the
-    turning disk to the ground truth's occupied columns less half a cell diagonal (a cell
-    marked by its centre reaches that far beyond); logged when the scene allows less."""
+def start_disk_radius(cfg: GroundNavConfig, robot, gt, voxel: float, need: float) -> float:
+    """The radius [m] of the start disk known free with unknown space an obstacle:
+    ``need + cfg.start_clearance`` (``need``: the turning radius, the blind radius and the
+    reach of the body's blind band ahead), at most the clearance of the start to the
+    ground truth's occupied columns less half a column diagonal and a cell's ball (a cell
+    marked by its centre reaches that far), so no marked cell holds an obstacle; logged
+    when the scene allows less than ``need + start_clearance``."""
     from kinova_splat.splat.mapping.occupancy import OCCUPIED
 
+    want = float(need + cfg.start_clearance)
     occ, res, org = gt.layout
     ij = np.argwhere(occ == OCCUPIED)
     if not len(ij):
-        return float(cfg.start_clearance)
+        return want
     cols = np.asarray(org, float)[:2] + (ij + 0.5) * float(res)
-    origin = robot.q[:2]
-    d = np.sqrt(((cols - origin) ** 2).sum(axis=1)).min()
-    band = height_band(cfg, robot)
-    R0 = max(turning_radius(robot), blind_radius(robot, band, voxel, cfg.fovy))
-    room = float(d - R0 - 0.5 * float(res) * np.sqrt(2))
-    limit = max(room - 0.5 * np.sqrt(3) * voxel, 0.0)
-    if limit < cfg.start_clearance:
+    d = float(np.sqrt(((cols - robot.q[:2]) ** 2).sum(axis=1)).min())
+    cap = d - 0.5 * float(res) * math.sqrt(2.0) - 0.5 * math.sqrt(3.0) * voxel
+    if cap < want:
         log.warning(
-            "start box: the start has %.3f m of clearance; the box grows by %.3f m "
-            "instead of start_clearance %.3f m",
-            room,
-            limit,
-            cfg.start_clearance,
+            "start disk: the start's clearance allows %.3f m instead of %.3f m (need %.3f m)",
+            max(cap, 0.0),
+            want,
+            need,
         )
-    return float(min(cfg.start_clearance, limit))
+    return float(max(min(want, cap), 0.0))
 
 
 def unknown_space_rows(cfg: GroundNavConfig, robot) -> list:
@@ -824,19 +855,25 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     c, s_ = math.cos(start[2]), math.sin(start[2])
     mid = start[:2] + 0.5 * (ahead - back) * np.array([c, s_])
     rot = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
-    grow = start_growth(cfg, robot, gt, grid.voxel) if cfg.unknown_space else 0.0
-    grid.mark_free_box(
-        [mid[0], mid[1], zc],
-        [0.5 * (ahead + back) + grow, r + grow, zh + 1e-6],
-        R=rot,
-        cover="center",
-    )
     if cfg.unknown_space:
-        # and the disk the body sweeps turning in place there (its installation volume):
-        # the wrist of a ground robot is its chassis, and beside it the camera sees nothing
-        # closer than about half a metre at 0.1 m cells
-        R0 = max(turning_radius(robot), blind_radius(robot, z_band, grid.voxel, cfg.fovy))
-        grid.mark_free_cylinder(start[:2], R0 + grow, z_band[0], z_band[1])
+        # with unknown space an obstacle: one disk, the body's turning disk, the blind radius
+        # (the free test's own) and the blind band's reach ahead, grown by start_clearance
+        # and capped by the start's true clearance (its installation volume: the wrist of a
+        # ground robot is its chassis, and beside it the camera sees nothing closer)
+        need = max(
+            turning_radius(robot),
+            blind_radius(robot, z_band, grid.voxel, cfg.fovy, cfg.height),
+            math.hypot(ahead, r),
+        )
+        R_start = start_disk_radius(cfg, robot, gt, grid.voxel, need)
+        grid.mark_free_cylinder(start[:2], R_start, z_band[0], z_band[1])
+    else:
+        grid.mark_free_box(
+            [mid[0], mid[1], zc],
+            [0.5 * (ahead + back), r, zh + 1e-6],
+            R=rot,
+            cover="center",
+        )
 
     mapper = OnlineMapper(
         MapperConfig(

@@ -125,6 +125,33 @@ def test_blind_radius_puts_the_lowest_cell_ball_at_the_view_edge():
     assert turning_radius(robot) == pytest.approx(np.max(np.abs(robot.spheres.offset)) + 0.2)
 
 
+def test_the_blind_radius_of_the_frame_is_where_the_free_test_first_clears_the_lowest_cell():
+    """With the frame's rows, the blind radius is the free test's own: on an exact floor
+    image from the robot's camera, the band's lowest cell straight ahead is cleared 5 cm
+    beyond it and not 5 cm short of it."""
+    from kinova_splat.camera import Camera, RGBDFrame, intrinsics_from_fovy
+
+    robot = _robot()
+    band = height_band(CFG, robot)
+    R = blind_radius(robot, band, CFG.voxel, CFG.fovy, CFG.height)
+    assert R > blind_radius(robot, band, CFG.voxel, CFG.fovy)  # the footprint and a pixel
+    w, h, hc = CFG.width, CFG.height, robot.camera_height
+    T = np.eye(4)
+    T[:3, :3] = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+    T[:3, 3] = (0.0, 0.0, hc)
+    K = intrinsics_from_fovy(CFG.fovy, w, h)
+    dy = (np.arange(h)[:, None] + 0.5 - K[1, 2]) / K[1, 1] * np.ones((1, w))
+    with np.errstate(divide="ignore"):
+        depth = np.minimum(np.where(dy > 0, hc / dy, np.inf), 3.0).astype(np.float32)
+    z0 = band[0] + 0.5 * CFG.voxel
+    for d, free in ((R + 0.05, True), (R - 0.05, False)):
+        # a grid whose lowest band cell straight ahead is centred d away
+        lo = (d - 0.5 * CFG.voxel - 20 * CFG.voxel, -0.55, 0.0)
+        g = OccupancyGrid(lower=lo, upper=(lo[0] + 3.0, 0.55, 0.6), voxel=CFG.voxel, stride=1)
+        g.integrate(RGBDFrame(np.zeros((h, w, 3), np.uint8), depth, Camera(K, w, h, T)))
+        assert bool(g.state_at(np.array([[d, 0.0, z0]]))[0] == FREE) is free, d
+
+
 def test_the_nominal_drives_only_toward_what_the_camera_faces():
     robot = _robot()
     phi = math.atan(math.tan(math.radians(30)) * 80 / 60)  # the horizontal half view
@@ -132,7 +159,7 @@ def test_the_nominal_drives_only_toward_what_the_camera_faces():
     # with the robot: at this heading error the swept corridor's edge at the blind radius
     # lies on the edge of the view
     half = drive_half_angle(CFG, robot)
-    R = blind_radius(robot, height_band(CFG, robot), CFG.voxel, CFG.fovy)
+    R = blind_radius(robot, height_band(CFG, robot), CFG.voxel, CFG.fovy, CFG.height)
     edge = half + math.atan2(float(np.max(robot.spheres.radius)), R)
     assert 0.0 < half < phi and edge == pytest.approx(phi)
     gated = RouteFollower(
