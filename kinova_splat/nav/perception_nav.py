@@ -434,6 +434,7 @@ def look_point(cfg: GroundNavConfig, robot, occ2d, occ_plan, resolution, origin,
     From there the camera can clear those columns and the planner no longer counts them
     as near; the robot scans in place at a route's end that is not the goal."""
     from scipy import ndimage
+    from scipy.spatial import cKDTree
 
     from kinova_splat.nav.astar import passable_cells
     from kinova_splat.splat.mapping.occupancy import UNKNOWN
@@ -455,8 +456,6 @@ def look_point(cfg: GroundNavConfig, robot, occ2d, occ_plan, resolution, origin,
         return None
     cand = np.argwhere(lab == lab[s[0], s[1]])
     pts = org + (cand + 0.5) * h
-    from scipy.spatial import cKDTree
-
     dB, _ = cKDTree(B).query(pts)
     far = dB >= R + 0.5 * h
     if not far.any():
@@ -538,8 +537,9 @@ def blind_radius(robot, z_band, voxel: float, fovy: float, height_px: int | None
     With ``height_px`` (the frame's rows) it is the free test's own condition instead: the
     nearest distance straight ahead at which the ball inflated by a pixel footprint, plus
     a pixel, projects inside the image (:func:`~kinova_splat.splat.mapping.occupancy.
-    _clear_by_rays`; about 3 cm more at 80 × 60, 0.1 m cells, and the start disk of that
-    radius then leaves no unclearable ring around it).  At the start nothing there has
+    _clear_by_rays`; 0.595 m against the ball-only 0.496 m for the default robot at
+    80 × 60 and 0.1 m cells: a start disk of the ball-only radius left a ring around it
+    that the camera cannot clear from the start).  At the start nothing there has
     been seen from farther away."""
     z0 = z_band[0] + 0.5 * voxel
     drop = robot.camera_height - z0 + 0.5 * math.sqrt(3.0) * voxel
