@@ -902,6 +902,8 @@ class SafetyFilter:
         if self._dims != (n, m):
             qp = _PX.dense.QP(n, 0, m, True)
             s = qp.settings
+            # eps_abs (the MAX_ITER retry's tolerance) applies to a freshly built QP, which
+            # the retry always asks for (_dims reset); a cold solve puts it back after
             eps = self.config.eps_abs if eps_abs is None else float(eps_abs)
             s.eps_abs, s.eps_rel = eps, 0.0
             # stop on the duality gap too: without it a warm start from the last step's

@@ -212,7 +212,7 @@ class GroundNavConfig:
     # the grid's cells in the spheres' height band (cells wholly below or above it are
     # left out), for every method alike; with self_filter the cells the body covers are
     # marked known free at every step (mark_body_free, the arm's swept-volume rule), and
-    # the start box (body and the camera's blind band ahead) is known free as before
+    # the start disk is known free (start_disk_radius)
     unknown_space: bool = False
     unknown_nearest_k: int = 3
     self_filter: bool = True
@@ -509,8 +509,7 @@ def plan_route(cfg: GroundNavConfig, robot, occ2d, resolution, origin, x, goal, 
     if not near or to_goal:
         return route, to_goal, None
     if look is not None and np.linalg.norm(look - xy) <= float(resolution):
-        look = None  # reached: the robot scans here
-        return route, False, None
+        return route, False, None  # reached: the robot scans here
     if look is None and np.linalg.norm(route[-1] - xy) <= near_unknown_radius(cfg, robot):
         look = look_point(cfg, robot, occ2d, occ_plan, resolution, origin, xy, route[-1])
     if look is None:
@@ -657,8 +656,8 @@ class RouteFollower:
     def __init__(self, robot, goal, lookahead: float, goal_tol: float, drive_half_angle=None):
         self.robot = robot
         # with unknown space an obstacle: no forward speed while the look-ahead point lies
-        # outside this half-angle [rad] of the heading (the camera's horizontal half field
-        # of view), so the robot drives only into space its camera is facing
+        # outside this half-angle [rad] of the heading (drive_half_angle), so the robot
+        # drives only into space its camera is facing
         self.drive_half_angle = None if drive_half_angle is None else float(drive_half_angle)
         self.goal = np.asarray(goal, float)
         self.lookahead = float(lookahead)
@@ -852,9 +851,6 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
     blind = (cfg.camera_height - z_band[0]) / math.tan(math.radians(cfg.fovy) / 2)
     back, ahead = r, r + max(blind, 0.0)
     zc, zh = 0.5 * (z_band[0] + z_band[1]), 0.5 * (z_band[1] - z_band[0])
-    c, s_ = math.cos(start[2]), math.sin(start[2])
-    mid = start[:2] + 0.5 * (ahead - back) * np.array([c, s_])
-    rot = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
     if cfg.unknown_space:
         # with unknown space an obstacle: one disk, the body's turning disk, the blind radius
         # (the free test's own) and the blind band's reach ahead, grown by start_clearance
@@ -868,6 +864,9 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
         R_start = start_disk_radius(cfg, robot, gt, grid.voxel, need)
         grid.mark_free_cylinder(start[:2], R_start, z_band[0], z_band[1])
     else:
+        c, s_ = math.cos(start[2]), math.sin(start[2])
+        mid = start[:2] + 0.5 * (ahead - back) * np.array([c, s_])
+        rot = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
         grid.mark_free_box(
             [mid[0], mid[1], zc],
             [0.5 * (ahead + back), r, zh + 1e-6],
@@ -941,8 +940,8 @@ def run_episode(cfg: GroundNavConfig, progress=None, hook=None) -> Episode:
                 mapping_s += time.perf_counter() - t0
                 t0 = time.perf_counter()
                 route, to_goal, look = plan_route(cfg, robot, occ2d, res2d, org2d, x, goal, look)
-                if look is not None:
-                    looks += int(not routes or routes[-1][3] is None)  # a new look
+                if look is not None and (not routes or routes[-1][3] != look.tolist()):
+                    looks += 1  # a new look point
                 follow.set_route(route, to_goal)
                 plan_s += time.perf_counter() - t0
                 routes.append(
