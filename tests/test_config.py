@@ -306,5 +306,10 @@ def test_paper_preset_drops_only_the_unknown_space_row(monkeypatch, tmp_path):
         want = [s.name for s in specs if s.name != "unknown_space"]
         assert [s.name for s in cfg.protocol.barriers[name]] == want
         assert "unknown_space" in [s.name for s in specs]
+    # the paper's filter: no trust region, the raw slack weight, where the protocol's
+    # defaults have both; neither has a command-rate weight
+    f, d = cfg.protocol.filter, CompareConfig().protocol.filter
+    assert (f.soft_trust, f.rate_weight, f.soft_scale) == (False, 0.0, "raw")
+    assert (d.soft_trust, d.rate_weight, d.soft_scale) == (True, 0.0, "command")
     with pytest.raises(ConfigError, match="packaged presets: .*paper"):
         read_config_file("no_such_preset")

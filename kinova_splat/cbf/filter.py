@@ -152,6 +152,23 @@ the cap becomes half the promised rate; where it delivered at least ¾, the cap 
 (back to inf in a few steps).  It changes soft rows only: the hard rows, their checks
 and every safety property stay as they are.
 
+Soft rows in command units (``soft_scale``, ``"raw"`` by default: the paper's filter).
+The slack cost ``½ ξ δ²`` weighs a soft row's deficit in the row's own units: for the
+perception row a rate of the dimensionless ``h_p``, whose gradient over the arm's joints
+has a norm of about 25 per radian, about 30 in the cost's metric (``‖a‖_{P⁻¹}``).  Against
+the command's cost ``½ (u − u_ref)ᵀ P (u − u_ref)`` the row is then about ξ·900 times
+stiffer than the tracking (2·10⁴ at ξ = 23): in effect a hard row, ``ḣ_p ≥ −α(h_p)``,
+whose normal turns with the camera.  At the edge of known space, with the nominal far
+outside the box, that pinned row and the active unknown-space rows leave the optimum at
+a vertex, and a normal turned by a few degrees moves it to the opposite vertex: the
+camera reversed on 23 % of the steps of one wall_bracket run (docs/protocol.md, "The
+stiff soft row").  With ``soft_scale = "command"`` each soft row's slack weight is
+``ξ / max(‖a‖²_{P⁻¹}, 1)``: the deficit is priced as the command change (in the cost's
+metric) that would remove it, so ξ reads "tracking cost per unit of command the row
+asks for", whatever units ``h`` is written in (a row scaled by any factor gives the same
+command; tested), and a row never becomes stiffer than the paper's.  Only the slacks'
+weights change: every hard row, check and fallback is the same.
+
 Command rate.  With ``rate_weight`` ρ > 0 the cost also penalises the change from the
 last returned command, ``½ρ (u − u_last)ᵀ P (u − u_last)``: the QP tracks the blended
 reference ``(u_ref + ρ u_last) / (1 + ρ)`` with the same ``P`` (so the slack weight ξ
@@ -256,6 +273,9 @@ class FilterConfig:
     soft_trust: bool = False
     # command-rate weight ρ (module docstring, "Command rate"): 0 is the paper's filter
     rate_weight: float = 0.0
+    soft_scale: str = (
+        "raw"  # "raw" (the paper's ½ξδ²) or "command" (each soft row in command units)
+    )
     # scale u_ref uniformly into this step's input box before the QP (its direction kept):
     # "off" (the paper's filter), "always", or "held" (only after a step of the same
     # motion whose optimum had an active hard row); module docstring, "Reference in the box"
@@ -303,6 +323,7 @@ class FilterResult:
 
 
 REFERENCE_IN_BOX = ("off", "always", "held")  # FilterConfig.reference_in_box
+SOFT_SCALES = ("raw", "command")  # FilterConfig.soft_scale
 
 
 @dataclass
@@ -360,6 +381,8 @@ class SafetyFilter:
         check_scalar("velocity_scale", c.velocity_scale, lo=0.0, lo_open=True)
         check_scalar("near_velocity_scale", c.near_velocity_scale, lo=0.0, lo_open=True)
         check_scalar("rate_weight", c.rate_weight, lo=0.0)
+        if c.soft_scale not in SOFT_SCALES:
+            raise UnknownNameError(f"unknown soft_scale {c.soft_scale!r}; use one of {SOFT_SCALES}")
         if c.reference_in_box not in REFERENCE_IN_BOX:
             raise UnknownNameError(
                 f"unknown reference_in_box {c.reference_in_box!r}; use one of {REFERENCE_IN_BOX}"
@@ -877,7 +900,7 @@ class SafetyFilter:
         P = self.cost_matrix()
         H = np.zeros((n, n))
         H[:nv, :nv] = P
-        H[nv:, nv:] = xi * np.eye(ns)
+        H[nv:, nv:] = np.diag(xi * self._soft_row_weights(P, soft))
         g = np.zeros(n)
         g[:nv] = -P @ u_ref
         C = np.zeros((m, n))
@@ -889,6 +912,18 @@ class SafetyFilter:
         l_box = np.concatenate([self.u_lo, np.zeros(ns)])
         u_box = np.concatenate([self.u_hi, np.full(ns, _BIG)])
         return QPProblem(H, g, C, lo, up, l_box, u_box, hard.names + soft.names, ns)
+
+    def _soft_row_weights(self, P: np.ndarray, soft: Constraint) -> np.ndarray:
+        """Each soft row's share of ξ (module docstring, "Soft rows in command units"): 1
+        for the paper's rows (``soft_scale = "raw"``); with ``"command"``
+        ``1 / max(‖a‖²_{P⁻¹}, 1)``, so a row whose rate changes by ``‖a‖_{P⁻¹}`` per unit
+        of command (in the cost's metric) weighs its slack in that unit."""
+        w = np.ones(soft.m)
+        if self.config.soft_scale == "command" and soft.m:
+            A = np.where(soft.valid[:, None], soft.A, 0.0)
+            n2 = np.einsum("ij,ij->i", A, np.linalg.solve(P, A.T).T)
+            w = 1.0 / np.maximum(n2, 1.0)
+        return w
 
     def _solve(
         self,

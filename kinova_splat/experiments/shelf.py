@@ -170,10 +170,10 @@ class ShelfConfig:
     xi_fixed: float = 10.0
     mapper: MapperConfig = field(default_factory=MapperConfig)
     # the soft rows' trust region is on (docs/protocol.md, "The soft row's two-cycle") and
-    # the command-rate weight is 3 ("Where Splat-CBF reverses"); the paper preset turns
-    # both off
+    # their slack is priced in command units ("The stiff soft row"), which replaced the
+    # command-rate weight of 3 ("Where Splat-CBF reverses"); the paper preset turns both off
     filter: FilterConfig = field(
-        default_factory=lambda: FilterConfig(soft_trust=True, rate_weight=3.0)
+        default_factory=lambda: FilterConfig(soft_trust=True, soft_scale="command")
     )
     # the barriers of each controller (name -> list of barrier specs; the QP's row order)
     barriers: dict[str, list[BarrierSpec]] = field(

@@ -207,6 +207,10 @@ class GroundNavConfig:
     xi_range: tuple[float, float] = (0.1, 4.0)
     slack_d0: float = 0.5  # [m] frontier length scale of the adaptive weight
     perception_gamma: float = 2.0  # [1/s] α_p(h) = γ tanh(h)
+    # Splat-CBF's slack in the row's units ("raw", the paper's and these runs') or in
+    # command units ("command", the arm protocol's default: FilterConfig.soft_scale);
+    # CAAP keeps its published costs
+    soft_scale: str = "raw"
     # unknown space is an obstacle (issue 28): the arm's unknown-space row (mode "nearest":
     # each sphere's exact clearance to its unknown_nearest_k nearest non-free cubes) over
     # the grid's cells in the spheres' height band (cells wholly below or above it are
@@ -346,7 +350,11 @@ def make_filter(cfg: GroundNavConfig, robot, world):
         safety = BicycleSecondOrder(EnvironmentBarrier(robot, **env_params), label="environment")
     else:
         safety = EnvironmentBarrier(robot, **env_params)
-    fcfg = FilterConfig(weighting="identity", dt=cfg.dt)
+    fcfg = FilterConfig(
+        weighting="identity",
+        dt=cfg.dt,
+        soft_scale=cfg.soft_scale if cfg.method == "splat_cbf" else "raw",
+    )
     if cfg.method == "caap":
         params = dict(cfg.caap)
         # the EIG of the robot's own camera (its field of view), as Splat-CBF's row

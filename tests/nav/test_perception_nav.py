@@ -353,3 +353,21 @@ def test_report_handles_missing_values_and_counts_reached_episodes(tmp_path):
     assert np.isnan(s["mean_h_p"][0]) and s["online_s"][0] == pytest.approx(3.5)
     (tmp_path / "steps").mkdir()
     write_steps(tmp_path / "steps" / "x.csv", [{k: 0.0 for k in STEP_FIELDS}])
+
+
+def test_command_units_apply_to_splat_cbfs_row_and_never_to_caaps():
+    """``GroundNavConfig.soft_scale`` reaches Splat-CBF's filter; CAAP keeps its published
+    slack costs whatever it says; an unknown unit is a typed error."""
+    from dataclasses import replace
+
+    from kinova_splat.nav.perception_nav import make_filter
+
+    robot = Unicycle(radius=0.2, v_max=0.3, omega_max=1.0, height=0.3, camera_height=0.35)
+    robot.update([0.0, 0.0, 0.0])
+    base = GroundNavConfig(soft_scale="command")
+    for method, want in (("splat_cbf", "command"), ("caap", "raw"), ("passive", "raw")):
+        f = make_filter(replace(base, method=method), robot, MapView())
+        assert f.config.soft_scale == want, method
+    assert make_filter(GroundNavConfig(), robot, MapView()).config.soft_scale == "raw"
+    with pytest.raises(UnknownNameError, match="soft_scale"):
+        make_filter(replace(base, soft_scale="metres"), robot, MapView())
