@@ -921,7 +921,9 @@ class SafetyFilter:
         w = np.ones(soft.m)
         if self.config.soft_scale == "command" and soft.m:
             A = np.where(soft.valid[:, None], soft.A, 0.0)
-            n2 = np.einsum("ij,ij->i", A, np.linalg.solve(P, A.T).T)
+            # P⁻¹ through the pseudo-inverse: P is singular where no null-space or task
+            # weight covers a direction (a row along it then keeps the paper's weight)
+            n2 = np.einsum("ij,jk,ik->i", A, np.linalg.pinv(P, hermitian=True), A)
             w = 1.0 / np.maximum(n2, 1.0)
         return w
 

@@ -108,3 +108,21 @@ def test_an_unknown_soft_scale_is_a_typed_error(robot):
 
 def test_the_papers_filter_keeps_the_raw_weight():
     assert FilterConfig().soft_scale == "raw"
+
+
+def test_a_cost_without_null_space_weight_gives_finite_weights_and_a_solved_command(robot):
+    """``joint_weight = 0`` leaves the cost matrix all but singular (its null-space
+    direction weighs 1e-9): the weights stay finite and positive and the QP is solved."""
+    q = robot.configuration("home")
+    cfg = FilterConfig(speed="fixed", velocity_scale=0.3, soft_scale="command", joint_weight=0.0)
+    f = SafetyFilter(
+        robot,
+        [JointLimitBarrier(robot), _Tilted(_a(robot), q, 20.0)],
+        SlackWeight(mode="fixed", xi_fixed=XI),
+        cfg,
+        MapView(),
+    )
+    res = f.solve(q, np.full(robot.nu, 0.4))
+    w = f.last_problem.H[robot.nu, robot.nu]
+    assert np.isfinite(w) and 0.0 < w < XI
+    assert not res.fallback and np.all(np.isfinite(res.u))
