@@ -618,7 +618,7 @@ def main(argv=None) -> None:
     p.add_argument(
         "--protocol-filter",
         action="store_true",
-        help="the shelf protocol's filter (ShelfConfig.filter: rate weight, soft trust, ...) "
+        help="the shelf protocol's filter (ShelfConfig.filter: soft trust, command-unit slack) "
         "instead of FilterConfig's defaults; --velocity-scale still sets the speed",
     )
     p.add_argument("--out", type=Path, help="JSON lines file (one row per episode)")
