@@ -255,8 +255,7 @@ def _all_rows(suite: Suite, env, gmap, states_in, n: int) -> None:
     """``safety_step_all`` and ``unknown_space_compute`` (see the module docstring)."""
     from kinova_splat.cbf import SceneInfo
     from kinova_splat.cbf.interface import StepContext
-    from kinova_splat.experiments.episodes import KNOWN_SPACE_VOXEL
-    from kinova_splat.experiments.shelf import mark_start_volume, scene_planes
+    from kinova_splat.experiments.shelf import KNOWN_SPACE_VOXEL, mark_start_volume, scene_planes
     from kinova_splat.experiments.start_views import make_grid, start_views
 
     r = env.robot

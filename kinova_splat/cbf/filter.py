@@ -273,9 +273,9 @@ class FilterConfig:
     soft_trust: bool = False
     # command-rate weight ρ (module docstring, "Command rate"): 0 is the paper's filter
     rate_weight: float = 0.0
-    soft_scale: str = (
-        "raw"  # "raw" (the paper's ½ξδ²) or "command" (each soft row in command units)
-    )
+    # the soft rows' slack weight (module docstring, "Soft rows in command units"): "raw"
+    # (the paper's ½ξδ²) or "command" (ξ / max(‖a‖²_{P⁻¹}, 1) per row)
+    soft_scale: str = "raw"
     # scale u_ref uniformly into this step's input box before the QP (its direction kept):
     # "off" (the paper's filter), "always", or "held" (only after a step of the same
     # motion whose optimum had an active hard row); module docstring, "Reference in the box"
@@ -921,8 +921,9 @@ class SafetyFilter:
         w = np.ones(soft.m)
         if self.config.soft_scale == "command" and soft.m:
             A = np.where(soft.valid[:, None], soft.A, 0.0)
-            # P⁻¹ through the pseudo-inverse: P is singular where no null-space or task
-            # weight covers a direction (a row along it then keeps the paper's weight)
+            # P⁻¹ through the pseudo-inverse: P can be singular where no null-space or
+            # task weight covers a direction (a row wholly along it keeps the paper's
+            # weight; a nearly singular P, e.g. joint_weight = 0, softens it instead)
             n2 = np.einsum("ij,jk,ik->i", A, np.linalg.pinv(P, hermitian=True), A)
             w = 1.0 / np.maximum(n2, 1.0)
         return w

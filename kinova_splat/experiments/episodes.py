@@ -66,6 +66,7 @@ from kinova_splat.cbf.splat_cbf import ControllerConfig, SplatCBFController
 from kinova_splat.experiments.evaluation import true_clearance
 from kinova_splat.experiments.shelf import (
     INSTALLATION_STATES,
+    KNOWN_SPACE_VOXEL,
     ShelfConfig,
     mark_body_free,
     mark_installation_volume,
@@ -87,9 +88,9 @@ _STEP_COUNTS = (
 )
 HARD_SPECS = ("joint_limits", "self_collision", "singularity", "environment", "halfspace")
 GOAL_KINDS = ("inside", "behind", "through")
-# the occupancy voxel of an episode [m]: the start volume (spheres + start_clearance) must
-# cover margin + buffer of the unknown-space row plus √3·voxel of the two voxelisations
-KNOWN_SPACE_VOXEL = 0.02
+# the occupancy voxel of an episode is the shelf protocol's KNOWN_SPACE_VOXEL: the start
+# volume (spheres + start_clearance) must cover margin + buffer of the unknown-space row
+# plus √3·voxel of the two voxelisations
 N_START_VIEWS = 3  # few start frames: most of each scene stays unseen (the test's point)
 
 
